@@ -1,0 +1,207 @@
+#include "carmen/sim/atmosphere.h"
+
+#include <fftw3.h>
+
+#include "fftw_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace carmen::sim {
+
+namespace {
+
+// (24/5 Gamma(6/5))^(5/6): the constant behind 6.88 in D(r) = 6.88 (r/r0)^(5/3).
+double kolmogorov_k() { return std::pow(24.0 / 5.0 * std::tgamma(6.0 / 5.0), 5.0 / 6.0); }
+
+/// PSD prefactor: Gamma(11/6)^2 / (2 pi^(11/3)) * (24/5 Gamma(6/5))^(5/6) = 0.022896.
+double psd_constant() {
+  return std::pow(std::tgamma(11.0 / 6.0), 2) / (2.0 * std::pow(kPi, 11.0 / 3.0)) *
+         kolmogorov_k();
+}
+
+/// Covariance prefactor: Gamma(11/6) / (2^(5/6) pi^(8/3)) * (24/5 Gamma(6/5))^(5/6).
+double covariance_constant() {
+  return std::tgamma(11.0 / 6.0) / (std::pow(2.0, 5.0 / 6.0) * std::pow(kPi, 8.0 / 3.0)) *
+         kolmogorov_k();
+}
+
+/// Per-thread FFT buffer, grown on demand (fftw_malloc'd so its alignment matches the plan's).
+struct FftBuffer {
+  fftw_complex* data = nullptr;
+  std::size_t capacity = 0;
+  ~FftBuffer() { fftw_free(data); }
+  fftw_complex* get(std::size_t n) {
+    if (n > capacity) {
+      fftw_free(data);
+      data = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * n));
+      if (data == nullptr) throw std::bad_alloc();
+      capacity = n;
+    }
+    return data;
+  }
+};
+
+}  // namespace
+
+void validate(const AtmosphereConfig& atm) {
+  if (!(atm.r0_m > 0.0) || !std::isfinite(atm.r0_m))
+    throw std::invalid_argument("atmosphere.r0_m must be a positive number, got " +
+                                std::to_string(atm.r0_m));
+  if (!(atm.L0_m > 0.0))
+    throw std::invalid_argument("atmosphere.L0_m must be a positive number, got " +
+                                std::to_string(atm.L0_m));
+  if (atm.layers.empty()) throw std::invalid_argument("atmosphere.layers must not be empty");
+  double sum = 0.0;
+  for (std::size_t i = 0; i < atm.layers.size(); ++i) {
+    const auto& l = atm.layers[i];
+    const std::string where = "atmosphere.layers[" + std::to_string(i) + "]";
+    if (!(l.fraction >= 0.0 && l.fraction <= 1.0))
+      throw std::invalid_argument(where + ".fraction must be in [0, 1], got " +
+                                  std::to_string(l.fraction));
+    if (!(l.altitude_m >= 0.0) || !std::isfinite(l.altitude_m))
+      throw std::invalid_argument(where + ".altitude_m must be >= 0, got " +
+                                  std::to_string(l.altitude_m));
+    sum += l.fraction;
+  }
+  if (std::fabs(sum - 1.0) > 1e-6)
+    throw std::invalid_argument("atmosphere.layers[*].fraction must sum to 1, got " +
+                                std::to_string(sum));
+}
+
+double von_karman_psd(double f_per_m, double r0_m, double L0_m) {
+  return psd_constant() * std::pow(r0_m, -5.0 / 3.0) *
+         std::pow(f_per_m * f_per_m + 1.0 / (L0_m * L0_m), -11.0 / 6.0);
+}
+
+double von_karman_variance(double r0_m, double L0_m) {
+  return covariance_constant() * std::pow(L0_m / r0_m, 5.0 / 3.0) * std::pow(2.0, -1.0 / 6.0) *
+         std::tgamma(5.0 / 6.0);
+}
+
+double von_karman_structure_function(double r_m, double r0_m, double L0_m) {
+  if (r_m <= 0.0) return 0.0;
+  const double x = 2.0 * kPi * r_m / L0_m;
+  const double cov = covariance_constant() * std::pow(L0_m / r0_m, 5.0 / 3.0) *
+                     std::pow(x, 5.0 / 6.0) * std::cyl_bessel_k(5.0 / 6.0, x);
+  return 2.0 * (von_karman_variance(r0_m, L0_m) - cov);
+}
+
+int fft_friendly_size(int n) {
+  for (int m = std::max(n, 1);; ++m) {
+    int r = m;
+    for (int p : {2, 3, 5, 7})
+      while (r % p == 0) r /= p;
+    if (r == 1) return m;
+  }
+}
+
+PhaseScreenGenerator::PhaseScreenGenerator(const ScreenConfig& cfg) : cfg_(cfg) {
+  if (cfg.size < 4) throw std::invalid_argument("screen size must be >= 4");
+  if (!(cfg.dx_m > 0.0)) throw std::invalid_argument("screen dx_m must be > 0");
+  if (!(cfg.r0_m > 0.0)) throw std::invalid_argument("screen r0_m must be > 0");
+  if (!(cfg.L0_m > 0.0)) throw std::invalid_argument("screen L0_m must be > 0");
+  if (cfg.subharmonic_levels < 0 || cfg.subharmonic_levels > 8)
+    throw std::invalid_argument("screen subharmonic_levels must be in [0, 8]");
+
+  const int m = cfg.size;
+  if (m < 2 * (2 * kRefinedRings + 1))
+    throw std::invalid_argument("screen size too small for the low-frequency refinement");
+  const double df = 1.0 / (m * cfg.dx_m);
+  // The OPD (nm) of a 500 nm phase of 1 rad.
+  const double nm_per_rad = kR0WavelengthNm / (2.0 * kPi);
+  auto amplitude = [&](double fx, double fy, double cell) {
+    return std::sqrt(von_karman_psd(std::hypot(fx, fy), cfg.r0_m, cfg.L0_m)) * cell * nm_per_rad;
+  };
+  const int refined = cfg.subharmonic_levels > 0 ? kRefinedRings : 0;
+  amp_.resize(static_cast<Eigen::Index>(m) * m);
+  for (int ky = 0; ky < m; ++ky) {
+    const int fy_index = ky <= m / 2 ? ky : ky - m;
+    for (int kx = 0; kx < m; ++kx) {
+      const int fx_index = kx <= m / 2 ? kx : kx - m;
+      const bool direct = std::abs(fx_index) <= refined && std::abs(fy_index) <= refined;
+      amp_(ky * m + kx) = direct ? 0.0 : amplitude(fx_index * df, fy_index * df, df);
+    }
+  }
+  // Level 1 covers the central (2R+1)^2 cells at df/3; each further level the centre cell of
+  // the previous one at a third of its spacing.
+  for (int level = 1; level <= cfg.subharmonic_levels; ++level) {
+    const int k = level == 1 ? 3 * (2 * refined + 1) : 3;
+    const double w = df / std::pow(3.0, level);
+    LowLevel lv;
+    lv.amp = Eigen::ArrayXXd::Zero(k, k);
+    lv.ey.resize(m, k);
+    lv.ex.resize(k, m);
+    const int c = k / 2;
+    for (int iy = 0; iy < k; ++iy)
+      for (int ix = 0; ix < k; ++ix)
+        if (iy != c || ix != c) lv.amp(iy, ix) = amplitude((ix - c) * w, (iy - c) * w, w);
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < m; ++j) {
+        const double pos = (j + 0.5 - 0.5 * m) * cfg.dx_m;
+        lv.ey(j, i) = std::polar(1.0, 2.0 * kPi * (i - c) * w * pos);
+        lv.ex(i, j) = std::polar(1.0, 2.0 * kPi * (i - c) * w * pos);
+      }
+    low_.push_back(std::move(lv));
+  }
+
+  std::lock_guard<std::mutex> lock(detail::fftw_planner_mutex());
+  const std::size_t n = static_cast<std::size_t>(m) * m;
+  fftw_complex* buf = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * n));
+  // FFTW_ESTIMATE: the plan is a pure function of the size, so the same seed gives the same
+  // bits on every run (FFTW_MEASURE may pick different algorithms, hence different roundings).
+  plan_ = fftw_plan_dft_2d(m, m, buf, buf, FFTW_BACKWARD, FFTW_ESTIMATE);
+  fftw_free(buf);
+  if (plan_ == nullptr) throw std::runtime_error("FFTW could not plan a screen FFT");
+}
+
+PhaseScreenGenerator::~PhaseScreenGenerator() {
+  std::lock_guard<std::mutex> lock(detail::fftw_planner_mutex());
+  fftw_destroy_plan(static_cast<fftw_plan>(plan_));
+}
+
+void PhaseScreenGenerator::generate_pair(Rng& rng, Map2D& a, Map2D& b) const {
+  const int m = cfg_.size;
+  const std::size_t n = static_cast<std::size_t>(m) * m;
+  thread_local FftBuffer buffer;
+  fftw_complex* c = buffer.get(n);
+  double* raw = reinterpret_cast<double*>(c);
+  rng.fill_normal(raw, 2 * n);
+  for (std::size_t k = 0; k < n; ++k) {
+    raw[2 * k] *= amp_(k);
+    raw[2 * k + 1] *= amp_(k);
+  }
+  fftw_execute_dft(static_cast<fftw_plan>(plan_), c, c);
+
+  a.resize(m, m);
+  b.resize(m, m);
+  for (std::size_t k = 0; k < n; ++k) {
+    a.data()[k] = raw[2 * k];
+    b.data()[k] = raw[2 * k + 1];
+  }
+  // Low frequencies: a + i b += sum_{ky,kx} c_{ky,kx} exp(i 2 pi (fy y + fx x)) per level, as
+  // ey (m x K) * C (K x K) * ex (K x m).
+  for (const LowLevel& lv : low_) {
+    const Eigen::Index k = lv.amp.rows();
+    CMatrix coef(k, k);
+    for (Eigen::Index iy = 0; iy < k; ++iy)
+      for (Eigen::Index ix = 0; ix < k; ++ix) {
+        double re, im;
+        rng.normal_pair(re, im);
+        coef(iy, ix) = std::complex<double>(lv.amp(iy, ix) * re, lv.amp(iy, ix) * im);
+      }
+    const CMatrix low = lv.ey * (coef * lv.ex);
+    for (int iy = 0; iy < m; ++iy)
+      for (int ix = 0; ix < m; ++ix) {
+        a(iy, ix) += low(iy, ix).real();
+        b(iy, ix) += low(iy, ix).imag();
+      }
+  }
+}
+
+}  // namespace carmen::sim

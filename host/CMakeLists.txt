@@ -1,0 +1,38 @@
+# host/: the carmen command line and its library (configs, datasets, FITS, pipelines).
+
+# The embedded default scenario, compiled in from configs/default.yaml.
+set(CARMEN_DEFAULT_CONFIG ${PROJECT_SOURCE_DIR}/configs/default.yaml)
+set(CARMEN_EMBED_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_default_config.h)
+add_custom_command(
+  OUTPUT ${CARMEN_EMBED_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CARMEN_DEFAULT_CONFIG} -DOUTPUT=${CARMEN_EMBED_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${CARMEN_DEFAULT_CONFIG} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding configs/default.yaml")
+
+add_library(carmen_host
+  src/config.cpp
+  src/dataset.cpp
+  src/fits.cpp
+  src/simulate.cpp
+  ${CARMEN_EMBED_HEADER})
+add_library(carmen::host ALIAS carmen_host)
+target_include_directories(carmen_host
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(carmen_host
+  PUBLIC carmen::sim nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
+target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
+
+add_executable(carmen src/main.cpp)
+target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
+target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
+
+carmen_add_gtest(test_host
+  SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp
+  LIBS carmen::host PkgConfig::CFITSIO)
+target_compile_definitions(test_host PRIVATE
+  CARMEN_EXE="$<TARGET_FILE:carmen>"
+  CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+add_dependencies(test_host carmen)

@@ -1,0 +1,56 @@
+// Scenario configuration: YAML files under configs/ -> simulator structs, strictly validated.
+//
+// A scenario file has the top-level keys below; every section except `name`, `seed` and
+// `frames` may be given inline or as a path (relative to the file that names it) to a YAML file
+// holding that section. Unknown keys, wrong types and unphysical values are errors that name
+// the file and the key (ConfigError). See docs/configuration.md for every key and its unit.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "carmen/sim/psf.h"
+#include "carmen/sim/simulator.h"
+
+namespace carmen::host {
+
+/// A user error in a configuration: names the file and the key path.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct AtmosphereCase {
+  std::string name;               ///< e.g. "atm2" or "h=2500m"
+  sim::AtmosphereConfig atmosphere;
+};
+
+struct Scenario {
+  std::string name;
+  std::string source;             ///< file it was read from ("<embedded default>" otherwise)
+  std::uint64_t seed = 1;
+  long frames = 1000;             ///< frames per case
+  sim::SimConfig sim;
+  sim::PsfConfig psf;
+  std::vector<AtmosphereCase> cases;
+};
+
+/// Reads and validates a scenario file. Throws ConfigError.
+Scenario load_scenario(const std::string& path);
+/// Same, from YAML text; `origin` names it in messages and `base_dir` resolves section paths.
+Scenario load_scenario_text(const std::string& yaml, const std::string& origin,
+                            const std::string& base_dir);
+/// The embedded default scenario (configs/default.yaml, compiled in).
+Scenario default_scenario();
+const std::string& default_scenario_text();
+
+/// The fully resolved scenario as canonical JSON (what a dataset stores to be re-created).
+nlohmann::json to_json(const Scenario& s);
+/// FNV-1a 64-bit hash of the canonical JSON dump, as 16 hex digits.
+std::string config_hash(const Scenario& s);
+
+}  // namespace carmen::host

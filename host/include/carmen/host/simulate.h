@@ -1,0 +1,38 @@
+// `carmen simulate`: scenario -> dataset file, in parallel, deterministic.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "carmen/host/config.h"
+
+namespace carmen::host {
+
+struct SimulateOptions {
+  std::string out;                    ///< dataset path
+  std::optional<long> frames;         ///< overrides the scenario's frames per case
+  std::optional<std::uint64_t> seed;  ///< overrides the scenario's seed
+  bool noise = false;                 ///< photon + read noise (switches to the diffractive WFS)
+  int threads = 0;                    ///< 0: all hardware threads
+  bool progress = false;              ///< progress line on stderr
+  std::string fits_dir;               ///< if set: FITS of frame 0 (screens, target OPD, PSF)
+};
+
+struct SimulateSummary {
+  std::string out;
+  long frames = 0;
+  std::size_t cases = 0;
+  int threads = 1;
+  int screen_size = 0;
+  double seconds = 0.0;
+  Eigen::VectorXd slope_rms_arcsec;  ///< per WFS, over both axes and all frames
+  double zernike_rms_nm = 0.0;       ///< sqrt(mean sum of squares of modes 2..28)
+  std::string config_hash;
+};
+
+/// Applies the options to the scenario (frames, seed, noise) and writes the dataset.
+SimulateSummary run_simulate(Scenario scenario, const SimulateOptions& opt);
+
+}  // namespace carmen::host

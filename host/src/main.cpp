@@ -1,0 +1,115 @@
+// carmen: the command line. Exit codes: 0 success, 2 bad input (configuration, dataset,
+// arguments: the message names the file and field), 1 internal failure.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "carmen/host/config.h"
+#include "carmen/host/dataset.h"
+#include "carmen/host/simulate.h"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+
+int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions& opt,
+                 bool quiet) {
+  using namespace carmen::host;
+  Scenario sc = config.empty() ? default_scenario() : load_scenario(config);
+  SimulateOptions o = opt;
+  o.progress = !quiet && isatty(STDERR_FILENO);
+  const SimulateSummary s = run_simulate(sc, o);
+  if (quiet) return 0;
+  std::printf("carmen simulate: %s (%s)\n", sc.name.c_str(),
+              config.empty() ? "embedded default configuration" : config.c_str());
+  std::printf("  frames           %ld in %zu case(s), seed %llu%s\n", s.frames, s.cases,
+              static_cast<unsigned long long>(opt.seed.value_or(sc.seed)),
+              opt.noise || sc.sim.wfs.noise ? ", photon + read noise" : ", noiseless");
+  std::printf("  screens          %d x %d samples of %.4f m\n", s.screen_size, s.screen_size,
+              sc.sim.telescope.diameter_m /
+                  (sc.sim.telescope.nsub * sc.sim.telescope.pixels_per_subap));
+  for (int w = 0; w < s.slope_rms_arcsec.size(); ++w)
+    std::printf("  WFS %d slope rms  %.4f arcsec\n", w, s.slope_rms_arcsec(w));
+  std::printf("  on-axis modes 2-28 rms %.1f nm\n", s.zernike_rms_nm);
+  std::printf("  time             %.2f s on %d thread(s), %.0f frames/s\n", s.seconds, s.threads,
+              static_cast<double>(s.frames) / s.seconds);
+  std::printf("  wrote            %s (config hash %s)\n", s.out.c_str(), s.config_hash.c_str());
+  return 0;
+}
+
+int cmd_info(const std::string& path) {
+  const auto h = carmen::host::read_dataset_header(path);
+  std::cout << h.meta.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"carmen: the CARMEN neural-network tomographic reconstructor, from MOAO "
+               "simulation to fixed-point hardware"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", CARMEN_VERSION);
+
+  std::string config;
+  carmen::host::SimulateOptions sim_opt;
+  long frames = 0;
+  std::uint64_t seed = 0;
+  bool quiet = false;
+  CLI::App* sim = app.add_subcommand(
+      "simulate", "Monte-Carlo frames (WFS slopes in arcsec, true on-axis Zernikes 2-28 in nm) "
+                  "written as a dataset");
+  sim->add_option("--config", config,
+                  "scenario YAML (configs/...); default: the embedded default (atm2)")
+      ->check(CLI::ExistingFile);
+  sim->add_option("--out", sim_opt.out, "output dataset file")->required();
+  auto* frames_opt = sim->add_option("--frames", frames, "frames per atmosphere case");
+  auto* seed_opt = sim->add_option("--seed", seed, "random seed (overrides the config)");
+  sim->add_flag("--noise", sim_opt.noise,
+                "photon + read noise: diffractive Shack-Hartmann model (config wfs.diffractive)");
+  sim->add_option("--threads", sim_opt.threads, "worker threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sim->add_option("--fits", sim_opt.fits_dir,
+                  "also write FITS of frame 0: layer screens, target OPD, PSF (directory)");
+  sim->add_flag("--quiet", quiet, "no progress and no summary");
+
+  std::string info_path;
+  CLI::App* info = app.add_subcommand("info", "print a dataset's header");
+  info->add_option("file", info_path, "dataset file")->required()->check(CLI::ExistingFile);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  try {
+    if (*sim) {
+      if (*frames_opt) sim_opt.frames = frames;
+      if (*seed_opt) sim_opt.seed = seed;
+      return cmd_simulate(config, sim_opt, quiet);
+    }
+    if (*info) return cmd_info(info_path);
+  } catch (const carmen::host::ConfigError& e) {
+    std::fprintf(stderr, "carmen: configuration error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const carmen::host::DatasetError& e) {
+    std::fprintf(stderr, "carmen: dataset error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "carmen: invalid input: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "carmen: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

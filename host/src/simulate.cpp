@@ -1,0 +1,185 @@
+#include "carmen/host/simulate.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+#include <vector>
+
+#include "carmen/host/dataset.h"
+#include "carmen/host/fits.h"
+#include "carmen/sim/psf.h"
+
+namespace carmen::host {
+
+namespace {
+
+constexpr long kBlockFrames = 2048;
+
+nlohmann::json dataset_meta(const Scenario& sc, const sim::MoaoSimulator& simulator) {
+  nlohmann::json meta;
+  meta["format"] = "carmen dataset";
+  meta["units"] = {{"slopes", "arcsec"}, {"zernikes", "nm"}};
+  meta["slope_order"] =
+      "per WFS in asterism order: x slopes of the valid subapertures (row-major from the "
+      "lower-left), then y slopes";
+  meta["nwfs"] = simulator.nwfs();
+  meta["nsa"] = simulator.pupil().nvalid();
+  meta["zernike_noll"] = {{"first", 2}, {"last", simulator.config().jmax}};
+  nlohmann::json cases = nlohmann::json::array();
+  for (std::size_t i = 0; i < sc.cases.size(); ++i)
+    cases.push_back({{"name", sc.cases[i].name},
+                     {"first_frame", static_cast<long>(i) * sc.frames},
+                     {"frames", sc.frames}});
+  meta["cases"] = cases;
+  meta["seed"] = sc.seed;
+  meta["noise"] = sc.sim.wfs.noise;
+  meta["screen_size"] = simulator.screen_size();
+  meta["scenario"] = to_json(sc);
+  meta["config_hash"] = config_hash(sc);
+  meta["carmen_version"] = CARMEN_VERSION;
+  return meta;
+}
+
+void write_frame0_fits(const Scenario& sc, const sim::MoaoSimulator& simulator,
+                       const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  sim::Frame frame;
+  simulator.simulate(0, sc.seed, 0, frame);
+  const double dx = simulator.pupil().dx_m();
+  const auto& layers = sc.cases[0].atmosphere.layers;
+  for (std::size_t l = 0, used = 0; l < layers.size(); ++l) {
+    if (layers[l].fraction <= 0.0) continue;
+    // The scaled layer OPD (nm) as the simulator applies it.
+    const double scale =
+        std::sqrt(layers[l].fraction) * std::pow(sc.cases[0].atmosphere.r0_m, -5.0 / 6.0);
+    write_fits(dir + "/screen_layer" + std::to_string(l) + ".fits", frame.screens[used] * scale,
+               {{"ALTITUDE", layers[l].altitude_m, "layer altitude [m]"},
+                {"FRACTION", layers[l].fraction, "fraction of Cn2"},
+                {"PIXSCALE", dx, "sample pitch [m]"},
+                {"BUNIT_NM", 1.0, "values are OPD in nm"}});
+    ++used;
+  }
+  write_fits(dir + "/target_opd.fits", frame.target_opd_nm * simulator.pupil().mask(),
+             {{"PIXSCALE", dx, "sample pitch [m]"}, {"BUNIT_NM", 1.0, "values are OPD in nm"}});
+  const sim::PsfImager imager(simulator.pupil(), sc.psf);
+  write_fits(dir + "/psf_frame0.fits", imager.psf(frame.target_opd_nm),
+             {{"WAVELEN", sc.psf.wavelength_nm, "wavelength [nm]"},
+              {"PIXSCALE", imager.pixel_scale_arcsec(), "pixel scale [arcsec]"},
+              {"NORM", 1.0, "peak of the diffraction-limited PSF = 1 (peak = Strehl)"}});
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, long total) : enabled_(enabled), total_(total), t0_(now()) {}
+  void update(long done) const {
+    if (!enabled_) return;
+    const double t = now() - t0_;
+    const double rate = static_cast<double>(done) / std::max(t, 1e-9);
+    std::fprintf(stderr, "\rsimulate: %ld/%ld frames (%3.0f%%), %.0f frames/s, ETA %.0f s   ",
+                 done, total_, 100.0 * static_cast<double>(done) / static_cast<double>(total_), rate,
+                 static_cast<double>(total_ - done) / std::max(rate, 1e-9));
+    std::fflush(stderr);
+  }
+  void done() const {
+    if (enabled_) std::fprintf(stderr, "\n");
+  }
+  static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+
+ private:
+  bool enabled_;
+  long total_;
+  double t0_;
+};
+
+}  // namespace
+
+SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
+  if (opt.frames) {
+    if (*opt.frames < 1) throw ConfigError("--frames must be >= 1");
+    sc.frames = *opt.frames;
+  }
+  if (opt.seed) sc.seed = *opt.seed;
+  if (opt.noise) {
+    sc.sim.wfs.model = sim::WfsModel::kDiffractive;
+    sc.sim.wfs.noise = true;
+  }
+  std::vector<sim::AtmosphereConfig> cases;
+  for (const auto& c : sc.cases) cases.push_back(c.atmosphere);
+  const sim::MoaoSimulator simulator(sc.sim, cases);
+
+  SimulateSummary sum;
+  sum.out = opt.out;
+  sum.cases = sc.cases.size();
+  sum.frames = sc.frames * static_cast<long>(sc.cases.size());
+  sum.screen_size = simulator.screen_size();
+  sum.config_hash = config_hash(sc);
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  sum.threads = opt.threads > 0 ? opt.threads : hw;
+
+  DatasetHeader header;
+  header.frames = sum.frames;
+  header.nslopes = simulator.nslopes();
+  header.nmodes = simulator.nmodes();
+  header.meta = dataset_meta(sc, simulator);
+  DatasetWriter writer(opt.out, header);
+
+  const int ns = simulator.nslopes(), nm = simulator.nmodes();
+  const int stride = ns + nm;
+  const int nwfs = simulator.nwfs();
+  std::vector<float> block(static_cast<std::size_t>(kBlockFrames) * stride);
+  // Per-thread accumulators, reduced in thread order (deterministic).
+  std::vector<Eigen::VectorXd> slope_ss(sum.threads, Eigen::VectorXd::Zero(nwfs));
+  std::vector<double> zern_ss(sum.threads, 0.0);
+  std::vector<sim::Frame> frames(sum.threads);
+  const Progress progress(opt.progress, sum.frames);
+  const double t0 = Progress::now();
+
+  for (long first = 0; first < sum.frames; first += kBlockFrames) {
+    const long count = std::min(kBlockFrames, sum.frames - first);
+    auto work = [&](int t) {
+      const long lo = count * t / sum.threads, hi = count * (t + 1) / sum.threads;
+      sim::Frame& fr = frames[t];
+      for (long k = lo; k < hi; ++k) {
+        const long id = first + k;
+        simulator.simulate(static_cast<std::size_t>(id / sc.frames), sc.seed,
+                           static_cast<std::uint64_t>(id), fr);
+        float* row = block.data() + k * stride;
+        for (int i = 0; i < ns; ++i) row[i] = static_cast<float>(fr.slopes_arcsec(i));
+        for (int i = 0; i < nm; ++i) row[ns + i] = static_cast<float>(fr.zernikes_nm(i));
+        const int per = ns / nwfs;
+        for (int w = 0; w < nwfs; ++w)
+          slope_ss[t](w) += fr.slopes_arcsec.segment(w * per, per).squaredNorm() / per;
+        zern_ss[t] += fr.zernikes_nm.squaredNorm();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < sum.threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto& th : pool) th.join();
+    writer.write(block.data(), count);
+    progress.update(first + count);
+  }
+  progress.done();
+  if (!opt.fits_dir.empty()) write_frame0_fits(sc, simulator, opt.fits_dir);
+  writer.finish();
+  sum.seconds = Progress::now() - t0;
+
+  Eigen::VectorXd ss = Eigen::VectorXd::Zero(nwfs);
+  double zs = 0.0;
+  for (int t = 0; t < sum.threads; ++t) {
+    ss += slope_ss[t];
+    zs += zern_ss[t];
+  }
+  sum.slope_rms_arcsec = (ss / static_cast<double>(sum.frames)).cwiseSqrt();
+  sum.zernike_rms_nm = std::sqrt(zs / static_cast<double>(sum.frames));
+  return sum;
+}
+
+}  // namespace carmen::host

@@ -1,0 +1,122 @@
+// The carmen executable: exit codes, messages, no partial output, determinism across threads.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int code;
+  std::string output;  ///< stdout + stderr
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(CARMEN_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("carmen_cli_" + std::string(::testing::UnitTest::GetInstance()
+                                            ->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, SameSeedSameBytesWhateverTheThreadCount) {
+  const auto a = dir_ / "a.ds", b = dir_ / "b.ds";
+  const std::string cfg = std::string(CARMEN_CONFIG_DIR) + "/sim/atm2.yaml";
+  ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 9 --threads 1 --out " +
+                a.string()).code, 0);
+  ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 9 --threads 2 --out " +
+                b.string()).code, 0);
+  const std::string da = slurp(a), db = slurp(b);
+  EXPECT_GT(da.size(), 300u * 243u * 4u);
+  EXPECT_TRUE(da == db) << "datasets differ between 1 and 2 threads";
+  const auto c = dir_ / "c.ds";
+  ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 10 --threads 2 --out " +
+                c.string()).code, 0);
+  EXPECT_FALSE(slurp(c) == da) << "a different seed gave the same data";
+}
+
+TEST_F(Cli, NoisyDiffractiveRunIsDeterministicToo) {
+  const auto a = dir_ / "a.ds", b = dir_ / "b.ds";
+  ASSERT_EQ(run("simulate --quiet --noise --frames 40 --threads 1 --out " + a.string()).code, 0);
+  ASSERT_EQ(run("simulate --quiet --noise --frames 40 --threads 2 --out " + b.string()).code, 0);
+  EXPECT_TRUE(slurp(a) == slurp(b));
+}
+
+struct BadInput {
+  const char* label;
+  std::string yaml;     ///< written to dir/bad.yaml; empty: use `args` alone
+  std::string args;
+  std::string expect;   ///< must appear in the message
+};
+
+void PrintTo(const BadInput& b, std::ostream* os) { *os << b.label; }
+
+class CliBadInput : public Cli, public ::testing::WithParamInterface<BadInput> {};
+
+TEST_P(CliBadInput, ExitsWithTwoNamesTheKeyAndWritesNothing) {
+  const auto cfg = dir_ / "bad.yaml";
+  const auto out = dir_ / "out.ds";
+  std::string args = GetParam().args;
+  if (!GetParam().yaml.empty()) {
+    std::ofstream(cfg) << GetParam().yaml;
+    args += " --config " + cfg.string();
+  }
+  const RunResult r = run("simulate --out " + out.string() + " " + args);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(GetParam().expect), std::string::npos) << r.output;
+  if (!GetParam().yaml.empty()) {
+    EXPECT_NE(r.output.find("bad.yaml"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+const std::string kAtm = "atmosphere: {r0_m: 0.12, layers: [{altitude_m: 0, fraction: 1}]}\n";
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CliBadInput,
+    ::testing::Values(
+        BadInput{"unknown_key", kAtm + "telescop: {}\n", "", "telescop"},
+        BadInput{"wrong_type", kAtm + "frames: many\n", "", "frames"},
+        BadInput{"negative_r0", "atmosphere: {r0_m: -1, layers: [{altitude_m: 0, fraction: 1}]}\n",
+                 "", "atmosphere.r0_m"},
+        BadInput{"fractions",
+                 "atmosphere: {layers: [{altitude_m: 0, fraction: 0.7}, {altitude_m: 9, "
+                 "fraction: 0.7}]}\n", "", "atmosphere.layers"},
+        BadInput{"missing_config", "", "--config /nonexistent/x.yaml", "/nonexistent/x.yaml"},
+        BadInput{"bad_frames_option", "", "--frames 0", "frames"}),
+    [](const auto& tp) { return std::string(tp.param.label); });
+
+TEST_F(Cli, HelpListsTheSubcommands) {
+  const RunResult r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("simulate"), std::string::npos);
+}
+
+}  // namespace
