@@ -8,7 +8,8 @@ add_library(carmen_sim
   src/zernike.cpp
   src/psf.cpp
   src/simulator.cpp
-  src/fftw_planner.cpp)
+  src/fftw_planner.cpp
+  src/rng.cpp)
 add_library(carmen::sim ALIAS carmen_sim)
 target_include_directories(carmen_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # carmen::codegen is PUBLIC: everything that shares Eigen objects with this library must be

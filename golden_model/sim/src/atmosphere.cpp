@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -130,33 +129,41 @@ PhaseScreenGenerator::PhaseScreenGenerator(const ScreenConfig& cfg) : cfg_(cfg) 
   }
   // Level 1 covers the central (2R+1)^2 cells at df/3; each further level the centre cell of
   // the previous one at a third of its spacing.
-  for (int level = 1; level <= cfg.subharmonic_levels; ++level) {
+  int total_k = 0;
+  for (int level = 1; level <= cfg.subharmonic_levels; ++level)
+    total_k += level == 1 ? 3 * (2 * refined + 1) : 3;
+  ey_re_.resize(m, total_k);
+  ey_im_.resize(m, total_k);
+  ex_re_.resize(total_k, m);
+  ex_im_.resize(total_k, m);
+  for (int level = 1, offset = 0; level <= cfg.subharmonic_levels; ++level) {
     const int k = level == 1 ? 3 * (2 * refined + 1) : 3;
     const double w = df / std::pow(3.0, level);
-    LowLevel lv;
-    lv.amp = Eigen::ArrayXXd::Zero(k, k);
-    lv.ey.resize(m, k);
-    lv.ex.resize(k, m);
     const int c = k / 2;
+    LowLevel lv{Eigen::ArrayXXd::Zero(k, k), offset};
     for (int iy = 0; iy < k; ++iy)
       for (int ix = 0; ix < k; ++ix)
         if (iy != c || ix != c) lv.amp(iy, ix) = amplitude((ix - c) * w, (iy - c) * w, w);
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < m; ++j) {
-        const double pos = (j + 0.5 - 0.5 * m) * cfg.dx_m;
-        lv.ey(j, i) = std::polar(1.0, 2.0 * kPi * (i - c) * w * pos);
-        lv.ex(i, j) = std::polar(1.0, 2.0 * kPi * (i - c) * w * pos);
+        const double arg = 2.0 * kPi * (i - c) * w * (j + 0.5 - 0.5 * m) * cfg.dx_m;
+        ey_re_(j, offset + i) = ex_re_(offset + i, j) = std::cos(arg);
+        ey_im_(j, offset + i) = ex_im_(offset + i, j) = std::sin(arg);
       }
     low_.push_back(std::move(lv));
+    offset += k;
   }
 
   std::lock_guard<std::mutex> lock(detail::fftw_planner_mutex());
   const std::size_t n = static_cast<std::size_t>(m) * m;
   fftw_complex* buf = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * n));
+  fftw_complex* out = static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * n));
   // FFTW_ESTIMATE: the plan is a pure function of the size, so the same seed gives the same
   // bits on every run (FFTW_MEASURE may pick different algorithms, hence different roundings).
-  plan_ = fftw_plan_dft_2d(m, m, buf, buf, FFTW_BACKWARD, FFTW_ESTIMATE);
+  // Out of place: an in-place 2-D transform spends ~5% of a frame in FFTW's copies.
+  plan_ = fftw_plan_dft_2d(m, m, buf, out, FFTW_BACKWARD, FFTW_ESTIMATE);
   fftw_free(buf);
+  fftw_free(out);
   if (plan_ == nullptr) throw std::runtime_error("FFTW could not plan a screen FFT");
 }
 
@@ -168,40 +175,49 @@ PhaseScreenGenerator::~PhaseScreenGenerator() {
 void PhaseScreenGenerator::generate_pair(Rng& rng, Map2D& a, Map2D& b) const {
   const int m = cfg_.size;
   const std::size_t n = static_cast<std::size_t>(m) * m;
-  thread_local FftBuffer buffer;
+  thread_local FftBuffer buffer, result;
   fftw_complex* c = buffer.get(n);
+  fftw_complex* out = result.get(n);
   double* raw = reinterpret_cast<double*>(c);
   rng.fill_normal(raw, 2 * n);
   for (std::size_t k = 0; k < n; ++k) {
     raw[2 * k] *= amp_(k);
     raw[2 * k + 1] *= amp_(k);
   }
-  fftw_execute_dft(static_cast<fftw_plan>(plan_), c, c);
+  fftw_execute_dft(static_cast<fftw_plan>(plan_), c, out);
 
   a.resize(m, m);
   b.resize(m, m);
+  const double* res = reinterpret_cast<const double*>(out);
   for (std::size_t k = 0; k < n; ++k) {
-    a.data()[k] = raw[2 * k];
-    b.data()[k] = raw[2 * k + 1];
+    a.data()[k] = res[2 * k];
+    b.data()[k] = res[2 * k + 1];
   }
-  // Low frequencies: a + i b += sum_{ky,kx} c_{ky,kx} exp(i 2 pi (fy y + fx x)) per level, as
-  // ey (m x K) * C (K x K) * ex (K x m).
+  // Low frequencies: a + i b += sum_{ky,kx} c_{ky,kx} exp(i 2 pi (fy y + fx x)) over all
+  // levels, = ey (m x K) * T with T = blockdiag(C_level) * ex (K x m), in real arithmetic.
+  const Eigen::Index total_k = ex_re_.rows();
+  Eigen::MatrixXd t_re(total_k, m), t_im(total_k, m);
   for (const LowLevel& lv : low_) {
     const Eigen::Index k = lv.amp.rows();
-    CMatrix coef(k, k);
+    Eigen::MatrixXd c_re(k, k), c_im(k, k);
     for (Eigen::Index iy = 0; iy < k; ++iy)
       for (Eigen::Index ix = 0; ix < k; ++ix) {
         double re, im;
         rng.normal_pair(re, im);
-        coef(iy, ix) = std::complex<double>(lv.amp(iy, ix) * re, lv.amp(iy, ix) * im);
+        c_re(iy, ix) = lv.amp(iy, ix) * re;
+        c_im(iy, ix) = lv.amp(iy, ix) * im;
       }
-    const CMatrix low = lv.ey * (coef * lv.ex);
-    for (int iy = 0; iy < m; ++iy)
-      for (int ix = 0; ix < m; ++ix) {
-        a(iy, ix) += low(iy, ix).real();
-        b(iy, ix) += low(iy, ix).imag();
-      }
+    const auto exr = ex_re_.middleRows(lv.offset, k);
+    const auto exi = ex_im_.middleRows(lv.offset, k);
+    t_re.middleRows(lv.offset, k).noalias() = c_re * exr - c_im * exi;
+    t_im.middleRows(lv.offset, k).noalias() = c_re * exi + c_im * exr;
   }
+  // a and b are row-major (iy, ix): as column-major matrices they are the transposes.
+  Eigen::Map<Eigen::MatrixXd> at(a.data(), m, m), bt(b.data(), m, m);
+  at.noalias() += t_re.transpose() * ey_re_.transpose();
+  at.noalias() -= t_im.transpose() * ey_im_.transpose();
+  bt.noalias() += t_im.transpose() * ey_re_.transpose();
+  bt.noalias() += t_re.transpose() * ey_im_.transpose();
 }
 
 }  // namespace carmen::sim

@@ -5,7 +5,6 @@
 // integrated Cn2 has r0_layer = r0 * f^(-3/5).
 #pragma once
 
-#include <complex>
 #include <vector>
 
 #include "carmen/sim/rng.h"
@@ -88,16 +87,17 @@ class PhaseScreenGenerator {
   static constexpr int kRefinedRings = 1;
 
  private:
-  using CMatrix = Eigen::Matrix<std::complex<double>, Eigen::Dynamic, Eigen::Dynamic>;
   /// One level of directly evaluated low frequencies on a K x K frequency grid.
   struct LowLevel {
     Eigen::ArrayXXd amp;  ///< (K x K) sqrt(P) in nm, row = fy index; 0 where not used
-    CMatrix ey;           ///< (size x K) exp(i 2 pi fy_k y_i)
-    CMatrix ex;           ///< (K x size) exp(i 2 pi fx_k x_j)
+    int offset;           ///< first column of this level in ey_ / first row in ex_
   };
   ScreenConfig cfg_;
   Eigen::ArrayXd amp_;  ///< sqrt(P_k) in nm, FFT order, row-major (ky, kx); 0 for refined cells
   std::vector<LowLevel> low_;
+  /// Phasors of all levels side by side: ey = exp(i 2 pi fy_k y_i) (size x sum K, real and
+  /// imaginary parts), ex = exp(i 2 pi fx_k x_j) (sum K x size).
+  Eigen::MatrixXd ey_re_, ey_im_, ex_re_, ex_im_;
   void* plan_ = nullptr;  ///< fftw_plan, kept opaque so fftw3.h stays out of the header
 };
 

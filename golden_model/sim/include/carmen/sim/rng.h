@@ -53,12 +53,9 @@ class Rng {
     return a;  // the second value is discarded: use normal_pair in hot loops
   }
 
-  /// Fill n doubles with standard normals.
-  void fill_normal(double* out, std::size_t n) {
-    std::size_t i = 0;
-    for (; i + 1 < n; i += 2) normal_pair(out[i], out[i + 1]);
-    if (i < n) out[i] = normal();
-  }
+  /// Fill n doubles with standard normals: Box-Muller on blocks of uniforms, with vectorised
+  /// log and sin/cos (the screens need ~10^5 normals a frame). Same stream, same values.
+  void fill_normal(double* out, std::size_t n);
 
   /// Poisson deviate of mean `mean` (>= 0). Multiplication method below 30 (exact), and the
   /// PTRS transformed rejection of Hoermann (1993) above, which is exact too.
