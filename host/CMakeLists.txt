@@ -36,3 +36,8 @@ target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"
   CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 add_dependencies(test_host carmen)
+
+# Benchmarks (not tests: throughput figures never gate a test run on a noisy machine).
+add_executable(bench_sim bench/bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE carmen::host benchmark::benchmark carmen::warnings)
+target_compile_definitions(bench_sim PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -19,7 +19,8 @@ struct NollCase {
 };
 
 // Noll 1976, Table IV (J <= 21); J = 28 from his asymptotic 0.2944 J^(-sqrt(3)/2) corrected
-// by its 1.4% excess at J = 21, as quoted in the issue (0.0162).
+// by its 1.4% excess at J = 21, as quoted in the issue (0.0162). All five are checked against
+// the integral of the spectrum below.
 const std::vector<NollCase> kNoll = {
     {3, 0.134, 0.10}, {6, 0.0648, 0.05}, {10, 0.0401, 0.05}, {21, 0.0208, 0.05},
     {28, 0.0162, 0.05}};
@@ -39,27 +40,30 @@ double noll_delta_exact(int jmax) {
     const double x = kPi * f;
     for (int j = 2; j <= jmax; ++j) {
       const int n = radial_order(j);
-      const double q = x < 1e-8 ? 0.0 : 2.0 * std::cyl_bessel_j(n + 1.0, x) / x;
+      // No cut-off at small x: setting q = 0 there leaves the piston filter's x^2/4 without
+      // the tilt terms that cancel it, and the Kolmogorov f^(-11/3) turns that into +0.0015.
+      const double q = 2.0 * std::cyl_bessel_j(n + 1.0, x) / x;
       h -= (n + 1.0) * q * q;
     }
     return h;
   });
 }
 
-TEST(Noll, SpectrumIntegralsAgreeWithIndependentForms) {
-  // Delta_1 = 0.5 <D(|r1 - r2|)> over pairs of pupil points = 3.4419 E[d^(5/3)], d the distance
-  // of two random points of a unit disc, E = 0.29995 (numerical quadrature of the disc-distance
-  // density, and a 2e7-pair Monte Carlo): 1.0324. Noll's Table IV prints 1.0299, and its
-  // Delta_J sit 1.6% (J = 3) to 8.4% (J = 28) below this integral, while his per-mode
-  // variances (Delta_1 - Delta_2 = 0.448, Delta_3 - Delta_4 = 0.0232) agree with it. The
-  // simulation follows the table (see docs/physics.md); the cause of the gap is open.
+TEST(Noll, TableAgreesWithTheSpectrumIntegral) {
+  // Delta_1 cross-check: 0.5 <D(|r1 - r2|)> over pairs of pupil points = 3.4419 E[d^(5/3)],
+  // d the distance of two random points of a unit disc, E = 0.29995 (quadrature of the
+  // disc-distance density, and a 2e7-pair Monte Carlo): 1.0324. Noll prints 1.0299 (0.24% low);
+  // his Delta_J for J >= 3 agree with the integral to 0.5%, his mode variances too.
   EXPECT_NEAR(noll_delta_exact(1), 1.0324, 1e-3);
   EXPECT_NEAR(noll_delta_exact(1) - noll_delta_exact(2), 0.448, 1e-3);
   EXPECT_NEAR(noll_delta_exact(3) - noll_delta_exact(4), 0.0232, 2e-4);
-  for (const auto& c : kNoll)
+  for (const auto& c : kNoll) {
+    const double exact = noll_delta_exact(c.j);
     theory::record("noll_exact_" + std::to_string(c.j),
-                   "Delta_" + std::to_string(c.j) + ": Noll's table against the exact integral",
-                   "rad^2", noll_delta_exact(c.j), c.delta, 0.0, 0.0);
+                   "Delta_" + std::to_string(c.j) + ": Noll's table against the spectrum integral",
+                   "rad^2", exact, c.delta, 0.0, 0.01);
+    EXPECT_NEAR(c.delta / exact, 1.0, 0.01) << "J = " << c.j;
+  }
 }
 
 TEST(Noll, ResidualVariancesOfSimulatedScreens) {
@@ -107,9 +111,6 @@ TEST(Noll, ResidualVariancesOfSimulatedScreens) {
   for (std::size_t ic = 0; ic < kNoll.size(); ++ic) {
     const double mean = sum[ic] / cnt;
     const double err = std::sqrt((sum2[ic] / cnt - mean * mean) / (cnt - 1.0));
-    theory::record("noll_sim_exact_" + std::to_string(kNoll[ic].j),
-                   "Delta_" + std::to_string(kNoll[ic].j) + " simulated, against the exact integral",
-                   "rad^2", noll_delta_exact(kNoll[ic].j), mean, err, 0.0);
     theory::record("noll_" + std::to_string(kNoll[ic].j),
                    "Noll residual Delta_" + std::to_string(kNoll[ic].j) + " / (D/r0)^(5/3)",
                    "rad^2", kNoll[ic].delta, mean, err, kNoll[ic].tolerance);

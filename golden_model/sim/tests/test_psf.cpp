@@ -14,6 +14,7 @@
 #include "carmen/sim/pupil.h"
 #include "carmen/sim/rng.h"
 #include "carmen/sim/zernike.h"
+#include "theory.h"
 
 namespace carmen::sim {
 namespace {
@@ -163,8 +164,12 @@ TEST_P(PsfAiryTest, FwhmAndE50MatchBesselTheoryWithinTwoPercent) {
   const double e50d = m.e50d_arcsec / ld;
   const double fwhm_theory = airy_fwhm_lambda_over_d();
   const double e50d_theory = airy_e50d_lambda_over_d();
-  RecordProperty("fwhm_lambda_over_d", std::to_string(fwhm));
-  RecordProperty("e50d_lambda_over_d", std::to_string(e50d));
+  const std::string tag = "n" + std::to_string(pupil.n()) + "_pad" + std::to_string(s.padding);
+  theory::record("airy_fwhm_" + tag, "Airy FWHM, n = " + std::to_string(pupil.n()) +
+                 ", padding " + std::to_string(s.padding), "lambda/D", fwhm_theory, fwhm, 0.0, 0.02);
+  theory::record("airy_e50d_" + tag, "Airy 50% encircled-energy diameter, n = " +
+                 std::to_string(pupil.n()) + ", padding " + std::to_string(s.padding),
+                 "lambda/D", e50d_theory, e50d, 0.0, 0.02);
   EXPECT_NEAR(m.strehl, 1.0, 1e-12);
   EXPECT_NEAR(fwhm / fwhm_theory, 1.0, 0.02) << "FWHM " << fwhm << " lambda/D";
   EXPECT_NEAR(e50d / e50d_theory, 1.0, 0.02) << "E50 diameter " << e50d << " lambda/D";
@@ -276,9 +281,10 @@ TEST_P(PsfMarechalTest, SmallAberrationStrehlMatchesMarechal) {
   const double marechal = std::exp(-sigma * sigma);
   const double tolerance =
       std::abs(kurtosis - 3.0) * std::pow(sigma, 4) / 12.0 + std::pow(sigma, 6);
-  RecordProperty("strehl", std::to_string(strehl));
-  RecordProperty("marechal", std::to_string(marechal));
-  RecordProperty("kurtosis", std::to_string(kurtosis));
+  theory::record("marechal_" + std::to_string(static_cast<int>(target_rms_nm)),
+                 "Strehl at 1650 nm for " + std::to_string(static_cast<int>(target_rms_nm)) +
+                     " nm rms against exp(-sigma^2)",
+                 "", marechal, strehl, 0.0, tolerance / marechal);
   EXPECT_NEAR(sigma_nm, target_rms_nm, 1e-9);
   EXPECT_NEAR(strehl, marechal, tolerance) << "sigma " << sigma << " rad, kurtosis " << kurtosis;
   const double fourth_order = marechal + (kurtosis - 3.0) * std::pow(sigma, 4) / 12.0;

@@ -27,6 +27,7 @@
 
 #include "carmen/sim/shwfs.h"
 #include "carmen/sim/shwfs_diffractive.h"
+#include "theory.h"
 
 namespace carmen::sim {
 namespace {
@@ -429,6 +430,13 @@ TEST_P(DiffractiveWfsNoise, CentroidVarianceMatchesThomas) {
        ", second order " + std::to_string(theory2_px2) + ", ratio " +
        std::to_string(measured / theory2_px2) + ", MC rel. error " +
        std::to_string(std::sqrt(2.0 / static_cast<double>(cx.size()))));
+  const double mc = measured * std::sqrt(2.0 / static_cast<double>(cx.size()));
+  theory::record(std::string("centroid_noise_") + nc.name,
+                 std::string("CoG noise variance (first-order Thomas formula), ") + nc.name, "px^2",
+                 theory_px2, measured, mc, 0.10);
+  theory::record(std::string("centroid_noise2_") + nc.name,
+                 std::string("CoG noise variance (with second-order term), ") + nc.name, "px^2",
+                 theory2_px2, measured, mc, 0.03);
   EXPECT_NEAR(measured / theory_px2, 1.0, 0.10);
   EXPECT_NEAR(measured / theory2_px2, 1.0, 0.03);
 }
@@ -469,6 +477,9 @@ TEST(DiffractiveWfs, ReadNoiseOnFixedImageMatchesThomas) {
   const double measured = sample_variance(c);
   info("read noise on fixed image: var measured " + std::to_string(measured) + " px^2, theory " +
        std::to_string(theory) + ", ratio " + std::to_string(measured / theory));
+  theory::record("centroid_read_noise_fixed_image",
+                 "CoG read-noise variance, fixed image, 100 photons, 0.2 e-", "px^2", theory,
+                 measured, measured * std::sqrt(2.0 / static_cast<double>(c.size())), 0.05);
   EXPECT_NEAR(measured / theory, 1.0, 0.05);
 }
 
