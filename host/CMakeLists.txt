@@ -30,7 +30,7 @@ target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
 target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
 carmen_add_gtest(test_host
-  SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp
+  SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

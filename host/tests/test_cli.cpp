@@ -113,6 +113,28 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"bad_frames_option", "", "--frames 0", "frames"}),
     [](const auto& tp) { return std::string(tp.param.label); });
 
+TEST_F(Cli, FitsOutputHoldsScreensOpdAndPsf) {
+  const auto out = dir_ / "d.ds";
+  const auto fits = dir_ / "fits";
+  const RunResult r = run("simulate --quiet --frames 3 --out " + out.string() + " --fits " +
+                          fits.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"screen_layer0.fits", "screen_layer3.fits", "target_opd.fits",
+                        "psf_frame0.fits"})
+    EXPECT_TRUE(fs::exists(fits / f)) << f;
+}
+
+TEST_F(Cli, SummaryAndInfoDescribeTheDataset) {
+  const auto out = dir_ / "d.ds";
+  const RunResult r = run("simulate --frames 20 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("slope rms"), std::string::npos) << r.output;
+  const RunResult i = run("info " + out.string());
+  ASSERT_EQ(i.code, 0);
+  EXPECT_NE(i.output.find("\"nslopes\": 216"), std::string::npos) << i.output;
+  EXPECT_NE(i.output.find("\"nmodes\": 27"), std::string::npos);
+}
+
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = run("--help");
   EXPECT_EQ(r.code, 0);
