@@ -53,7 +53,11 @@ raise `screens.subharmonic_levels` for Kolmogorov work.
 **Geometric slopes.** The estimator is the difference of the mean of the last and the first
 sample column of a subaperture over (p-1) dx; its theory is the 2-D integral of the PSD times
 the estimator's exact transfer function, either over all frequencies (a continuous atmosphere)
-or over the band the screens carry.
+or over the band the screens carry. It is 6% above the G-tilt of the continuous 0.6 m square
+(the "ideal G-tilt" row): differencing sample columns (p-1) dx apart, rather than the edges of
+the square, passes slightly more of the high frequencies. Reconstructors are calibrated and
+trained on the same estimator, so it is consistent throughout; the diffractive model measures
+the intensity centroid instead.
 
 **Centroid noise.** Plain centre of gravity (threshold 0) on a diffraction-limited spot, 100
 photons per subaperture: photon noise var = m2 / N and read noise var = sigma_e^2 sum x^2 / N^2

@@ -241,7 +241,8 @@ sim::LayerConfig read_layer(Section s) {
   return l;
 }
 
-std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenario_name) {
+std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenario_name,
+                                            std::optional<AltitudeSweep>& sweep) {
   sim::AtmosphereConfig base;
   base.r0_m = s.positive("r0_m", base.r0_m);
   base.L0_m = s.positive("L0_m", base.L0_m);
@@ -267,6 +268,7 @@ std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenar
     const long count = w.integer_at_least("count", 2, 2);
     if (h0 < 0.0 || h1 < h0) w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
     w.finish();
+    sweep = AltitudeSweep{h0, h1, count};
     for (long i = 0; i < count; ++i) {
       AtmosphereCase c;
       const double h = h0 + (h1 - h0) * static_cast<double>(i) / static_cast<double>(count - 1);
@@ -307,7 +309,7 @@ Scenario read_scenario(Section top, const std::string& origin, const std::string
     sc.psf.padding = static_cast<int>(s.integer_at_least("padding", sc.psf.padding, 2));
     s.finish();
   }
-  sc.cases = read_atmosphere(top.child("atmosphere"), sc.name);
+  sc.cases = read_atmosphere(top.child("atmosphere"), sc.name, sc.sweep);
   top.finish();
   // Physics-level checks of the assembled system (geometry, WFS sampling) by construction.
   try {
@@ -360,7 +362,7 @@ nlohmann::json to_json(const Scenario& s) {
   json j;
   j["name"] = s.name;
   j["seed"] = s.seed;
-  j["frames_per_case"] = s.frames;
+  j["frames"] = s.frames;
   j["telescope"] = {{"diameter_m", t.diameter_m}, {"obscuration", t.obscuration},
                     {"nsub", t.nsub}, {"pixels_per_subap", t.pixels_per_subap},
                     {"valid_fraction", t.valid_fraction}};
@@ -380,17 +382,21 @@ nlohmann::json to_json(const Scenario& s) {
   j["screens"] = {{"subharmonic_levels", s.sim.subharmonic_levels},
                   {"min_size_d", s.sim.screen_min_size_d}};
   j["psf"] = {{"wavelength_nm", s.psf.wavelength_nm}, {"padding", s.psf.padding}};
-  json cases = json::array();
-  for (const auto& c : s.cases) {
+  const auto& atm = s.cases.at(0).atmosphere;
+  json a = {{"r0_m", atm.r0_m}, {"L0_m", atm.L0_m}};
+  if (s.sweep) {
+    a["single_layer_sweep"] = {{"altitude_start_m", s.sweep->start_m},
+                               {"altitude_stop_m", s.sweep->stop_m},
+                               {"count", s.sweep->count}};
+  } else {
     json layers = json::array();
-    for (const auto& l : c.atmosphere.layers)
+    for (const auto& l : atm.layers)
       layers.push_back({{"altitude_m", l.altitude_m}, {"fraction", l.fraction},
                         {"wind_speed_mps", l.wind_speed_mps},
                         {"wind_direction_deg", l.wind_direction_deg}});
-    cases.push_back({{"name", c.name}, {"r0_m", c.atmosphere.r0_m}, {"L0_m", c.atmosphere.L0_m},
-                     {"layers", layers}});
+    a["layers"] = layers;
   }
-  j["cases"] = cases;
+  j["atmosphere"] = a;
   return j;
 }
 

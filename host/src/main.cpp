@@ -39,9 +39,9 @@ int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions&
   return 0;
 }
 
-int cmd_info(const std::string& path) {
+int cmd_info(const std::string& path, bool scenario_only) {
   const auto h = carmen::host::read_dataset_header(path);
-  std::cout << h.meta.dump(2) << "\n";
+  std::cout << (scenario_only ? h.meta.at("scenario") : h.meta).dump(2) << "\n";
   return 0;
 }
 
@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
   std::string info_path;
   CLI::App* info = app.add_subcommand("info", "print a dataset's header");
   info->add_option("file", info_path, "dataset file")->required()->check(CLI::ExistingFile);
+  bool info_scenario = false;
+  info->add_flag("--scenario", info_scenario,
+                 "print only the resolved scenario: a config that re-creates the dataset "
+                 "byte for byte with `carmen simulate --config`");
 
   try {
     app.parse(argc, argv);
@@ -97,7 +101,7 @@ int main(int argc, char** argv) {
       if (*seed_opt) sim_opt.seed = seed;
       return cmd_simulate(config, sim_opt, quiet);
     }
-    if (*info) return cmd_info(info_path);
+    if (*info) return cmd_info(info_path, info_scenario);
   } catch (const carmen::host::ConfigError& e) {
     std::fprintf(stderr, "carmen: configuration error: %s\n", e.what());
     return kExitBadInput;

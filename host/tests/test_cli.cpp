@@ -61,6 +61,18 @@ TEST_F(Cli, SameSeedSameBytesWhateverTheThreadCount) {
   EXPECT_FALSE(slurp(c) == da) << "a different seed gave the same data";
 }
 
+TEST_F(Cli, StoredScenarioRecreatesTheDatasetByteForByte) {
+  const auto a = dir_ / "a.ds", b = dir_ / "b.ds", cfg = dir_ / "scenario.yaml";
+  ASSERT_EQ(run("simulate --quiet --config " + std::string(CARMEN_CONFIG_DIR) +
+                "/sim/atm3.yaml --frames 50 --seed 77 --out " + a.string()).code, 0);
+  const RunResult info = run("info --scenario " + a.string());
+  ASSERT_EQ(info.code, 0);
+  std::ofstream(cfg) << info.output;
+  ASSERT_EQ(run("simulate --quiet --config " + cfg.string() + " --out " + b.string()).code, 0)
+      << info.output;
+  EXPECT_TRUE(slurp(a) == slurp(b));
+}
+
 TEST_F(Cli, NoisyDiffractiveRunIsDeterministicToo) {
   const auto a = dir_ / "a.ds", b = dir_ / "b.ds";
   ASSERT_EQ(run("simulate --quiet --noise --frames 40 --threads 1 --out " + a.string()).code, 0);

@@ -31,8 +31,11 @@ TEST(GeometricWfs, PureTiltGivesItsAngleInEverySubaperture) {
 /// and first sample columns over (p-1) dx":
 ///   |H(fx, fy)|^2 = (2 sin(pi fx L) / L)^2 [sin(p pi fy dx) / (p sin(pi fy dx))]^2, L=(p-1)dx.
 /// Integrated in polar coordinates up to f_max (band-limited screens: the Nyquist square).
-double slope_variance_theory(double r0, double L0, int p, double dx, bool band_limited) {
-  const double len = (p - 1) * dx;
+/// `ideal`: instead, the true mean gradient over the d = p dx square (G-tilt),
+///   |H|^2 = (2 sin(pi fx d) / d)^2 sinc^2(fy d).
+double slope_variance_theory(double r0, double L0, int p, double dx, bool band_limited,
+                             bool ideal = false) {
+  const double len = ideal ? p * dx : (p - 1) * dx;
   const double fn = 0.5 / dx;
   const double nm_per_rad = kR0WavelengthNm / (2.0 * kPi);
   const double to_arcsec = 1e-9 * kRadToArcsec * nm_per_rad;
@@ -45,7 +48,7 @@ double slope_variance_theory(double r0, double L0, int p, double dx, bool band_l
       const double fx = f * c, fy = f * s;
       if (band_limited && (std::fabs(fx) > fn || std::fabs(fy) > fn)) return 0.0;
       const double hx = 2.0 * std::sin(kPi * fx * len) / len;
-      const double den = p * std::sin(kPi * fy * dx);
+      const double den = ideal ? p * kPi * fy * dx : p * std::sin(kPi * fy * dx);
       const double hy = std::fabs(den) < 1e-12 ? 1.0 : std::sin(p * kPi * fy * dx) / den;
       return von_karman_psd(f, r0, L0) * hx * hx * hy * hy * f;
     }, 200) * 2.0 * kPi / nang;
@@ -90,6 +93,11 @@ TEST(GeometricWfs, SlopeVarianceMatchesVonKarmanTiltTheory) {
                  "arcsec^2", th_band, mean, err, 3.0 * err / th_band + 0.005);
   theory::record("slope_variance_full", "geometric slope variance, continuous atmosphere",
                  "arcsec^2", th_full, mean, err, 0.05);
+  // For reference: the G-tilt of the continuous 0.6 m square, which our point-sampled
+  // estimator approximates (its difference is the estimator's, not the screens').
+  const double th_gtilt = slope_variance_theory(0.12, 30.0, p, pupil.dx_m(), false, true);
+  theory::record("slope_variance_gtilt", "ideal G-tilt of the 0.6 m square (not our estimator)",
+                 "arcsec^2", th_gtilt, mean, err, 0.0);
   EXPECT_LT(err / th_band, 0.015);
   EXPECT_NEAR(mean / th_band, 1.0, 3.0 * err / th_band + 0.005) << "MC error " << err;
   EXPECT_NEAR(mean / th_full, 1.0, 0.05) << "band " << th_band << " full " << th_full;

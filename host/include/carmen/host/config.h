@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,13 @@ struct AtmosphereCase {
   sim::AtmosphereConfig atmosphere;
 };
 
+/// One layer placed at `count` altitudes evenly spaced over [start_m, stop_m]: one case each.
+struct AltitudeSweep {
+  double start_m = 0.0;
+  double stop_m = 0.0;
+  long count = 0;
+};
+
 struct Scenario {
   std::string name;
   std::string source;             ///< file it was read from ("<embedded default>" otherwise)
@@ -37,6 +45,7 @@ struct Scenario {
   sim::SimConfig sim;
   sim::PsfConfig psf;
   std::vector<AtmosphereCase> cases;
+  std::optional<AltitudeSweep> sweep;  ///< set when the cases come from single_layer_sweep
 };
 
 /// Reads and validates a scenario file. Throws ConfigError.
@@ -48,7 +57,8 @@ Scenario load_scenario_text(const std::string& yaml, const std::string& origin,
 Scenario default_scenario();
 const std::string& default_scenario_text();
 
-/// The fully resolved scenario as canonical JSON (what a dataset stores to be re-created).
+/// The fully resolved scenario as canonical JSON in the scenario schema itself (JSON is YAML):
+/// what a dataset stores, and what `carmen info --scenario` prints to re-create it.
 nlohmann::json to_json(const Scenario& s);
 /// FNV-1a 64-bit hash of the canonical JSON dump, as 16 hex digits.
 std::string config_hash(const Scenario& s);
