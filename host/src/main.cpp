@@ -32,7 +32,9 @@ int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions&
                   (sc.sim.telescope.nsub * sc.sim.telescope.pixels_per_subap));
   for (int w = 0; w < s.slope_rms_arcsec.size(); ++w)
     std::printf("  WFS %d slope rms  %.4f arcsec\n", w, s.slope_rms_arcsec(w));
-  std::printf("  on-axis modes 2-28 rms %.1f nm\n", s.zernike_rms_nm);
+  std::printf("  on-axis WFE      %.1f nm rms uncorrected (von Karman theory %.1f nm%s)\n",
+              s.wfe_nm, s.wfe_theory_nm, s.cases > 1 ? " for case 1" : "");
+  std::printf("  on-axis modes 2-28 rms %.1f nm (the rest is fitting error)\n", s.zernike_rms_nm);
   std::printf("  time             %.2f s on %d thread(s), %.0f frames/s\n", s.seconds, s.threads,
               static_cast<double>(s.frames) / s.seconds);
   std::printf("  wrote            %s (config hash %s)\n", s.out.c_str(), s.config_hash.c_str());

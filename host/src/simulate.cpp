@@ -136,7 +136,7 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   std::vector<float> block(static_cast<std::size_t>(kBlockFrames) * stride);
   // Per-thread accumulators, reduced in thread order (deterministic).
   std::vector<Eigen::VectorXd> slope_ss(sum.threads, Eigen::VectorXd::Zero(nwfs));
-  std::vector<double> zern_ss(sum.threads, 0.0);
+  std::vector<double> zern_ss(sum.threads, 0.0), wfe_ss(sum.threads, 0.0);
   std::vector<sim::Frame> frames(sum.threads);
   const Progress progress(opt.progress, sum.frames);
   const double t0 = Progress::now();
@@ -157,6 +157,7 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
         for (int w = 0; w < nwfs; ++w)
           slope_ss[t](w) += fr.slopes_arcsec.segment(w * per, per).squaredNorm() / per;
         zern_ss[t] += fr.zernikes_nm.squaredNorm();
+        wfe_ss[t] += fr.target_wfe_nm2;
       }
     };
     std::vector<std::thread> pool;
@@ -172,11 +173,18 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   sum.seconds = Progress::now() - t0;
 
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(nwfs);
-  double zs = 0.0;
+  double zs = 0.0, ws = 0.0;
   for (int t = 0; t < sum.threads; ++t) {
     ss += slope_ss[t];
     zs += zern_ss[t];
+    ws += wfe_ss[t];
   }
+  sum.wfe_nm = std::sqrt(ws / static_cast<double>(sum.frames));
+  const auto& atm0 = sc.cases[0].atmosphere;
+  sum.wfe_theory_nm = std::sqrt(sim::von_karman_pupil_variance(sc.sim.telescope.diameter_m,
+                                                               sc.sim.telescope.obscuration,
+                                                               atm0.r0_m, atm0.L0_m)) *
+                      sim::kR0WavelengthNm / (2.0 * sim::kPi);
   sum.slope_rms_arcsec = (ss / static_cast<double>(sum.frames)).cwiseSqrt();
   sum.zernike_rms_nm = std::sqrt(zs / static_cast<double>(sum.frames));
   return sum;

@@ -91,6 +91,29 @@ double von_karman_structure_function(double r_m, double r0_m, double L0_m) {
   return 2.0 * (von_karman_variance(r0_m, L0_m) - cov);
 }
 
+double von_karman_pupil_variance(double d_m, double eps, double r0_m, double L0_m) {
+  // Midpoint rule in log f over [1e-9, 1e3] / D, 400 points per decade; below x = pi D f =
+  // 1e-3 the filter is its series (1 + eps^2) x^2 / 4 (1 - A^2 cancels in double there).
+  auto airy = [](double x) { return 2.0 * std::cyl_bessel_j(1.0, x) / x; };
+  const double lo = std::log(1e-9 / d_m), hi = std::log(1e3 / d_m);
+  const int steps = 12 * 400;
+  const double h = (hi - lo) / steps;
+  double sum = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    const double f = std::exp(lo + (i + 0.5) * h);
+    const double x = kPi * d_m * f;
+    double filter;
+    if (x < 1e-3) {
+      filter = (1.0 + eps * eps) * x * x / 4.0;
+    } else {
+      const double a = (airy(x) - eps * eps * (eps > 0.0 ? airy(eps * x) : 0.0)) / (1.0 - eps * eps);
+      filter = 1.0 - a * a;
+    }
+    sum += von_karman_psd(f, r0_m, L0_m) * filter * 2.0 * kPi * f * f * h;
+  }
+  return sum;
+}
+
 int fft_friendly_size(int n) {
   for (int m = std::max(n, 1);; ++m) {
     int r = m;

@@ -99,7 +99,9 @@ void MoaoSimulator::simulate(std::size_t icase, std::uint64_t seed, std::uint64_
   frame.target_opd_nm.setZero(n, n);
   for (std::size_t l = 0; l < nl; ++l)
     cd.target_proj[l].accumulate(frame.screens[l], cd.scale[l], frame.target_opd_nm);
-  frame.zernikes_nm = zernike_->fit(frame.target_opd_nm);
+  const Eigen::VectorXd pupil_opd = zernike_->gather(frame.target_opd_nm);
+  frame.zernikes_nm = zernike_->fit_gathered(pupil_opd);
+  frame.target_wfe_nm2 = (pupil_opd.array() - pupil_opd.mean()).square().mean();
 }
 
 }  // namespace carmen::sim

@@ -119,6 +119,7 @@ TEST(Atmosphere, PistonRemovedPupilVarianceMatchesFilteredSpectrum) {
   const double err = std::sqrt((s2 / cnt - mean * mean) / (cnt - 1.0));
   const double th =
       theory::filtered_variance(r0, L0, [&](double f) { return theory::piston_filter(f, d, eps); });
+  EXPECT_NEAR(von_karman_pupil_variance(d, eps, r0, L0) / th, 1.0, 1e-4);
   theory::record("piston_removed_variance", "piston-removed phase variance, annular pupil",
                  "rad^2", th, mean, err, 0.05);
   EXPECT_LT(err / th, 0.02);

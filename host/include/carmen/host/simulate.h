@@ -29,6 +29,8 @@ struct SimulateSummary {
   double seconds = 0.0;
   Eigen::VectorXd slope_rms_arcsec;  ///< per WFS, over both axes and all frames
   double zernike_rms_nm = 0.0;       ///< sqrt(mean sum of squares of modes 2..28)
+  double wfe_nm = 0.0;               ///< rms piston-removed on-axis OPD (uncorrected WFE)
+  double wfe_theory_nm = 0.0;        ///< von Karman theory of it (first case)
   std::string config_hash;
 };
 

@@ -43,6 +43,11 @@ double von_karman_structure_function(double r_m, double r0_m, double L0_m);
 /// Phase variance at 500 nm (rad^2), 0.0863 (L0/r0)^(5/3) in the closed form (finite for L0).
 double von_karman_variance(double r0_m, double L0_m);
 
+/// Piston-removed phase variance over an annular pupil (outer diameter D, obscuration eps),
+/// rad^2 at 500 nm: int PSD(f) [1 - A(f)^2] 2 pi f df, A the annulus' normalised Fourier
+/// transform. The uncorrected WFE of a layer stack is its square root (times 500 nm / 2 pi).
+double von_karman_pupil_variance(double d_m, double eps, double r0_m, double L0_m);
+
 struct ScreenConfig {
   int size = 128;               ///< FFT size (samples across the square screen)
   double dx_m = 0.075;          ///< sample pitch

@@ -40,7 +40,9 @@ struct SimConfig {
 struct Frame {
   Eigen::VectorXd slopes_arcsec;  ///< nwfs * 2 * nsa, in the order of shwfs.h
   Eigen::VectorXd zernikes_nm;    ///< modes 2..jmax of the target OPD
-  Map2D target_opd_nm;            ///< the target's OPD (n x n, 0 outside the pupil not implied)
+  Map2D target_opd_nm;            ///< the target's OPD (n x n; values outside the pupil are
+                                  ///< the screens', not zero: multiply by the mask)
+  double target_wfe_nm2 = 0.0;    ///< piston-removed variance of the target OPD over the pupil
   std::vector<Map2D> screens;     ///< scratch: one per layer
   Map2D opd;                      ///< scratch
 };
