@@ -45,7 +45,7 @@ TEST(Atmosphere, ScreenStructureFunctionFollowsVonKarman) {
   sc.L0_m = 30.0;
   const PhaseScreenGenerator gen(sc);
   const std::vector<int> lags = {3, 5, 10, 20, 35, 50};  // 0.12 .. 2.0 m
-  std::vector<double> sum(lags.size(), 0.0), sum2(lags.size(), 0.0);
+  std::vector<theory::Sample> d_r(lags.size());
   Rng rng(42, 0);
   Map2D a, b;
   const int npairs = 500;
@@ -60,16 +60,13 @@ TEST(Atmosphere, ScreenStructureFunctionFollowsVonKarman) {
         const double dyv = ((s->block(lag, 0, m, sc.size) - s->block(0, 0, m, sc.size)).square())
                                .mean();
         const double d = 0.5 * (dxv + dyv) / (kNmPerRad * kNmPerRad);
-        sum[il] += d;
-        sum2[il] += d * d;
+        d_r[il].add(d);
       }
     }
   }
-  const double n = 2.0 * npairs;
   for (std::size_t il = 0; il < lags.size(); ++il) {
     const double r = lags[il] * sc.dx_m;
-    const double mean = sum[il] / n;
-    const double err = std::sqrt((sum2[il] / n - mean * mean) / (n - 1.0));
+    const double mean = d_r[il].mean(), err = d_r[il].error();
     const double th = von_karman_structure_function(r, sc.r0_m, sc.L0_m);
     theory::record("structure_function_" + std::to_string(lags[il]), "von Karman D(r) at r = " +
                    std::to_string(r).substr(0, 4) + " m (r0 0.12 m, L0 30 m)", "rad^2", th,
@@ -101,7 +98,7 @@ TEST(Atmosphere, PistonRemovedPupilVarianceMatchesFilteredSpectrum) {
   const double npix = mask.sum();
   Rng rng(5, 0);
   Map2D a, b;
-  double s = 0.0, s2 = 0.0;
+  theory::Sample sample;
   const int npairs = 1500;
   const int off = (sc.size - n) / 2;
   for (int k = 0; k < npairs; ++k) {
@@ -110,13 +107,10 @@ TEST(Atmosphere, PistonRemovedPupilVarianceMatchesFilteredSpectrum) {
       const Map2D p = scr->block(off, off, n, n) / kNmPerRad;
       const double mean = (p * mask).sum() / npix;
       const double var = ((p - mean).square() * mask).sum() / npix;
-      s += var;
-      s2 += var * var;
+      sample.add(var);
     }
   }
-  const double cnt = 2.0 * npairs;
-  const double mean = s / cnt;
-  const double err = std::sqrt((s2 / cnt - mean * mean) / (cnt - 1.0));
+  const double mean = sample.mean(), err = sample.error();
   const double th =
       theory::filtered_variance(r0, L0, [&](double f) { return theory::piston_filter(f, d, eps); });
   EXPECT_NEAR(von_karman_pupil_variance(d, eps, r0, L0) / th, 1.0, 1e-4);

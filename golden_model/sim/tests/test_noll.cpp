@@ -91,7 +91,7 @@ TEST(Noll, ResidualVariancesOfSimulatedScreens) {
   const double scale = std::pow(tc.diameter_m / r0, 5.0 / 3.0);
   const int n = pupil.n(), off = (sc.size - n) / 2;
   const double npix = pupil.mask().sum();
-  std::vector<double> sum(kNoll.size(), 0.0), sum2(kNoll.size(), 0.0);
+  std::vector<theory::Sample> delta(kNoll.size());
   Rng rng(2012, 0);
   Map2D a, b;
   const int npairs = 500;
@@ -102,15 +102,12 @@ TEST(Noll, ResidualVariancesOfSimulatedScreens) {
       for (std::size_t ic = 0; ic < kNoll.size(); ++ic) {
         const Map2D res = bases[ic].residual(phase, bases[ic].fit(phase));
         const double v = (res.square() * pupil.mask()).sum() / npix / scale;
-        sum[ic] += v;
-        sum2[ic] += v * v;
+        delta[ic].add(v);
       }
     }
   }
-  const double cnt = 2.0 * npairs;
   for (std::size_t ic = 0; ic < kNoll.size(); ++ic) {
-    const double mean = sum[ic] / cnt;
-    const double err = std::sqrt((sum2[ic] / cnt - mean * mean) / (cnt - 1.0));
+    const double mean = delta[ic].mean(), err = delta[ic].error();
     theory::record("noll_" + std::to_string(kNoll[ic].j),
                    "Noll residual Delta_" + std::to_string(kNoll[ic].j) + " / (D/r0)^(5/3)",
                    "rad^2", kNoll[ic].delta, mean, err, kNoll[ic].tolerance);

@@ -72,20 +72,17 @@ TEST(GeometricWfs, SlopeVarianceMatchesVonKarmanTiltTheory) {
   Rng rng(11, 0);
   Map2D a, b;
   Eigen::VectorXd s(wfs.nslopes());
-  double sum = 0.0, sum2 = 0.0;
+  theory::Sample sample;
   const int npairs = 500;
   for (int k = 0; k < npairs; ++k) {
     gen.generate_pair(rng, a, b);
     for (const Map2D* scr : {&a, &b}) {
       wfs.measure(scr->block(off, off, n, n), s);
       const double v = s.squaredNorm() / static_cast<double>(s.size());
-      sum += v;
-      sum2 += v * v;
+      sample.add(v);
     }
   }
-  const double cnt = 2.0 * npairs;
-  const double mean = sum / cnt;
-  const double err = std::sqrt((sum2 / cnt - mean * mean) / (cnt - 1.0));
+  const double mean = sample.mean(), err = sample.error();
   const int p = pupil.config().pixels_per_subap;
   const double th_band = slope_variance_theory(0.12, 30.0, p, pupil.dx_m(), true);
   const double th_full = slope_variance_theory(0.12, 30.0, p, pupil.dx_m(), false);

@@ -60,6 +60,24 @@ inline double piston_filter(double f, double d_m, double eps) {
 
 namespace carmen::sim::theory {
 
+/// Running mean of independent samples and its Monte-Carlo standard error.
+class Sample {
+ public:
+  void add(double v) {
+    sum_ += v;
+    sum2_ += v * v;
+    ++n_;
+  }
+  double mean() const { return sum_ / n_; }
+  double error() const {
+    const double m = mean();
+    return std::sqrt((sum2_ / n_ - m * m) / (n_ - 1.0));
+  }
+
+ private:
+  double sum_ = 0.0, sum2_ = 0.0, n_ = 0.0;
+};
+
 /// Records one validation for docs/physics.md (scripts/physics_report.py reads the GoogleTest
 /// JSON): the quantity, its theory value, the simulated value, its Monte-Carlo standard error
 /// (0 when exact) and the relative tolerance the test applies.
