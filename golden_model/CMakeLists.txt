@@ -1,2 +1,3 @@
-# golden_model/: physics simulation (sim/), later reconstructors (recon/) and the quantiser (quant/).
+# golden_model/: physics simulation (sim/), reconstructors (recon/), later the quantiser (quant/).
 add_subdirectory(sim)
+add_subdirectory(recon)

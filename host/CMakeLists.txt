@@ -15,13 +15,15 @@ add_library(carmen_host
   src/dataset.cpp
   src/fits.cpp
   src/simulate.cpp
+  src/train.cpp
+  src/weights.cpp
   ${CARMEN_EMBED_HEADER})
 add_library(carmen::host ALIAS carmen_host)
 target_include_directories(carmen_host
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(carmen_host
-  PUBLIC carmen::sim nlohmann_json::nlohmann_json
+  PUBLIC carmen::sim carmen::recon nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
 target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
@@ -31,6 +33,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
+    tests/test_weights.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -9,6 +9,8 @@
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/simulate.h"
+#include "carmen/host/train.h"
+#include "carmen/host/weights.h"
 
 namespace {
 
@@ -77,6 +79,40 @@ int main(int argc, char** argv) {
                   "also write FITS of frame 0: layer screens, target OPD, PSF (directory)");
   sim->add_flag("--quiet", quiet, "no progress and no summary");
 
+  carmen::host::TrainOptions train_opt;
+  std::string optimizer = "adam";
+  CLI::App* train = app.add_subcommand(
+      "train", "train the CARMEN network (slopes -> on-axis Zernikes) on a dataset");
+  train->add_option("--data", train_opt.data, "training dataset (carmen simulate)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  train->add_option("--out", train_opt.out, "output weights (JSON)")->required();
+  train->add_option("--curve", train_opt.curve,
+                    "loss curve CSV (default: next to --out, .curve.csv)");
+  train->add_option("--optimizer", optimizer,
+                    "adam (mini-batch Adam) or sgd (the paper's per-sample backpropagation)")
+      ->check(CLI::IsMember({"adam", "sgd"}))
+      ->capture_default_str();
+  auto* batch_opt = train->add_option("--batch", train_opt.train.batch,
+                                      "samples per update (default 128; sgd: 1)");
+  auto* lr_opt = train->add_option("--lr", train_opt.train.learning_rate,
+                                   "learning rate (default adam 1e-3, sgd 0.03)");
+  train->add_option("--epochs", train_opt.train.max_epochs, "maximum epochs")
+      ->capture_default_str();
+  train->add_option("--patience", train_opt.train.patience,
+                    "early stopping: epochs without a better validation loss")
+      ->capture_default_str();
+  train->add_option("--validation", train_opt.train.validation_fraction,
+                    "fraction of the frames held out for validation")
+      ->capture_default_str();
+  train->add_option("--hidden", train_opt.hidden, "hidden neurons")->capture_default_str();
+  train->add_option("--seed", train_opt.train.seed, "initial weights, split, shuffling")
+      ->capture_default_str();
+  train->add_option("--threads", train_opt.train.threads, "threads for the gradient")
+      ->capture_default_str();
+  bool train_quiet = false;
+  train->add_flag("--quiet", train_quiet, "no per-epoch progress");
+
   std::string info_path;
   CLI::App* info = app.add_subcommand("info", "print a dataset's header");
   info->add_option("file", info_path, "dataset file")->required()->check(CLI::ExistingFile);
@@ -104,11 +140,31 @@ int main(int argc, char** argv) {
       return cmd_simulate(config, sim_opt, quiet);
     }
     if (*info) return cmd_info(info_path, info_scenario);
+    if (*train) {
+      auto& t = train_opt.train;
+      if (optimizer == "sgd") {
+        t.optimizer = carmen::recon::Optimizer::kSgd;
+        if (!*batch_opt) t.batch = 1;
+        if (!*lr_opt) t.learning_rate = 0.03;
+      }
+      train_opt.progress = !train_quiet;
+      for (int i = 0; i < argc; ++i) train_opt.command += (i ? " " : "") + std::string(argv[i]);
+      const auto s = carmen::host::run_train(train_opt);
+      if (!train_quiet)
+        std::printf("carmen train: %zu epochs (best %d) in %.1f s; validation rms error %.2f nm "
+                    "per mode; wrote %s\n",
+                    s.result.curve.size(), s.result.best_epoch, s.seconds,
+                    s.best_validation_rmse_nm, train_opt.out.c_str());
+      return 0;
+    }
   } catch (const carmen::host::ConfigError& e) {
     std::fprintf(stderr, "carmen: configuration error: %s\n", e.what());
     return kExitBadInput;
   } catch (const carmen::host::DatasetError& e) {
     std::fprintf(stderr, "carmen: dataset error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const carmen::host::WeightsError& e) {
+    std::fprintf(stderr, "carmen: weight file error: %s\n", e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "carmen: invalid input: %s\n", e.what());

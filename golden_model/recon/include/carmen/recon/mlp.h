@@ -1,0 +1,113 @@
+// The CARMEN multi-layer perceptron: slopes -> one sigmoid hidden layer -> linear outputs
+// (on-axis Zernike coefficients), with explicit input and output scaling, and its training.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace carmen::recon {
+
+/// Samples are columns (n_features x n_samples), float: a dataset's row-major frames x n
+/// storage is exactly this layout, so datasets map without copying.
+using MatrixXf = Eigen::MatrixXf;
+using VectorXf = Eigen::VectorXf;
+
+/// Affine maps between physical units and the network's normalised units:
+///   input:  x_n = (x - in_offset) .* in_scale        (slopes, arcsec -> dimensionless)
+///   output: y   = y_n / out_scale + out_offset       (dimensionless -> Zernikes, nm)
+/// One output scale for all modes, so that the training loss is proportional to the WFE^2 of
+/// the modes in nm (a per-mode scale would weight the small high-order modes up).
+struct Scaling {
+  VectorXf in_offset, in_scale;
+  VectorXf out_offset;
+  float out_scale = 1.0f;
+
+  /// Input mean/std per feature and the output mean per mode with one rms scale, from data.
+  static Scaling fit(const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y);
+};
+
+class Mlp {
+ public:
+  Mlp() = default;
+  /// Weights drawn uniform in +-sqrt(3 / fan_in) (unit-variance pre-activations for
+  /// unit-variance inputs), biases 0, identity scaling.
+  Mlp(int n_in, int n_hidden, int n_out, std::uint64_t seed);
+
+  int n_in() const { return static_cast<int>(w1.cols()); }
+  int n_hidden() const { return static_cast<int>(w1.rows()); }
+  int n_out() const { return static_cast<int>(w2.rows()); }
+
+  /// Physical in, physical out: slopes (n_in x N, arcsec) -> Zernikes (n_out x N, nm).
+  MatrixXf predict(const Eigen::Ref<const MatrixXf>& slopes) const;
+  /// Normalised in, normalised out (what training sees).
+  void forward_normalised(const Eigen::Ref<const MatrixXf>& xn, MatrixXf& hidden,
+                          MatrixXf& yn) const;
+
+  /// Throws std::invalid_argument naming the tensor if the shapes are inconsistent.
+  void check() const;
+
+  MatrixXf w1;  ///< n_hidden x n_in
+  VectorXf b1;  ///< n_hidden
+  MatrixXf w2;  ///< n_out x n_hidden
+  VectorXf b2;  ///< n_out
+  Scaling scaling;
+};
+
+/// Logistic sigmoid 1 / (1 + exp(-z)), elementwise.
+void sigmoid_inplace(MatrixXf& z);
+
+enum class Optimizer {
+  kSgd,   ///< the paper's plain backpropagation: per-sample updates (batch 1), learning rate 0.03
+  kAdam,  ///< mini-batch Adam (Kingma & Ba 2015)
+};
+
+struct TrainConfig {
+  Optimizer optimizer = Optimizer::kAdam;
+  int batch = 128;                 ///< samples per update (SGD: the paper's 1)
+  double learning_rate = 1e-3;     ///< Adam default; the paper's SGD uses 0.03
+  int max_epochs = 200;
+  int patience = 10;               ///< stop after this many epochs without a better validation
+  double validation_fraction = 0.1;
+  double lr_decay = 0.5;           ///< learning rate factor after patience/2 epochs of no gain
+  std::uint64_t seed = 1;          ///< initial weights, split and shuffling
+  int threads = 1;                 ///< data-parallel gradient over the batch
+};
+
+struct EpochStats {
+  int epoch;
+  double train_loss;       ///< mean 0.5 * sum of squared normalised errors per sample
+  double validation_loss;
+  double train_rmse_nm;    ///< rms error per mode in nm on the training split
+  double validation_rmse_nm;
+  double learning_rate;
+  double seconds;
+};
+
+struct TrainResult {
+  std::vector<EpochStats> curve;
+  int best_epoch = 0;
+  std::size_t train_samples = 0, validation_samples = 0;
+};
+
+/// Trains `net` on slopes x (n_in x N, arcsec) and truth y (n_out x N, nm). The hidden size is
+/// net's (the input size if net is empty); the weights are re-initialised from cfg.seed. The
+/// scaling is fitted on the training split. Keeps the weights of the best validation epoch. `progress` is called
+/// after every epoch.
+TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y,
+                  const TrainConfig& cfg,
+                  const std::function<void(const EpochStats&)>& progress = {});
+
+/// Gradient of the normalised loss 0.5/B sum (yn - tn)^2 on one batch (for tests and train).
+struct Gradient {
+  MatrixXf w1, w2;
+  VectorXf b1, b2;
+  double loss = 0.0;  ///< 0.5 * sum of squared errors, summed over the batch
+};
+void gradient(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
+              const Eigen::Ref<const MatrixXf>& tn, Gradient& g);
+
+}  // namespace carmen::recon

@@ -1,0 +1,300 @@
+#include "carmen/recon/mlp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "carmen/sim/rng.h"
+
+namespace carmen::recon {
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+/// Adam state for one tensor.
+struct AdamSlot {
+  MatrixXf m, v;
+  void init(Eigen::Index rows, Eigen::Index cols) {
+    m = MatrixXf::Zero(rows, cols);
+    v = MatrixXf::Zero(rows, cols);
+  }
+  template <class Param, class Grad>
+  void step(Param& p, const Grad& g, float lr, float c1, float c2) {
+    constexpr float kBeta1 = 0.9f, kBeta2 = 0.999f, kEps = 1e-8f;
+    m = kBeta1 * m + (1.0f - kBeta1) * g;
+    v = kBeta2 * v + (1.0f - kBeta2) * g.cwiseProduct(g);
+    // Bias-corrected: p -= lr * (m / c1) / (sqrt(v / c2) + eps).
+    p.array() -= lr * (m.array() / c1) / ((v.array() / c2).sqrt() + kEps);
+  }
+};
+
+/// Normalised copy of the columns `idx` of x and y.
+void gather(const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y,
+            const Scaling& s, const std::vector<Eigen::Index>& idx, std::size_t first,
+            std::size_t count, MatrixXf& xn, MatrixXf& yn) {
+  xn.resize(x.rows(), static_cast<Eigen::Index>(count));
+  yn.resize(y.rows(), static_cast<Eigen::Index>(count));
+  for (std::size_t k = 0; k < count; ++k) {
+    const Eigen::Index c = idx[first + k];
+    xn.col(static_cast<Eigen::Index>(k)) =
+        ((x.col(c) - s.in_offset).array() * s.in_scale.array()).matrix();
+    yn.col(static_cast<Eigen::Index>(k)) = (y.col(c) - s.out_offset) * s.out_scale;
+  }
+}
+
+/// Mean normalised loss of the network on the columns `idx` (chunked forward passes).
+double evaluate(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
+                const Eigen::Ref<const MatrixXf>& y, const std::vector<Eigen::Index>& idx) {
+  if (idx.empty()) return 0.0;
+  constexpr std::size_t kChunk = 4096;
+  MatrixXf xn, tn, h, yn;
+  double loss = 0.0;
+  for (std::size_t first = 0; first < idx.size(); first += kChunk) {
+    const std::size_t count = std::min(kChunk, idx.size() - first);
+    gather(x, y, net.scaling, idx, first, count, xn, tn);
+    net.forward_normalised(xn, h, yn);
+    loss += 0.5 * static_cast<double>((yn - tn).squaredNorm());
+  }
+  return loss / static_cast<double>(idx.size());
+}
+
+}  // namespace
+
+Scaling Scaling::fit(const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y) {
+  if (x.cols() < 2 || x.cols() != y.cols())
+    throw std::invalid_argument("scaling: need at least 2 samples with matching x and y");
+  Scaling s;
+  const Eigen::VectorXd xm = x.cast<double>().rowwise().mean();
+  const Eigen::VectorXd xv =
+      (x.cast<double>().colwise() - xm).array().square().rowwise().mean().matrix();
+  s.in_offset = xm.cast<float>();
+  s.in_scale = xv.unaryExpr([](double v) { return v > 0.0 ? 1.0 / std::sqrt(v) : 1.0; })
+                   .cast<float>();
+  const Eigen::VectorXd ym = y.cast<double>().rowwise().mean();
+  s.out_offset = ym.cast<float>();
+  const double yrms = std::sqrt((y.cast<double>().colwise() - ym).array().square().mean());
+  s.out_scale = static_cast<float>(yrms > 0.0 ? 1.0 / yrms : 1.0);
+  return s;
+}
+
+Mlp::Mlp(int n_in, int n_hidden, int n_out, std::uint64_t seed) {
+  if (n_in < 1 || n_hidden < 1 || n_out < 1)
+    throw std::invalid_argument("mlp: layer sizes must be >= 1");
+  sim::Rng rng(seed, 0x4d4c50);  // "MLP"
+  auto init = [&](int rows, int cols) {
+    const double a = std::sqrt(3.0 / cols);
+    MatrixXf w(rows, cols);
+    for (int j = 0; j < cols; ++j)
+      for (int i = 0; i < rows; ++i) w(i, j) = static_cast<float>(a * (2.0 * rng.uniform() - 1.0));
+    return w;
+  };
+  w1 = init(n_hidden, n_in);
+  b1 = VectorXf::Zero(n_hidden);
+  w2 = init(n_out, n_hidden);
+  b2 = VectorXf::Zero(n_out);
+  scaling.in_offset = VectorXf::Zero(n_in);
+  scaling.in_scale = VectorXf::Ones(n_in);
+  scaling.out_offset = VectorXf::Zero(n_out);
+  scaling.out_scale = 1.0f;
+}
+
+void Mlp::check() const {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("mlp: " + what);
+  };
+  need(w1.size() > 0 && w2.size() > 0, "empty weights");
+  need(b1.size() == w1.rows(), "b1 has " + std::to_string(b1.size()) + " entries, w1 has " +
+                                   std::to_string(w1.rows()) + " rows");
+  need(w2.cols() == w1.rows(), "w2 has " + std::to_string(w2.cols()) + " columns, the hidden "
+                               "layer has " + std::to_string(w1.rows()) + " neurons");
+  need(b2.size() == w2.rows(), "b2 has " + std::to_string(b2.size()) + " entries, w2 has " +
+                                   std::to_string(w2.rows()) + " rows");
+  need(scaling.in_offset.size() == w1.cols() && scaling.in_scale.size() == w1.cols(),
+       "input scaling does not match the " + std::to_string(w1.cols()) + " inputs");
+  need(scaling.out_offset.size() == w2.rows(),
+       "output scaling does not match the " + std::to_string(w2.rows()) + " outputs");
+  need(w1.allFinite() && w2.allFinite() && b1.allFinite() && b2.allFinite(),
+       "non-finite weights");
+}
+
+void sigmoid_inplace(MatrixXf& z) {
+  z = (1.0f + (-z.array()).exp()).inverse().matrix();
+}
+
+void Mlp::forward_normalised(const Eigen::Ref<const MatrixXf>& xn, MatrixXf& hidden,
+                             MatrixXf& yn) const {
+  hidden.noalias() = w1 * xn;
+  hidden.colwise() += b1;
+  sigmoid_inplace(hidden);
+  yn.noalias() = w2 * hidden;
+  yn.colwise() += b2;
+}
+
+MatrixXf Mlp::predict(const Eigen::Ref<const MatrixXf>& slopes) const {
+  if (slopes.rows() != n_in())
+    throw std::invalid_argument("mlp: " + std::to_string(slopes.rows()) +
+                                " inputs given, the network takes " + std::to_string(n_in()));
+  const MatrixXf xn =
+      ((slopes.colwise() - scaling.in_offset).array().colwise() * scaling.in_scale.array())
+          .matrix();
+  MatrixXf h, yn;
+  forward_normalised(xn, h, yn);
+  return ((yn.array() / scaling.out_scale).colwise() + scaling.out_offset.array()).matrix();
+}
+
+void gradient(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
+              const Eigen::Ref<const MatrixXf>& tn, Gradient& g) {
+  MatrixXf h, yn;
+  net.forward_normalised(xn, h, yn);
+  const MatrixXf e = yn - tn;
+  g.loss = 0.5 * static_cast<double>(e.squaredNorm());
+  g.w2.noalias() = e * h.transpose();
+  g.b2 = e.rowwise().sum();
+  // Back through the sigmoid: d/dz sigmoid = h (1 - h).
+  const MatrixXf dz = ((net.w2.transpose() * e).array() * h.array() * (1.0f - h.array())).matrix();
+  g.w1.noalias() = dz * xn.transpose();
+  g.b1 = dz.rowwise().sum();
+}
+
+TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
+                  const Eigen::Ref<const MatrixXf>& y, const TrainConfig& cfg,
+                  const std::function<void(const EpochStats&)>& progress) {
+  if (x.cols() != y.cols()) throw std::invalid_argument("train: x and y sample counts differ");
+  if (x.cols() < 4) throw std::invalid_argument("train: need at least 4 samples");
+  if (!(cfg.validation_fraction >= 0.0 && cfg.validation_fraction < 1.0))
+    throw std::invalid_argument("train: validation_fraction must be in [0, 1)");
+  if (cfg.batch < 1) throw std::invalid_argument("train: batch must be >= 1");
+  if (!(cfg.learning_rate > 0.0)) throw std::invalid_argument("train: learning rate must be > 0");
+  if (cfg.threads < 1) throw std::invalid_argument("train: threads must be >= 1");
+
+  const int n_hidden = net.w1.rows() > 0 ? net.n_hidden() : static_cast<int>(x.rows());
+  net = Mlp(static_cast<int>(x.rows()), n_hidden, static_cast<int>(y.rows()), cfg.seed);
+
+  // Split: a seeded permutation, the first validation_fraction held out.
+  const std::size_t n = static_cast<std::size_t>(x.cols());
+  std::vector<Eigen::Index> perm(n);
+  std::iota(perm.begin(), perm.end(), Eigen::Index{0});
+  sim::Rng rng(cfg.seed, 0x53504c4954);  // "SPLIT"
+  auto shuffle = [&rng](std::vector<Eigen::Index>& v) {
+    for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng() % i]);
+  };
+  shuffle(perm);
+  const std::size_t n_val = static_cast<std::size_t>(cfg.validation_fraction * static_cast<double>(n));
+  std::vector<Eigen::Index> val(perm.begin(), perm.begin() + static_cast<std::ptrdiff_t>(n_val));
+  std::vector<Eigen::Index> tr(perm.begin() + static_cast<std::ptrdiff_t>(n_val), perm.end());
+
+  // Scaling from the training split only.
+  {
+    MatrixXf xt(x.rows(), static_cast<Eigen::Index>(tr.size()));
+    MatrixXf yt(y.rows(), static_cast<Eigen::Index>(tr.size()));
+    for (std::size_t k = 0; k < tr.size(); ++k) {
+      xt.col(static_cast<Eigen::Index>(k)) = x.col(tr[k]);
+      yt.col(static_cast<Eigen::Index>(k)) = y.col(tr[k]);
+    }
+    net.scaling = Scaling::fit(xt, yt);
+  }
+
+  TrainResult result;
+  result.train_samples = tr.size();
+  result.validation_samples = val.size();
+  AdamSlot aw1, ab1, aw2, ab2;
+  aw1.init(net.w1.rows(), net.w1.cols());
+  ab1.init(net.b1.rows(), 1);
+  aw2.init(net.w2.rows(), net.w2.cols());
+  ab2.init(net.b2.rows(), 1);
+  double adam_c1 = 1.0, adam_c2 = 1.0;
+
+  Mlp best = net;
+  double best_loss = std::numeric_limits<double>::infinity();
+  int since_best = 0;
+  double lr = cfg.learning_rate;
+  const int threads = std::max(1, std::min(cfg.threads, cfg.batch));
+  std::vector<Gradient> grads(threads);
+  std::vector<MatrixXf> xb(threads), tb(threads);
+  const double to_nm = 1.0 / net.scaling.out_scale;
+
+  for (int epoch = 1; epoch <= cfg.max_epochs; ++epoch) {
+    const double t0 = now_s();
+    shuffle(tr);
+    double train_loss = 0.0;
+    for (std::size_t first = 0; first < tr.size(); first += cfg.batch) {
+      const std::size_t count = std::min<std::size_t>(cfg.batch, tr.size() - first);
+      auto work = [&](int t) {
+        const std::size_t lo = count * t / threads, hi = count * (t + 1) / threads;
+        gather(x, y, net.scaling, tr, first + lo, hi - lo, xb[t], tb[t]);
+        gradient(net, xb[t], tb[t], grads[t]);
+      };
+      if (threads == 1) {
+        work(0);
+      } else {
+        std::vector<std::thread> pool;
+        for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+        work(0);
+        for (auto& th : pool) th.join();
+        for (int t = 1; t < threads; ++t) {
+          grads[0].w1 += grads[t].w1;
+          grads[0].b1 += grads[t].b1;
+          grads[0].w2 += grads[t].w2;
+          grads[0].b2 += grads[t].b2;
+          grads[0].loss += grads[t].loss;
+        }
+      }
+      Gradient& g = grads[0];
+      train_loss += g.loss;
+      const float scale = 1.0f / static_cast<float>(count);  // mean over the batch
+      if (cfg.optimizer == Optimizer::kSgd) {
+        const float step = static_cast<float>(lr) * scale;
+        net.w1 -= step * g.w1;
+        net.b1 -= step * g.b1;
+        net.w2 -= step * g.w2;
+        net.b2 -= step * g.b2;
+      } else {
+        adam_c1 *= 0.9;
+        adam_c2 *= 0.999;
+        const float c1 = static_cast<float>(1.0 - adam_c1), c2 = static_cast<float>(1.0 - adam_c2);
+        const float flr = static_cast<float>(lr);
+        aw1.step(net.w1, scale * g.w1, flr, c1, c2);
+        ab1.step(net.b1, scale * g.b1, flr, c1, c2);
+        aw2.step(net.w2, scale * g.w2, flr, c1, c2);
+        ab2.step(net.b2, scale * g.b2, flr, c1, c2);
+      }
+    }
+    train_loss /= static_cast<double>(tr.size());
+    if (!std::isfinite(train_loss))
+      throw std::runtime_error("train: the loss diverged at epoch " + std::to_string(epoch) +
+                               " (learning rate " + std::to_string(lr) + " too large?)");
+    const double val_loss = val.empty() ? train_loss : evaluate(net, x, y, val);
+    EpochStats st{epoch,
+                  train_loss,
+                  val_loss,
+                  std::sqrt(2.0 * train_loss / net.n_out()) * to_nm,
+                  std::sqrt(2.0 * val_loss / net.n_out()) * to_nm,
+                  lr,
+                  now_s() - t0};
+    result.curve.push_back(st);
+    if (progress) progress(st);
+    if (val_loss < best_loss) {
+      best_loss = val_loss;
+      best = net;
+      result.best_epoch = epoch;
+      since_best = 0;
+    } else {
+      ++since_best;
+      if (since_best >= cfg.patience) break;
+      if (cfg.patience >= 2 && since_best % std::max(1, cfg.patience / 2) == 0) lr *= cfg.lr_decay;
+    }
+  }
+  net = best;
+  return result;
+}
+
+}  // namespace carmen::recon

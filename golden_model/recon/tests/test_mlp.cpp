@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "carmen/recon/mlp.h"
+#include "carmen/sim/rng.h"
+
+namespace carmen::recon {
+namespace {
+
+MatrixXf random_matrix(int rows, int cols, std::uint64_t seed, double scale = 1.0) {
+  sim::Rng rng(seed, 1);
+  MatrixXf m(rows, cols);
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i) m(i, j) = static_cast<float>(scale * rng.normal());
+  return m;
+}
+
+double loss_of(const Mlp& net, const MatrixXf& xn, const MatrixXf& tn) {
+  MatrixXf h, y;
+  net.forward_normalised(xn, h, y);
+  return 0.5 * (y - tn).cast<double>().squaredNorm();
+}
+
+TEST(Mlp, GradientMatchesCentralFiniteDifferences) {
+  // Float network: central differences with step 1e-2 have a truncation error ~ step^2 * f'''
+  // and a rounding error ~ 1e-7 * loss / step; both are below 1e-3 of the typical gradient
+  // entry here, so 2% relative (plus an absolute floor) is a real check of the algebra.
+  Mlp net(5, 7, 3, 42);
+  net.b1 = random_matrix(7, 1, 3, 0.3).col(0);
+  net.b2 = random_matrix(3, 1, 4, 0.3).col(0);
+  const MatrixXf xn = random_matrix(5, 9, 5);
+  const MatrixXf tn = random_matrix(3, 9, 6);
+  Gradient g;
+  gradient(net, xn, tn, g);
+  EXPECT_NEAR(g.loss, loss_of(net, xn, tn), 1e-5 * g.loss);
+  const float h = 1e-2f;
+  auto check = [&](auto& param, const auto& grad, const char* name) {
+    for (Eigen::Index i = 0; i < param.size(); ++i) {
+      const float saved = param.data()[i];
+      param.data()[i] = saved + h;
+      const double up = loss_of(net, xn, tn);
+      param.data()[i] = saved - h;
+      const double down = loss_of(net, xn, tn);
+      param.data()[i] = saved;
+      const double fd = (up - down) / (2.0 * h);
+      EXPECT_NEAR(grad.data()[i], fd, 0.02 * std::fabs(fd) + 2e-3) << name << "[" << i << "]";
+    }
+  };
+  check(net.w1, g.w1, "w1");
+  check(net.b1, g.b1, "b1");
+  check(net.w2, g.w2, "w2");
+  check(net.b2, g.b2, "b2");
+}
+
+TEST(Mlp, LearnsAKnownNonlinearFunction) {
+  // y = (sin(x0) + x1^2 - 1, x0 x1) on x ~ N(0, 1): a linear model cannot do better than the
+  // variance of the nonlinear parts (rmse ~0.9); 32 sigmoid units get well below 0.1.
+  const int n = 8000;
+  MatrixXf x = random_matrix(2, n, 7);
+  MatrixXf y(2, n);
+  for (int i = 0; i < n; ++i) {
+    y(0, i) = std::sin(x(0, i)) + x(1, i) * x(1, i) - 1.0f;
+    y(1, i) = x(0, i) * x(1, i);
+  }
+  Mlp net(2, 32, 2, 1);
+  TrainConfig cfg;
+  cfg.batch = 32;
+  cfg.learning_rate = 3e-3;
+  cfg.max_epochs = 150;
+  cfg.patience = 15;
+  const TrainResult r = train(net, x, y, cfg);
+  const MatrixXf pred = net.predict(x);
+  const double rmse = std::sqrt((pred - y).cast<double>().squaredNorm() / static_cast<double>(y.size()));
+  EXPECT_LT(rmse, 0.1) << "after " << r.curve.size() << " epochs";
+  ASSERT_FALSE(r.curve.empty());
+  EXPECT_LT(r.curve.back().train_loss, r.curve.front().train_loss);
+  EXPECT_GE(r.best_epoch, 1);
+}
+
+TEST(Mlp, PaperSgdReducesTheLossToo) {
+  // Plain per-sample backpropagation with the paper's learning rate 0.03 on a linear target:
+  // after 5 epochs the validation error must have dropped well below the output rms (1).
+  const int n = 3000;
+  const MatrixXf x = random_matrix(6, n, 8);
+  const MatrixXf a = random_matrix(3, 6, 9, 0.5);
+  const MatrixXf y = a * x;
+  Mlp net(6, 12, 3, 2);
+  TrainConfig cfg;
+  cfg.optimizer = Optimizer::kSgd;
+  cfg.batch = 1;
+  cfg.learning_rate = 0.03;
+  cfg.max_epochs = 5;
+  const TrainResult r = train(net, x, y, cfg);
+  const double rms = std::sqrt(y.cast<double>().squaredNorm() / static_cast<double>(y.size()));
+  EXPECT_LT(r.curve.back().validation_rmse_nm, 0.1 * rms);
+}
+
+TEST(Mlp, TrainingIsDeterministicAndThreadCountFree) {
+  const MatrixXf x = random_matrix(4, 600, 10);
+  const MatrixXf y = random_matrix(2, 600, 11);
+  TrainConfig cfg;
+  cfg.max_epochs = 3;
+  Mlp a(4, 8, 2, 0), b(4, 8, 2, 0), c(4, 8, 2, 0);
+  train(a, x, y, cfg);
+  train(b, x, y, cfg);
+  EXPECT_TRUE(a.w1 == b.w1 && a.w2 == b.w2);
+  cfg.threads = 2;  // gradients summed in a fixed order: equal up to float reassociation
+  train(c, x, y, cfg);
+  EXPECT_LT((a.w1 - c.w1).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+TEST(Mlp, ShapeMismatchIsRejected) {
+  Mlp net(4, 8, 2, 0);
+  EXPECT_NO_THROW(net.check());
+  net.b1.resize(7);
+  try {
+    net.check();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("b1"), std::string::npos) << e.what();
+  }
+  Mlp ok(4, 8, 2, 0);
+  EXPECT_THROW(ok.predict(MatrixXf::Zero(5, 3)), std::invalid_argument);
+}
+
+TEST(Scaling, NormalisesInputsPerFeatureAndOutputsWithOneScale) {
+  MatrixXf x = random_matrix(3, 5000, 12);
+  x.row(1) = x.row(1) * 5.0f + MatrixXf::Constant(1, 5000, 2.0f);
+  MatrixXf y = random_matrix(2, 5000, 13);
+  y.row(0) *= 3.0f;
+  const Scaling s = Scaling::fit(x, y);
+  EXPECT_NEAR(s.in_offset(1), 2.0f, 0.2f);
+  EXPECT_NEAR(s.in_scale(1), 0.2f, 0.01f);
+  // One rms over both modes: sqrt((9 + 1) / 2).
+  EXPECT_NEAR(1.0f / s.out_scale, std::sqrt(5.0f), 0.1f);
+}
+
+}  // namespace
+}  // namespace carmen::recon

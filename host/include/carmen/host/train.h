@@ -1,0 +1,28 @@
+// `carmen train`: dataset -> CARMEN weights (JSON) + loss curve (CSV).
+#pragma once
+
+#include <string>
+
+#include "carmen/recon/mlp.h"
+
+namespace carmen::host {
+
+struct TrainOptions {
+  std::string data;         ///< dataset from `carmen simulate`
+  std::string out;          ///< weights JSON
+  std::string curve;        ///< loss-curve CSV (default: <out without .json>.curve.csv)
+  int hidden = 216;         ///< hidden neurons (the paper: as many as inputs)
+  recon::TrainConfig train;
+  bool progress = true;     ///< one line per epoch on stderr
+  std::string command;      ///< the command line, for provenance
+};
+
+struct TrainSummary {
+  recon::TrainResult result;
+  double seconds = 0.0;
+  double best_validation_rmse_nm = 0.0;
+};
+
+TrainSummary run_train(const TrainOptions& opt);
+
+}  // namespace carmen::host

@@ -1,0 +1,100 @@
+#include "carmen/host/train.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "carmen/host/dataset.h"
+#include "carmen/host/weights.h"
+
+namespace carmen::host {
+
+namespace {
+
+const char* optimizer_name(recon::Optimizer o) {
+  return o == recon::Optimizer::kSgd ? "sgd" : "adam";
+}
+
+void write_curve(const std::string& path, const recon::TrainResult& r) {
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(path + ": cannot create the loss-curve file");
+    out << "epoch,train_loss,validation_loss,train_rmse_nm,validation_rmse_nm,learning_rate,"
+           "seconds\n";
+    for (const auto& e : r.curve)
+      out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ','
+          << e.train_rmse_nm << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ','
+          << e.seconds << '\n';
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+TrainSummary run_train(const TrainOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Dataset d = read_dataset(opt.data);
+  const long n = d.header.frames;
+  if (n < 10) throw DatasetError(opt.data + ": only " + std::to_string(n) + " frames");
+  // Row-major frames x n storage is column-major n x frames: one sample per column.
+  const Eigen::Map<const recon::MatrixXf> x(d.slopes.data(), d.header.nslopes, n);
+  const Eigen::Map<const recon::MatrixXf> y(d.zernikes.data(), d.header.nmodes, n);
+
+  recon::Mlp net(d.header.nslopes, opt.hidden, d.header.nmodes, opt.train.seed);
+  auto progress = [&](const recon::EpochStats& e) {
+    if (!opt.progress) return;
+    std::fprintf(stderr,
+                 "train: epoch %3d  loss %.5f / %.5f  rms error %.2f / %.2f nm per mode  "
+                 "lr %.2g  %.2f s\n",
+                 e.epoch, e.train_loss, e.validation_loss, e.train_rmse_nm,
+                 e.validation_rmse_nm, e.learning_rate, e.seconds);
+  };
+  TrainSummary s;
+  s.result = recon::train(net, x, y, opt.train, progress);
+  const auto& best = s.result.curve.at(static_cast<std::size_t>(s.result.best_epoch - 1));
+  s.best_validation_rmse_nm = best.validation_rmse_nm;
+
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& e : s.result.curve)
+    curve.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss},
+                     {"validation_loss", e.validation_loss},
+                     {"validation_rmse_nm", e.validation_rmse_nm}});
+  const auto& t = opt.train;
+  nlohmann::json record;
+  record["training"] = {{"optimizer", optimizer_name(t.optimizer)},
+                        {"batch", t.batch},
+                        {"learning_rate", t.learning_rate},
+                        {"max_epochs", t.max_epochs},
+                        {"patience", t.patience},
+                        {"lr_decay", t.lr_decay},
+                        {"validation_fraction", t.validation_fraction},
+                        {"seed", t.seed},
+                        {"train_samples", s.result.train_samples},
+                        {"validation_samples", s.result.validation_samples},
+                        {"epochs_run", s.result.curve.size()},
+                        {"best_epoch", s.result.best_epoch},
+                        {"best_validation_rmse_nm", s.best_validation_rmse_nm},
+                        {"loss", "0.5 * sum over modes of ((y - t) * out_scale)^2, per sample"},
+                        {"curve", curve}};
+  record["provenance"] = {{"dataset", opt.data},
+                          {"dataset_config_hash", d.header.meta.value("config_hash", "")},
+                          {"dataset_name", d.header.meta.value("/scenario/name"_json_pointer,
+                                                               std::string())},
+                          {"dataset_frames", n},
+                          {"dataset_noise", d.header.meta.value("noise", false)},
+                          {"command", opt.command},
+                          {"carmen_version", CARMEN_VERSION}};
+  save_mlp(opt.out, net, record);
+  std::string curve_path = opt.curve;
+  if (curve_path.empty()) {
+    std::filesystem::path p(opt.out);
+    curve_path = (p.parent_path() / (p.stem().string() + ".curve.csv")).string();
+  }
+  write_curve(curve_path, s.result);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace carmen::host
