@@ -6,12 +6,12 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
 #include <vector>
 
 #include "carmen/host/dataset.h"
 #include "carmen/host/fits.h"
 #include "carmen/sim/psf.h"
+#include "parallel.h"
 
 namespace carmen::host {
 
@@ -100,6 +100,30 @@ class Progress {
 
 }  // namespace
 
+sim::MoaoSimulator make_simulator(const Scenario& sc) {
+  std::vector<sim::AtmosphereConfig> cases;
+  for (const auto& c : sc.cases) cases.push_back(c.atmosphere);
+  return sim::MoaoSimulator(sc.sim, cases);
+}
+
+SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
+                              int threads) {
+  const sim::MoaoSimulator simulator = make_simulator(sc);
+  const long total = frames_per_case * static_cast<long>(sc.cases.size());
+  SampleMatrix m;
+  m.slopes.resize(simulator.nslopes(), total);
+  m.zernikes.resize(simulator.nmodes(), total);
+  const int nt = detail::resolve_threads(threads);
+  std::vector<sim::Frame> frames(nt);
+  detail::parallel_for(total, nt, [&](int t, long id) {
+    simulator.simulate(static_cast<std::size_t>(id / frames_per_case), seed,
+                       static_cast<std::uint64_t>(id), frames[t]);
+    m.slopes.col(id) = frames[t].slopes_arcsec.cast<float>();
+    m.zernikes.col(id) = frames[t].zernikes_nm.cast<float>();
+  });
+  return m;
+}
+
 SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   if (opt.frames) {
     if (*opt.frames < 1) throw ConfigError("--frames must be >= 1");
@@ -110,9 +134,7 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
     sc.sim.wfs.model = sim::WfsModel::kDiffractive;
     sc.sim.wfs.noise = true;
   }
-  std::vector<sim::AtmosphereConfig> cases;
-  for (const auto& c : sc.cases) cases.push_back(c.atmosphere);
-  const sim::MoaoSimulator simulator(sc.sim, cases);
+  const sim::MoaoSimulator simulator = make_simulator(sc);
 
   SimulateSummary sum;
   sum.out = opt.out;
@@ -120,8 +142,7 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   sum.frames = sc.frames * static_cast<long>(sc.cases.size());
   sum.screen_size = simulator.screen_size();
   sum.config_hash = config_hash(sc);
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  sum.threads = opt.threads > 0 ? opt.threads : hw;
+  sum.threads = detail::resolve_threads(opt.threads);
 
   DatasetHeader header;
   header.frames = sum.frames;
@@ -143,27 +164,20 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
 
   for (long first = 0; first < sum.frames; first += kBlockFrames) {
     const long count = std::min(kBlockFrames, sum.frames - first);
-    auto work = [&](int t) {
-      const long lo = count * t / sum.threads, hi = count * (t + 1) / sum.threads;
+    const int per = ns / nwfs;
+    detail::parallel_for(count, sum.threads, [&](int t, long k) {
       sim::Frame& fr = frames[t];
-      for (long k = lo; k < hi; ++k) {
-        const long id = first + k;
-        simulator.simulate(static_cast<std::size_t>(id / sc.frames), sc.seed,
-                           static_cast<std::uint64_t>(id), fr);
-        float* row = block.data() + k * stride;
-        for (int i = 0; i < ns; ++i) row[i] = static_cast<float>(fr.slopes_arcsec(i));
-        for (int i = 0; i < nm; ++i) row[ns + i] = static_cast<float>(fr.zernikes_nm(i));
-        const int per = ns / nwfs;
-        for (int w = 0; w < nwfs; ++w)
-          slope_ss[t](w) += fr.slopes_arcsec.segment(w * per, per).squaredNorm() / per;
-        zern_ss[t] += fr.zernikes_nm.squaredNorm();
-        wfe_ss[t] += fr.target_wfe_nm2;
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < sum.threads; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
+      const long id = first + k;
+      simulator.simulate(static_cast<std::size_t>(id / sc.frames), sc.seed,
+                         static_cast<std::uint64_t>(id), fr);
+      float* row = block.data() + k * stride;
+      for (int i = 0; i < ns; ++i) row[i] = static_cast<float>(fr.slopes_arcsec(i));
+      for (int i = 0; i < nm; ++i) row[ns + i] = static_cast<float>(fr.zernikes_nm(i));
+      for (int w = 0; w < nwfs; ++w)
+        slope_ss[t](w) += fr.slopes_arcsec.segment(w * per, per).squaredNorm() / per;
+      zern_ss[t] += fr.zernikes_nm.squaredNorm();
+      wfe_ss[t] += fr.target_wfe_nm2;
+    });
     writer.write(block.data(), count);
     progress.update(first + count);
   }

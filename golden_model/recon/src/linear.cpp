@@ -43,6 +43,19 @@ LinearEstimator LinearEstimator::learn(const Eigen::Ref<const Eigen::MatrixXf>& 
         std::to_string(ldlt.rcond()) + "); increase the regularisation or the learn samples");
   // W = C_yx C_xx^-1  <=>  C_xx W^T = C_yx^T (C_xx symmetric).
   e.w_ = ldlt.solve(cyx.transpose()).transpose();
+  e.finalise();
+  return e;
+}
+
+LinearEstimator LinearEstimator::from_matrix(const Eigen::Ref<const Eigen::MatrixXd>& w,
+                                             const Eigen::Ref<const Eigen::VectorXd>& b) {
+  if (b.size() != w.rows())
+    throw std::invalid_argument("linear estimator: offset size does not match the matrix");
+  LinearEstimator e;
+  e.w_ = w;
+  e.x_mean_ = Eigen::VectorXd::Zero(w.cols());
+  e.y_mean_ = b;
+  e.finalise();
   return e;
 }
 
@@ -50,11 +63,14 @@ Eigen::MatrixXf LinearEstimator::predict(const Eigen::Ref<const Eigen::MatrixXf>
   if (x.rows() != w_.cols())
     throw std::invalid_argument("linear estimator: " + std::to_string(x.rows()) +
                                 " slopes given, it was learned on " + std::to_string(w_.cols()));
-  const Eigen::MatrixXf wf = w_.cast<float>();
-  const Eigen::VectorXf b = (y_mean_ - w_ * x_mean_).cast<float>();
-  Eigen::MatrixXf y = wf * x;
-  y.colwise() += b;
+  Eigen::MatrixXf y = wf_ * x;
+  y.colwise() += bf_;
   return y;
+}
+
+void LinearEstimator::finalise() {
+  wf_ = w_.cast<float>();
+  bf_ = (y_mean_ - w_ * x_mean_).cast<float>();
 }
 
 }  // namespace carmen::recon

@@ -34,6 +34,17 @@ struct SimulateSummary {
   std::string config_hash;
 };
 
+/// The simulator of a scenario (all its atmosphere cases).
+sim::MoaoSimulator make_simulator(const Scenario& sc);
+
+/// Frames in memory, one per column: slopes (nslopes x N, arcsec), truth (nmodes x N, nm).
+/// Frame k is case k / frames_per_case, the same as in a dataset of that scenario and seed.
+struct SampleMatrix {
+  Eigen::MatrixXf slopes, zernikes;
+};
+SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
+                              int threads);
+
 /// Applies the options to the scenario (frames, seed, noise) and writes the dataset.
 SimulateSummary run_simulate(Scenario scenario, const SimulateOptions& opt);
 

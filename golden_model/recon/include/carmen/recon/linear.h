@@ -17,6 +17,10 @@ class LinearEstimator {
   static LinearEstimator learn(const Eigen::Ref<const Eigen::MatrixXf>& x,
                                const Eigen::Ref<const Eigen::MatrixXf>& y, double regularisation);
 
+  /// A given matrix (n_out x n_in) and offset: y = W x + b (e.g. LS's reconstructor).
+  static LinearEstimator from_matrix(const Eigen::Ref<const Eigen::MatrixXd>& w,
+                                     const Eigen::Ref<const Eigen::VectorXd>& b);
+
   /// n_out x N estimates (nm) of slopes n_in x N (arcsec).
   Eigen::MatrixXf predict(const Eigen::Ref<const Eigen::MatrixXf>& x) const;
 
@@ -25,8 +29,11 @@ class LinearEstimator {
   long learn_samples() const { return samples_; }
 
  private:
+  void finalise();  ///< float copies for predict
   Eigen::MatrixXd w_;
   Eigen::VectorXd x_mean_, y_mean_;
+  Eigen::MatrixXf wf_;  ///< w_ in float
+  Eigen::VectorXf bf_;  ///< y_mean - w x_mean in float
   double regularisation_ = 0.0;
   long samples_ = 0;
 };

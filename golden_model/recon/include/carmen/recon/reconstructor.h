@@ -1,0 +1,47 @@
+// The one reconstructor interface: guide-star slopes in, on-axis Zernike coefficients out.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "carmen/recon/linear.h"
+#include "carmen/recon/mlp.h"
+
+namespace carmen::recon {
+
+class Reconstructor {
+ public:
+  virtual ~Reconstructor() = default;
+  /// slopes: nslopes x N (arcsec, carmen slope order) -> nmodes x N (nm, Noll 2..28).
+  virtual Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const = 0;
+};
+
+/// Any affine estimator (L+A, carmen_linear, LS's control matrix).
+class LinearReconstructor : public Reconstructor {
+ public:
+  explicit LinearReconstructor(LinearEstimator e) : e_(std::move(e)) {}
+  Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const override {
+    return e_.predict(slopes);
+  }
+  const LinearEstimator& estimator() const { return e_; }
+
+ private:
+  LinearEstimator e_;
+};
+
+/// The CARMEN network.
+class MlpReconstructor : public Reconstructor {
+ public:
+  explicit MlpReconstructor(Mlp net) : net_(std::move(net)) { net_.check(); }
+  Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const override {
+    return net_.predict(slopes);
+  }
+  const Mlp& network() const { return net_; }
+
+ private:
+  Mlp net_;
+};
+
+}  // namespace carmen::recon
