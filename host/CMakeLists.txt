@@ -13,6 +13,7 @@ add_custom_command(
 add_library(carmen_host
   src/config.cpp
   src/dataset.cpp
+  src/evaluate.cpp
   src/fits.cpp
   src/simulate.cpp
   src/train.cpp
@@ -33,7 +34,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
-    tests/test_weights.cpp
+    tests/test_weights.cpp tests/test_evaluate.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -4,10 +4,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/evaluate.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
 #include "carmen/host/weights.h"
@@ -113,6 +115,26 @@ int main(int argc, char** argv) {
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no per-epoch progress");
 
+  carmen::host::EvaluateOptions eval_opt;
+  long eval_frames = 0;
+  std::uint64_t eval_seed = 0;
+  bool eval_quiet = false;
+  CLI::App* evaluate = app.add_subcommand(
+      "evaluate", "compare the reconstructors on the same Monte-Carlo frames (paired)");
+  evaluate->add_option("--config", eval_opt.config, "evaluation YAML (configs/eval/...)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  evaluate->add_option("--out", eval_opt.out_dir,
+                       "output directory: results.json/.csv/.md, long-exposure PSFs (FITS)")
+      ->required();
+  auto* eval_frames_opt = evaluate->add_option("--frames", eval_frames, "test frames per case");
+  auto* eval_seed_opt = evaluate->add_option("--seed", eval_seed, "test-frame seed");
+  evaluate->add_option("--weights", eval_opt.weights, "CARMEN weights (overrides the config)")
+      ->check(CLI::ExistingFile);
+  evaluate->add_option("--threads", eval_opt.threads, "worker threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  evaluate->add_flag("--quiet", eval_quiet, "no progress and no table");
+
   std::string info_path;
   CLI::App* info = app.add_subcommand("info", "print a dataset's header");
   info->add_option("file", info_path, "dataset file")->required()->check(CLI::ExistingFile);
@@ -140,6 +162,17 @@ int main(int argc, char** argv) {
       return cmd_simulate(config, sim_opt, quiet);
     }
     if (*info) return cmd_info(info_path, info_scenario);
+    if (*evaluate) {
+      if (*eval_frames_opt) eval_opt.frames = eval_frames;
+      if (*eval_seed_opt) eval_opt.seed = eval_seed;
+      eval_opt.progress = !eval_quiet;
+      carmen::host::run_evaluate(eval_opt);
+      if (!eval_quiet) {
+        std::ifstream md(eval_opt.out_dir + "/results.md");
+        std::cout << md.rdbuf();
+      }
+      return 0;
+    }
     if (*train) {
       auto& t = train_opt.train;
       if (optimizer == "sgd") {

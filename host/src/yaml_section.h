@@ -109,6 +109,9 @@ class Section {
     return out;
   }
 
+  /// The raw node of a required key (marked as read), for shapes the helpers do not cover.
+  YAML::Node raw(const std::string& key) { return get(key); }
+
   /// Every key must have been read: anything left is unknown.
   void finish() const {
     for (const auto& kv : node_) {

@@ -1,0 +1,96 @@
+// A short paired evaluation on atm2: the ordering of the reconstructors and the results.json
+// contract.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "carmen/host/evaluate.h"
+#include "carmen/host/simulate.h"
+#include "carmen/host/weights.h"
+
+namespace carmen::host {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ShortEvaluation : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "carmen_test_evaluate");
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    const std::string configs = CARMEN_CONFIG_DIR;
+    // A small CARMEN: 32 training altitudes x 150 frames, 40 epochs (seconds, not minutes).
+    std::ofstream(*dir_ / "train.yaml")
+        << "name: small_training\nseed: 5\ntelescope: " << configs << "/telescope/wht.yaml\n"
+        << "atmosphere: {r0_m: 0.12, L0_m: 30, single_layer_sweep: {altitude_start_m: 0, "
+           "altitude_stop_m: 15500, count: 32}}\n";
+    const Scenario tr = load_scenario((*dir_ / "train.yaml").string());
+    const SampleMatrix s = simulate_samples(tr, 150, 5, 0);
+    recon::Mlp net(216, 216, 27, 1);
+    recon::TrainConfig tc;
+    tc.max_epochs = 40;
+    recon::train(net, s.slopes, s.zernikes, tc);
+    save_mlp((*dir_ / "carmen.json").string(), net, {});
+    std::ofstream(*dir_ / "eval.yaml")
+        << "name: short\nframes: 300\nseed: 77\ncases: [" << configs << "/sim/atm2.yaml]\n"
+        << "reconstructors:\n  la: {learn_frames: 3000}\n"
+        << "  carmen_linear: {training: train.yaml, frames_per_altitude: 150}\n"
+        << "  carmen: {weights: carmen.json}\n";
+    EvaluateOptions opt;
+    opt.config = (*dir_ / "eval.yaml").string();
+    opt.out_dir = (*dir_ / "out").string();
+    results_ = new nlohmann::json(run_evaluate(opt));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete results_;
+  }
+  static fs::path* dir_;
+  static nlohmann::json* results_;
+};
+
+fs::path* ShortEvaluation::dir_ = nullptr;
+nlohmann::json* ShortEvaluation::results_ = nullptr;
+
+TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
+  const auto& cases = (*results_)["cases"];
+  ASSERT_EQ(cases.size(), 1u);
+  EXPECT_EQ(cases[0]["name"], "atm2");
+  EXPECT_EQ(cases[0]["frames"], 300);
+  for (const char* r : {"uncorrected", "ideal", "la", "carmen_linear", "carmen"}) {
+    ASSERT_TRUE(cases[0]["reconstructors"].contains(r)) << r;
+    const auto& m = cases[0]["reconstructors"][r];
+    for (const char* k : {"wfe_nm", "wfe_err_nm", "strehl", "fwhm_arcsec", "e50d_arcsec"})
+      EXPECT_TRUE(m[k].is_number()) << r << "." << k;
+    EXPECT_EQ(m["mode_var_nm2"].size(), 27u) << r;
+    EXPECT_TRUE(fs::exists(*dir_ / "out" / m["psf_fits"].get<std::string>()));
+  }
+  for (const char* f : {"results.json", "results.csv", "results.md"})
+    EXPECT_TRUE(fs::exists(*dir_ / "out" / f)) << f;
+}
+
+TEST_F(ShortEvaluation, IdealBeatsEveryReconstructorWhichBeatsUncorrected) {
+  const auto& r = (*results_)["cases"][0]["reconstructors"];
+  const double ideal = r["ideal"]["wfe_nm"], unc = r["uncorrected"]["wfe_nm"];
+  for (const char* name : {"la", "carmen_linear", "carmen"}) {
+    const double w = r[name]["wfe_nm"];
+    EXPECT_LT(ideal, w) << name;
+    EXPECT_LT(w, unc) << name;
+    EXPECT_GT(r[name]["strehl"].get<double>(), r["uncorrected"]["strehl"].get<double>()) << name;
+  }
+  // The ideal residual has no error in modes 2..28 by construction; uncorrected has all of it.
+  for (const auto& v : r["ideal"]["mode_var_nm2"]) EXPECT_LT(v.get<double>(), 1e-6);
+}
+
+TEST_F(ShortEvaluation, UncorrectedWfeFollowsVonKarmanTheory) {
+  // 300 frames: the MC error is reported; theory for atm2 on this pupil is 979 nm.
+  const auto& u = (*results_)["cases"][0]["reconstructors"]["uncorrected"];
+  const double wfe = u["wfe_nm"], err = u["wfe_err_nm"];
+  EXPECT_NEAR(wfe, 979.2, 4.0 * err) << "+- " << err;
+}
+
+}  // namespace
+}  // namespace carmen::host
