@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "carmen/host/evaluate.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
@@ -17,7 +19,10 @@ namespace fs = std::filesystem;
 class ShortEvaluation : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "carmen_test_evaluate");
+    // One directory per process: ctest runs each test of the suite in its own process, in
+    // parallel.
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("carmen_test_evaluate_" + std::to_string(getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     const std::string configs = CARMEN_CONFIG_DIR;
@@ -41,19 +46,29 @@ class ShortEvaluation : public ::testing::Test {
     EvaluateOptions opt;
     opt.config = (*dir_ / "eval.yaml").string();
     opt.out_dir = (*dir_ / "out").string();
-    results_ = new nlohmann::json(run_evaluate(opt));
+    try {
+      results_ = new nlohmann::json(run_evaluate(opt));
+    } catch (const std::exception& e) {
+      setup_error_ = new std::string(e.what());  // reported by every test, never skipped
+    }
+  }
+  void SetUp() override {
+    ASSERT_NE(results_, nullptr) << "evaluation failed: " << (setup_error_ ? *setup_error_ : "");
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
     delete results_;
+    delete setup_error_;
   }
   static fs::path* dir_;
   static nlohmann::json* results_;
+  static std::string* setup_error_;
 };
 
 fs::path* ShortEvaluation::dir_ = nullptr;
 nlohmann::json* ShortEvaluation::results_ = nullptr;
+std::string* ShortEvaluation::setup_error_ = nullptr;
 
 TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
   const auto& cases = (*results_)["cases"];
