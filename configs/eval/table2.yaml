@@ -1,5 +1,6 @@
 # The paper's table 2: atm1-3, noiseless (geometric slopes), CARMEN unchanged between cases,
-# L+A learned per case on a calibration run of the same atmosphere with different phase maps.
+# L+A learned and LS optimised per case on calibration runs of the same atmosphere with
+# different phase maps.
 name: table2
 frames: 1000
 seed: 2012
@@ -8,6 +9,9 @@ cases:
   - ../sim/atm2.yaml
   - ../sim/atm3.yaml
 reconstructors:
+  ls: {calibration_frames: 3000, altitude_sets: [[0], [0, 4000], [0, 8000], [0, 12000],
+                                                 [0, 4000, 12000]],
+       pitches_m: [0.6, 0.42], conditionings: [1e-4, 1e-3, 1e-2, 1e-1]}
   la: {learn_frames: 10000, regularisation: 1e-6}
   carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
                   regularisation: 1e-6}

@@ -1,5 +1,7 @@
 #include "carmen/host/evaluate.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +29,7 @@ using detail::Section;
 // Calibration runs use seeds derived from the test seed, so that they never repeat its frames.
 constexpr std::uint64_t kLearnSeedOffset = 0x4c4541524eULL;     // "LEARN"
 constexpr std::uint64_t kTrainingSeedOffset = 0x545241494eULL;  // "TRAIN"
+constexpr std::uint64_t kLsSeedOffset = 0x4c534341ULL;          // "LSCA"
 constexpr long kBlockFrames = 256;
 
 }  // namespace
@@ -73,6 +76,52 @@ EvaluationConfig load_evaluation(const std::string& path) {
     if (la.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
     s.finish();
     cfg.la = la;
+  }
+  if (r.has("ls")) {
+    Section s = r.child("ls");
+    LsEvalConfig ls;
+    ls.calibration_frames = s.integer_at_least("calibration_frames", ls.calibration_frames, 10);
+    if (s.has("altitude_sets")) {
+      const YAML::Node sets = s.raw("altitude_sets");
+      ls.search.altitude_sets.clear();
+      if (!sets.IsSequence() || sets.size() == 0)
+        s.fail("altitude_sets", "expected a list of altitude lists (m)");
+      for (const auto& set : sets) {
+        if (!set.IsSequence() || set.size() == 0)
+          s.fail("altitude_sets", "each entry must be a non-empty list of altitudes (m)");
+        std::vector<double> v;
+        for (const auto& h : set) {
+          double x = -1.0;
+          if (!h.IsScalar() || !YAML::convert<double>::decode(h, x) || x < 0.0)
+            s.fail("altitude_sets", "altitudes must be numbers >= 0 (m)");
+          v.push_back(x);
+        }
+        ls.search.altitude_sets.push_back(v);
+      }
+    }
+    auto numbers = [&](const char* key, std::vector<double>& out) {
+      if (!s.has(key)) return;
+      const YAML::Node list = s.raw(key);
+      out.clear();
+      if (!list.IsSequence() || list.size() == 0) s.fail(key, "expected a non-empty list");
+      for (const auto& v : list) {
+        double x = 0.0;
+        if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !(x > 0.0))
+          s.fail(key, "values must be positive numbers");
+        out.push_back(x);
+      }
+    };
+    numbers("pitches_m", ls.search.pitches_m);
+    numbers("conditionings", ls.search.conditionings);
+    const std::string inv = s.string("inversion", "tikhonov");
+    if (inv == "tikhonov")
+      ls.search.inversion = recon::Inversion::kTikhonov;
+    else if (inv == "tsvd")
+      ls.search.inversion = recon::Inversion::kTsvd;
+    else
+      s.fail("inversion", "expected 'tikhonov' or 'tsvd', got '" + inv + "'");
+    s.finish();
+    cfg.ls = ls;
   }
   if (r.has("carmen_linear")) {
     Section s = r.child("carmen_linear");
@@ -213,6 +262,25 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
                                    recon::LinearEstimator::learn(s.slopes, s.zernikes,
                                                                  cfg.la->regularisation))});
     }
+    nlohmann::json ls_record;
+    if (cfg.ls) {
+      log(sc.name + ": LS search on " + std::to_string(cfg.ls->calibration_frames) +
+          " calibration frames");
+      const SampleMatrix s = simulate_samples(sc, cfg.ls->calibration_frames,
+                                              cfg.seed + kLsSeedOffset + ic, threads);
+      const recon::LsSearchResult r =
+          recon::search_ls(simulator.pupil(), simulator.zernike(), sc.sim.asterism.guide_stars,
+                           sc.sim.asterism.target, cfg.ls->search, s.slopes, s.zernikes);
+      entries.push_back({"ls", std::make_shared<recon::LinearReconstructor>(
+                                   recon::ls_estimator(r.model))});
+      ls_record = {{"chosen", recon::describe(r.best)},
+                   {"calibration_frames", cfg.ls->calibration_frames},
+                   {"trials", nlohmann::json::array()}};
+      for (const auto& t : r.trials)
+        ls_record["trials"].push_back(
+            {{"config", recon::describe(t.config)}, {"rms_error_nm", t.rms_error_nm}});
+      log(sc.name + ": LS chose " + ls_record["chosen"].get<std::string>());
+    }
     if (carmen_linear) entries.push_back({"carmen_linear", carmen_linear});
     if (carmen) entries.push_back({"carmen", carmen});
 
@@ -262,7 +330,7 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
           ++a.frames;
         }
       });
-      if (opt.progress) {
+      if (opt.progress && isatty(STDERR_FILENO)) {
         const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
                               .count();
         std::fprintf(stderr, "\revaluate: %s %ld/%ld frames (%.0f frames/s)   ", sc.name.c_str(),
@@ -271,7 +339,9 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
       }
     }
 
+    log(sc.name + ": " + std::to_string(cfg.frames) + " test frames done");
     nlohmann::json jcase = {{"name", sc.name}, {"frames", cfg.frames}, {"scenario", sc.source}};
+    if (!ls_record.is_null()) jcase["ls_search"] = ls_record;
     nlohmann::json jrec = nlohmann::json::object();
     md += "\n## " + sc.name + "\n\n| reconstructor | WFE (nm) | Strehl | FWHM (\") | E50d (\") |\n"
           "| --- | --- | --- | --- | --- |\n";

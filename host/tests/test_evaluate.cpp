@@ -41,6 +41,8 @@ class ShortEvaluation : public ::testing::Test {
     std::ofstream(*dir_ / "eval.yaml")
         << "name: short\nframes: 300\nseed: 77\ncases: [" << configs << "/sim/atm2.yaml]\n"
         << "reconstructors:\n  la: {learn_frames: 3000}\n"
+        << "  ls: {calibration_frames: 500, altitude_sets: [[0], [0, 6000]], pitches_m: [0.6], "
+           "conditionings: [1e-2, 1e-1]}\n"
         << "  carmen_linear: {training: train.yaml, frames_per_altitude: 150}\n"
         << "  carmen: {weights: carmen.json}\n";
     EvaluateOptions opt;
@@ -75,7 +77,7 @@ TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
   ASSERT_EQ(cases.size(), 1u);
   EXPECT_EQ(cases[0]["name"], "atm2");
   EXPECT_EQ(cases[0]["frames"], 300);
-  for (const char* r : {"uncorrected", "ideal", "la", "carmen_linear", "carmen"}) {
+  for (const char* r : {"uncorrected", "ideal", "ls", "la", "carmen_linear", "carmen"}) {
     ASSERT_TRUE(cases[0]["reconstructors"].contains(r)) << r;
     const auto& m = cases[0]["reconstructors"][r];
     for (const char* k : {"wfe_nm", "wfe_err_nm", "strehl", "fwhm_arcsec", "e50d_arcsec"})
@@ -83,6 +85,7 @@ TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
     EXPECT_EQ(m["mode_var_nm2"].size(), 27u) << r;
     EXPECT_TRUE(fs::exists(*dir_ / "out" / m["psf_fits"].get<std::string>()));
   }
+  EXPECT_EQ(cases[0]["ls_search"]["trials"].size(), 4u);
   for (const char* f : {"results.json", "results.csv", "results.md"})
     EXPECT_TRUE(fs::exists(*dir_ / "out" / f)) << f;
 }
@@ -90,7 +93,7 @@ TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
 TEST_F(ShortEvaluation, IdealBeatsEveryReconstructorWhichBeatsUncorrected) {
   const auto& r = (*results_)["cases"][0]["reconstructors"];
   const double ideal = r["ideal"]["wfe_nm"], unc = r["uncorrected"]["wfe_nm"];
-  for (const char* name : {"la", "carmen_linear", "carmen"}) {
+  for (const char* name : {"ls", "la", "carmen_linear", "carmen"}) {
     const double w = r[name]["wfe_nm"];
     EXPECT_LT(ideal, w) << name;
     EXPECT_LT(w, unc) << name;

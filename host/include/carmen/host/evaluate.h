@@ -8,6 +8,8 @@
 //   cases:                # scenario files: each gives one atmosphere on the optical system
 //     - ../sim/atm1.yaml
 //   reconstructors:       # any subset; the bounds `uncorrected` and `ideal` are always there
+//     ls: {calibration_frames: 3000, altitude_sets: [[0], [0, 10000]], pitches_m: [0.6],
+//          conditionings: [1e-3, 1e-2], inversion: tikhonov}
 //     la: {learn_frames: 10000, regularisation: 1e-6}
 //     carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
 //                     regularisation: 1e-6}
@@ -22,12 +24,19 @@
 #include <nlohmann/json.hpp>
 
 #include "carmen/host/config.h"
+#include "carmen/recon/ls.h"
 
 namespace carmen::host {
 
 struct LearnApplyConfig {
   long learn_frames = 10000;
   double regularisation = 1e-6;
+};
+
+/// LS with virtual DMs, optimised by a search on a calibration run of the case.
+struct LsEvalConfig {
+  long calibration_frames = 3000;
+  recon::LsSearch search;
 };
 
 struct CarmenLinearConfig {
@@ -43,6 +52,7 @@ struct EvaluationConfig {
   std::uint64_t seed = 1000;
   std::vector<Scenario> cases;  ///< one atmosphere case each
   std::optional<LearnApplyConfig> la;
+  std::optional<LsEvalConfig> ls;
   std::optional<CarmenLinearConfig> carmen_linear;
   std::string carmen_weights;   ///< empty: no CARMEN
 };
