@@ -45,3 +45,6 @@ add_dependencies(test_host carmen)
 add_executable(bench_sim bench/bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE carmen::host benchmark::benchmark carmen::warnings)
 target_compile_definitions(bench_sim PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
+add_executable(bench_recon bench/bench_recon.cpp)
+target_link_libraries(bench_recon PRIVATE carmen::recon benchmark::benchmark carmen::warnings)

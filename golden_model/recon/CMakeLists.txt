@@ -4,6 +4,11 @@ add_library(carmen_recon
   src/ls.cpp
   src/mlp.cpp)
 add_library(carmen::recon ALIAS carmen_recon)
+# 512-bit vectors where the CPU has them: the single-frame kernel is bound by how fast the
+# weights stream from L2 (GCC prefers 256-bit vectors on AVX-512 by default).
+if(CARMEN_NATIVE)
+  set_source_files_properties(src/mlp.cpp PROPERTIES COMPILE_OPTIONS -mprefer-vector-width=512)
+endif()
 target_include_directories(carmen_recon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(carmen_recon PUBLIC carmen::sim PRIVATE Threads::Threads carmen::warnings)
 

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include "carmen/sim/rng.h"
@@ -35,6 +37,66 @@ struct AdamSlot {
     // Bias-corrected: p -= lr * (m / c1) / (sqrt(v / c2) + eps).
     p.array() -= lr * (m.array() / c1) / ((v.array() / c2).sqrt() + kEps);
   }
+};
+
+/// Workers that stay alive for the whole training and run one task per batch: spawning threads
+/// per batch (~1000 batches an epoch) costs more than the data-parallel gradient saves.
+class BatchPool {
+ public:
+  explicit BatchPool(int threads) : threads_(threads) {
+    for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { loop(t); });
+  }
+  ~BatchPool() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+      ++generation_;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+  /// Runs task(t) for t = 0 .. threads-1 (t = 0 on the caller) and waits for all.
+  void run(const std::function<void(int)>& task) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      task_ = &task;
+      pending_ = threads_ - 1;
+      ++generation_;
+    }
+    cv_.notify_all();
+    task(0);
+    std::unique_lock<std::mutex> lock(m_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+ private:
+  void loop(int t) {
+    long seen = 0;
+    for (;;) {
+      const std::function<void(int)>* task;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_) return;
+        task = task_;
+      }
+      (*task)(t);
+      {
+        std::lock_guard<std::mutex> lock(m_);
+        --pending_;
+      }
+      done_.notify_one();
+    }
+  }
+  int threads_;
+  std::vector<std::thread> workers_;
+  std::mutex m_;
+  std::condition_variable cv_, done_;
+  const std::function<void(int)>* task_ = nullptr;
+  long generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
 };
 
 /// Normalised copy of the columns `idx` of x and y.
@@ -143,12 +205,91 @@ MatrixXf Mlp::predict(const Eigen::Ref<const MatrixXf>& slopes) const {
   if (slopes.rows() != n_in())
     throw std::invalid_argument("mlp: " + std::to_string(slopes.rows()) +
                                 " inputs given, the network takes " + std::to_string(n_in()));
-  const MatrixXf xn =
-      ((slopes.colwise() - scaling.in_offset).array().colwise() * scaling.in_scale.array())
-          .matrix();
-  MatrixXf h, yn;
-  forward_normalised(xn, h, yn);
-  return ((yn.array() / scaling.out_scale).colwise() + scaling.out_offset.array()).matrix();
+  const bool identity = (scaling.in_offset.array() == 0.0f).all() &&
+                        (scaling.in_scale.array() == 1.0f).all() &&
+                        (scaling.out_offset.array() == 0.0f).all() && scaling.out_scale == 1.0f;
+  MatrixXf out(n_out(), slopes.cols());
+  // Column blocks small enough that the hidden activations stay in cache.
+  constexpr Eigen::Index kBlock = 256;
+  MatrixXf xn, h, yn;
+  for (Eigen::Index c0 = 0; c0 < slopes.cols(); c0 += kBlock) {
+    const Eigen::Index m = std::min(kBlock, slopes.cols() - c0);
+    if (identity) {
+      h.noalias() = w1 * slopes.middleCols(c0, m);
+      h.colwise() += b1;
+      sigmoid_inplace(h);
+      out.middleCols(c0, m).noalias() = w2 * h;
+      out.middleCols(c0, m).colwise() += b2;
+    } else {
+      xn = ((slopes.middleCols(c0, m).colwise() - scaling.in_offset).array().colwise() *
+            scaling.in_scale.array())
+               .matrix();
+      forward_normalised(xn, h, yn);
+      out.middleCols(c0, m) =
+          ((yn.array() / scaling.out_scale).colwise() + scaling.out_offset.array()).matrix();
+    }
+  }
+  return out;
+}
+
+Mlp Mlp::folded() const {
+  check();
+  Mlp f;
+  f.w1 = w1 * scaling.in_scale.asDiagonal();
+  f.b1 = b1 - f.w1 * scaling.in_offset;
+  f.w2 = w2 / scaling.out_scale;
+  f.b2 = b2 / scaling.out_scale + scaling.out_offset;
+  f.scaling.in_offset = VectorXf::Zero(n_in());
+  f.scaling.in_scale = VectorXf::Ones(n_in());
+  f.scaling.out_offset = VectorXf::Zero(n_out());
+  f.scaling.out_scale = 1.0f;
+  return f;
+}
+
+namespace {
+
+/// out[0..R) = W x for a column-major R x cols W, R a compile-time multiple of 16, so that the
+/// compiler keeps the R accumulators in registers across the column loop.
+template <int R>
+void gemv_registers(const float* __restrict w, const float* __restrict x, float* __restrict out,
+                    Eigen::Index cols) {
+  alignas(64) float acc[R] = {};
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const float xj = x[j];
+    const float* c = w + j * R;
+#pragma GCC unroll 16
+    for (int i = 0; i < R; ++i) acc[i] += c[i] * xj;
+  }
+  for (int i = 0; i < R; ++i) out[i] = acc[i];
+}
+
+}  // namespace
+
+FrameEngine::FrameEngine(const Mlp& net) : n_hidden_(net.n_hidden()), n_out_(net.n_out()) {
+  const Mlp f = net.folded();
+  auto pad16 = [](int n) { return (n + 15) / 16 * 16; };
+  w1_ = MatrixXf::Zero(pad16(n_hidden_), f.n_in());
+  w1_.topRows(n_hidden_) = f.w1;
+  b1_ = VectorXf::Zero(w1_.rows());
+  b1_.head(n_hidden_) = f.b1;
+  // Padded hidden units have zero weights in the next layer: their sigmoid(0) is harmless.
+  w2_ = MatrixXf::Zero(pad16(n_out_), w1_.rows());
+  w2_.topLeftCorner(n_out_, n_hidden_) = f.w2;
+  b2_ = VectorXf::Zero(w2_.rows());
+  b2_.head(n_out_) = f.b2;
+  hidden_.resize(w1_.rows());
+  out_.resize(w2_.rows());
+}
+
+void FrameEngine::predict(const float* slopes, float* zernikes) {
+  if (w1_.rows() == 224) {
+    gemv_registers<224>(w1_.data(), slopes, hidden_.data(), w1_.cols());
+  } else {
+    hidden_.noalias() = w1_ * Eigen::Map<const VectorXf>(slopes, w1_.cols());
+  }
+  hidden_ = (1.0f + (-(hidden_ + b1_).array()).exp()).inverse().matrix();
+  out_.noalias() = w2_ * hidden_;
+  Eigen::Map<VectorXf>(zernikes, n_out_) = out_.head(n_out_) + b2_.head(n_out_);
 }
 
 void gradient(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
@@ -219,6 +360,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   double lr = cfg.learning_rate;
   const int threads = std::max(1, std::min(cfg.threads, cfg.batch));
   std::vector<Gradient> grads(threads);
+  BatchPool pool(threads);
   std::vector<MatrixXf> xb(threads), tb(threads);
   const double to_nm = 1.0 / net.scaling.out_scale;
 
@@ -228,7 +370,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
     double train_loss = 0.0;
     for (std::size_t first = 0; first < tr.size(); first += cfg.batch) {
       const std::size_t count = std::min<std::size_t>(cfg.batch, tr.size() - first);
-      auto work = [&](int t) {
+      const std::function<void(int)> work = [&](int t) {
         const std::size_t lo = count * t / threads, hi = count * (t + 1) / threads;
         gather(x, y, net.scaling, tr, first + lo, hi - lo, xb[t], tb[t]);
         gradient(net, xb[t], tb[t], grads[t]);
@@ -236,10 +378,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
       if (threads == 1) {
         work(0);
       } else {
-        std::vector<std::thread> pool;
-        for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-        work(0);
-        for (auto& th : pool) th.join();
+        pool.run(work);
         for (int t = 1; t < threads; ++t) {
           grads[0].w1 += grads[t].w1;
           grads[0].b1 += grads[t].b1;

@@ -124,6 +124,42 @@ TEST(Mlp, ShapeMismatchIsRejected) {
   EXPECT_THROW(ok.predict(MatrixXf::Zero(5, 3)), std::invalid_argument);
 }
 
+TEST(Mlp, FoldedNetworkComputesTheSameFunction) {
+  Mlp net(6, 9, 4, 3);
+  net.b1 = random_matrix(9, 1, 14).col(0);
+  net.scaling.in_offset = random_matrix(6, 1, 15).col(0);
+  net.scaling.in_scale = random_matrix(6, 1, 16).col(0).cwiseAbs();
+  net.scaling.out_offset = random_matrix(4, 1, 17).col(0);
+  net.scaling.out_scale = 0.37f;
+  const MatrixXf x = random_matrix(6, 50, 18);
+  const MatrixXf a = net.predict(x);
+  const Mlp f = net.folded();
+  const MatrixXf b = f.predict(x);
+  // Float reassociation only: a few ulp of the output scale.
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-5f * (a.cwiseAbs().maxCoeff() + 1.0f));
+  FrameEngine engine(net);
+  Eigen::VectorXf one(4);
+  engine.predict(x.col(7).data(), one.data());
+  EXPECT_LT((one - b.col(7)).cwiseAbs().maxCoeff(), 1e-5f * (b.cwiseAbs().maxCoeff() + 1.0f));
+}
+
+TEST(Mlp, FrameEngineMatchesBatchedPredictionAtThePaperSize) {
+  // 216 hidden units take the register kernel (padded to 224); 9 took the general path above.
+  Mlp net(216, 216, 27, 5);
+  net.b1 = random_matrix(216, 1, 19, 0.5).col(0);
+  net.scaling.in_scale.setConstant(4.0f);
+  net.scaling.out_scale = 0.01f;
+  const MatrixXf x = random_matrix(216, 20, 20, 0.2);
+  const MatrixXf ref = net.predict(x);
+  FrameEngine engine(net);
+  Eigen::VectorXf y(27);
+  for (int k = 0; k < 20; ++k) {
+    engine.predict(x.col(k).data(), y.data());
+    EXPECT_LT((y - ref.col(k)).cwiseAbs().maxCoeff(), 1e-4f * (ref.cwiseAbs().maxCoeff() + 1.0f))
+        << "frame " << k;
+  }
+}
+
 TEST(Scaling, NormalisesInputsPerFeatureAndOutputsWithOneScale) {
   MatrixXf x = random_matrix(3, 5000, 12);
   x.row(1) = x.row(1) * 5.0f + MatrixXf::Constant(1, 5000, 2.0f);

@@ -47,6 +47,11 @@ class Mlp {
   void forward_normalised(const Eigen::Ref<const MatrixXf>& xn, MatrixXf& hidden,
                           MatrixXf& yn) const;
 
+  /// The same function with the scaling folded into the weights and biases (identity
+  /// scaling): W1' = W1 diag(in_scale), b1' = b1 - W1' in_offset, W2' = W2 / out_scale,
+  /// b2' = b2 / out_scale + out_offset. What inference (and the hardware) runs.
+  Mlp folded() const;
+
   /// Throws std::invalid_argument naming the tensor if the shapes are inconsistent.
   void check() const;
 
@@ -55,6 +60,26 @@ class Mlp {
   MatrixXf w2;  ///< n_out x n_hidden
   VectorXf b2;  ///< n_out
   Scaling scaling;
+};
+
+/// One frame at a time with the lowest latency: the folded network, both layers' rows padded
+/// to a multiple of 16 (a 27-row matrix-vector product wastes most of each vector), no
+/// allocation after construction. For the paper's hidden size (216, padded 224) the first
+/// layer runs a kernel that keeps the 224 accumulators in vector registers (Eigen's
+/// general matrix-vector product streams them through memory: ~2.0 us against ~1.3 us here).
+/// Not thread-safe (it owns its scratch vectors).
+class FrameEngine {
+ public:
+  explicit FrameEngine(const Mlp& net);
+  /// slopes: n_in floats (arcsec) -> zernikes: n_out floats (nm).
+  void predict(const float* slopes, float* zernikes);
+  int n_in() const { return static_cast<int>(w1_.cols()); }
+  int n_out() const { return n_out_; }
+
+ private:
+  MatrixXf w1_, w2_;  ///< padded rows; w1_ column-major, one padded column per input
+  VectorXf b1_, b2_, hidden_, out_;
+  int n_hidden_, n_out_;
 };
 
 /// Logistic sigmoid 1 / (1 + exp(-z)), elementwise.

@@ -31,14 +31,14 @@ class LinearReconstructor : public Reconstructor {
   LinearEstimator e_;
 };
 
-/// The CARMEN network.
+/// The CARMEN network, run with its scaling folded into the weights.
 class MlpReconstructor : public Reconstructor {
  public:
-  explicit MlpReconstructor(Mlp net) : net_(std::move(net)) { net_.check(); }
+  explicit MlpReconstructor(const Mlp& net) : net_(net.folded()) {}
   Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const override {
     return net_.predict(slopes);
   }
-  const Mlp& network() const { return net_; }
+  const Mlp& folded_network() const { return net_; }
 
  private:
   Mlp net_;

@@ -1,0 +1,54 @@
+// bench_recon: float inference of the reconstructors, one core.
+//   single frame (CARMEN 216-216-27, folded scaling, no allocation): target <= 2.5 us
+//   batched (frames as columns): target >= 800,000 frames/s
+// Weights are random: the cost does not depend on their values.
+#include <benchmark/benchmark.h>
+
+#include "carmen/recon/linear.h"
+#include "carmen/recon/mlp.h"
+#include "carmen/sim/rng.h"
+
+namespace {
+
+using namespace carmen;
+
+Eigen::MatrixXf random_slopes(int rows, int cols) {
+  sim::Rng rng(3, 4);
+  Eigen::MatrixXf m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = static_cast<float>(0.2 * rng.normal());
+  return m;
+}
+
+void BM_CarmenSingleFrame(benchmark::State& state) {
+  recon::FrameEngine engine(recon::Mlp(216, 216, 27, 1));
+  const Eigen::MatrixXf x = random_slopes(216, 64);
+  Eigen::VectorXf y(27);
+  int k = 0;
+  for (auto _ : state) {
+    engine.predict(x.col(k++ & 63).data(), y.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CarmenSingleFrame);
+
+void BM_CarmenBatched(benchmark::State& state) {
+  const recon::Mlp net = recon::Mlp(216, 216, 27, 1).folded();
+  const Eigen::MatrixXf x = random_slopes(216, static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(net.predict(x).data());
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_CarmenBatched)->Arg(256)->Arg(1024)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+void BM_LinearBatched(benchmark::State& state) {
+  const Eigen::MatrixXf x = random_slopes(216, 4096);
+  const recon::LinearEstimator e =
+      recon::LinearEstimator::learn(x, random_slopes(27, 4096), 1e-6);
+  for (auto _ : state) benchmark::DoNotOptimize(e.predict(x).data());
+  state.SetItemsProcessed(state.iterations() * 4096);
+}
+BENCHMARK(BM_LinearBatched)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
