@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package carmen needs. Idempotent; silent when everything is present.
+#   scripts/setup.sh          build, tests, scripts
+#   scripts/setup.sh --bench  also PyTorch, for the side-by-side training benchmark
 set -euo pipefail
 
 PACKAGES=(
@@ -9,6 +11,10 @@ PACKAGES=(
   verilator yosys nextpnr-ice40 fpga-icestorm
   python3 python3-numpy python3-matplotlib
 )
+
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES+=(python3-torch)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
