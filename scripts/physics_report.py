@@ -50,6 +50,14 @@ simulated tilt variance is ~30% short of Noll's 0.448 (Kolmogorov tilt converges
 L0 <= 100 m, where the piston-removed (tilt-dominated) variance is checked above to 1-2%;
 raise `screens.subharmonic_levels` for Kolmogorov work.
 
+**Uncorrected WFE against the paper.** `carmen simulate --config configs/sim/atm2.yaml`
+prints the simulated on-axis WFE beside the von Karman theory for the annular pupil,
+int PSD [1 - A^2] (979 nm for atm2, L0 = 30 m; 770 and 1305 nm for atm1 and atm3): the
+simulation agrees within 0.5%. The paper's 644, 817 and 1088 nm are all 0.834 of these, a
+variance deficit of 30% that does not depend on r0: what an FFT screen without subharmonics
+loses. The same simulation with `screens: {subharmonic_levels: 0}` gives 831 nm for atm2
+(one level already gives 968 nm). We do not tune to the paper: our screens keep the power.
+
 **Geometric slopes.** The estimator is the difference of the mean of the last and the first
 sample column of a subaperture over (p-1) dx; its theory is the 2-D integral of the PSD times
 the estimator's exact transfer function, either over all frequencies (a continuous atmosphere)
