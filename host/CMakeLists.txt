@@ -30,7 +30,8 @@ target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION
 
 add_executable(carmen src/main.cpp)
 target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
-target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
+  CARMEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -167,6 +168,12 @@ int main(int argc, char** argv) {
       if (*eval_seed_opt) eval_opt.seed = eval_seed;
       eval_opt.progress = !eval_quiet;
       carmen::host::run_evaluate(eval_opt);
+      // PNG plots by the project's plot script (matplotlib); a failure there is a warning.
+      const std::string plot = std::string(CARMEN_SOURCE_DIR) + "/scripts/plot_results.py";
+      const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + eval_opt.out_dir + "'" +
+                              (eval_quiet ? " >/dev/null" : " >&2");
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "carmen: warning: PNG plots not made (%s failed)\n", plot.c_str());
       if (!eval_quiet) {
         std::ifstream md(eval_opt.out_dir + "/results.md");
         std::cout << md.rdbuf();
