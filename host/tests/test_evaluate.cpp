@@ -112,3 +112,60 @@ TEST_F(ShortEvaluation, UncorrectedWfeFollowsVonKarmanTheory) {
 
 }  // namespace
 }  // namespace carmen::host
+
+namespace carmen::host {
+namespace {
+
+class EvaluationConfigFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = fs::temp_directory_path() / ("carmen_eval_cfg_" + std::to_string(getpid()) + ".yaml");
+  }
+  void TearDown() override { fs::remove(path_); }
+  std::string error(const std::string& yaml) {
+    std::ofstream(path_) << yaml;
+    try {
+      load_evaluation(path_.string());
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path path_;
+  const std::string atm2_ = std::string(CARMEN_CONFIG_DIR) + "/sim/atm2.yaml";
+};
+
+TEST_F(EvaluationConfigFile, OverridesCalibrationProfilesAndPooledCases) {
+  std::ofstream(path_) << "cases:\n  - " << atm2_ << "\n  - {scenario: " << atm2_
+                       << ", name: low_r0, set: {atmosphere.r0_m: 0.07, wfs.noise: true, "
+                          "wfs.diffractive.photons_per_subap: 30}, calibrate_on: "
+                       << atm2_ << "}\ncombined: [{name: both, cases: [atm2, low_r0]}]\n"
+                       << "reconstructors: {la: {learn: both}}\n";
+  const EvaluationConfig c = load_evaluation(path_.string());
+  ASSERT_EQ(c.cases.size(), 2u);
+  EXPECT_EQ(c.cases[1].name, "low_r0");
+  EXPECT_DOUBLE_EQ(c.cases[1].scenario.cases[0].atmosphere.r0_m, 0.07);
+  EXPECT_TRUE(c.cases[1].scenario.sim.wfs.noise);
+  EXPECT_EQ(c.cases[1].scenario.sim.wfs.model, sim::WfsModel::kDiffractive);
+  EXPECT_DOUBLE_EQ(c.cases[1].scenario.sim.wfs.diffractive.photons_per_subap, 30.0);
+  EXPECT_TRUE(c.cases[1].calibrate_on.has_value());
+  ASSERT_EQ(c.combined.size(), 1u);
+  EXPECT_EQ(c.la->learn, LearnApplyConfig::Learn::kBoth);
+}
+
+TEST_F(EvaluationConfigFile, MistakesNameTheFileAndKey) {
+  std::string e = error("cases: [{scenario: " + atm2_ + ", set: {atmosphere.r00_m: 1}}]\n");
+  EXPECT_NE(e.find("atmosphere.r00_m"), std::string::npos) << e;
+  EXPECT_NE(e.find(path_.string()), std::string::npos) << e;
+  e = error("cases: [" + atm2_ + "]\ncombined: [{name: x, cases: [atm2, nope]}]\n");
+  EXPECT_NE(e.find("nope"), std::string::npos) << e;
+  e = error("cases: [" + atm2_ + "]\nreconstructors: {lsq: {}}\n");
+  EXPECT_NE(e.find("lsq"), std::string::npos) << e;
+  e = error("cases: [" + atm2_ + ", " + atm2_ + "]\n");
+  EXPECT_NE(e.find("duplicate"), std::string::npos) << e;
+  e = error("cases: [" + std::string(CARMEN_CONFIG_DIR) + "/training/carmen_paper.yaml]\n");
+  EXPECT_NE(e.find("exactly one"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace carmen::host

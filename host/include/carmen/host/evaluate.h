@@ -5,15 +5,21 @@
 //   name: table2
 //   frames: 1000          # test frames per case (--frames overrides)
 //   seed: 1000            # test-frame seed (--seed overrides); calibration runs use other seeds
-//   cases:                # scenario files: each gives one atmosphere on the optical system
+//   cases:                # scenario files (one atmosphere each), or mappings:
 //     - ../sim/atm1.yaml
+//     - {scenario: ../sim/atm2.yaml, name: atm2_r0_0.08, set: {atmosphere.r0_m: 0.08},
+//        calibrate_on: ../sim/atm1.yaml}   # LS and L+A calibrated on another profile
+//   combined:             # the named cases run in sequence: their frames pooled
+//     - {name: sequence, cases: [atm1, atm2, atm3]}
 //   reconstructors:       # any subset; the bounds `uncorrected` and `ideal` are always there
 //     ls: {calibration_frames: 3000, altitude_sets: [[0], [0, 10000]], pitches_m: [0.6],
 //          conditionings: [1e-3, 1e-2], inversion: tikhonov}
-//     la: {learn_frames: 10000, regularisation: 1e-6}
+//     la: {learn_frames: 10000, regularisation: 1e-6, learn: case}   # case | noiseless | both
 //     carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
 //                     regularisation: 1e-6}
 //     carmen: {weights: ../../build/carmen.json}   # --weights overrides
+// `set` keys: atmosphere.r0_m, atmosphere.L0_m, wfs.model, wfs.noise,
+// wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
 #pragma once
 
 #include <optional>
@@ -31,6 +37,9 @@ namespace carmen::host {
 struct LearnApplyConfig {
   long learn_frames = 10000;
   double regularisation = 1e-6;
+  /// case: learned on the case's own WFS model and noise; noiseless: the same WFS model
+  /// without noise (the paper's L+A in its noise study); both: `la` noiseless and `la_noisy`.
+  enum class Learn { kCase, kNoiseless, kBoth } learn = Learn::kCase;
 };
 
 /// LS with virtual DMs, optimised by a search on a calibration run of the case.
@@ -50,7 +59,17 @@ struct EvaluationConfig {
   std::string source;
   long frames = 1000;
   std::uint64_t seed = 1000;
-  std::vector<Scenario> cases;  ///< one atmosphere case each
+  struct Case {
+    std::string name;
+    Scenario scenario;                     ///< one atmosphere case, overrides applied
+    std::optional<Scenario> calibrate_on;  ///< LS and L+A calibration profile, if not its own
+  };
+  struct Combined {
+    std::string name;
+    std::vector<std::string> cases;
+  };
+  std::vector<Case> cases;
+  std::vector<Combined> combined;
   std::optional<LearnApplyConfig> la;
   std::optional<LsEvalConfig> ls;
   std::optional<CarmenLinearConfig> carmen_linear;
