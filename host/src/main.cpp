@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   auto* batch_opt = train->add_option("--batch", train_opt.train.batch,
                                       "samples per update (default 128; sgd: 1)");
   auto* lr_opt = train->add_option("--lr", train_opt.train.learning_rate,
-                                   "learning rate (default adam 1e-3, sgd 0.03)");
+                                   "learning rate (default adam 1e-3, sgd 0.01: the paper's 0.03 diverges with our standardised inputs)");
   train->add_option("--epochs", train_opt.train.max_epochs, "maximum epochs")
       ->capture_default_str();
   train->add_option("--patience", train_opt.train.patience,
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
       if (optimizer == "sgd") {
         t.optimizer = carmen::recon::Optimizer::kSgd;
         if (!*batch_opt) t.batch = 1;
-        if (!*lr_opt) t.learning_rate = 0.03;
+        if (!*lr_opt) t.learning_rate = 0.01;
       }
       train_opt.progress = !train_quiet;
       for (int i = 0; i < argc; ++i) train_opt.command += (i ? " " : "") + std::string(argv[i]);

@@ -86,7 +86,10 @@ class FrameEngine {
 void sigmoid_inplace(MatrixXf& z);
 
 enum class Optimizer {
-  kSgd,   ///< the paper's plain backpropagation: per-sample updates (batch 1), learning rate 0.03
+  /// The paper's plain backpropagation: per-sample updates (batch 1). The paper's learning
+  /// rate 0.03 diverges on the first epoch with our standardised inputs (unit variance per
+  /// slope; the paper's normalisation is not given): 0.01 is stable.
+  kSgd,
   kAdam,  ///< mini-batch Adam (Kingma & Ba 2015)
 };
 
