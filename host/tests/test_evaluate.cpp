@@ -153,6 +153,16 @@ TEST_F(EvaluationConfigFile, OverridesCalibrationProfilesAndPooledCases) {
   EXPECT_EQ(c.la->learn, LearnApplyConfig::Learn::kBoth);
 }
 
+TEST(EvaluationConfigs, EveryShippedEvaluationLoads) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(std::string(CARMEN_CONFIG_DIR) + "/eval")) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(load_evaluation(e.path().string())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 10);
+}
+
 TEST_F(EvaluationConfigFile, MistakesNameTheFileAndKey) {
   std::string e = error("cases: [{scenario: " + atm2_ + ", set: {atmosphere.r00_m: 1}}]\n");
   EXPECT_NE(e.find("atmosphere.r00_m"), std::string::npos) << e;

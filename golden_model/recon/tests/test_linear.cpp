@@ -46,3 +46,43 @@ TEST(LinearEstimator, RejectsBadInput) {
 
 }  // namespace
 }  // namespace carmen::recon
+
+#include "carmen/sim/simulator.h"
+
+namespace carmen::recon {
+namespace {
+
+TEST(LearnApply, ApproachesTheIdealBoundOnAGroundLayerAsLearnFramesGrow) {
+  // A ground layer is seen identically by every WFS and the target: L+A's error in modes
+  // 2..28 must shrink as the learn set grows (the covariance estimate converges) and end at a
+  // small fraction of the uncorrected rms. The remainder is what 7x7 slopes cannot see of the
+  // higher modes (aliasing), not a learning error.
+  sim::SimConfig sc;
+  sim::AtmosphereConfig atm;
+  atm.layers = {{0.0, 1.0, 0.0, 0.0}};
+  const sim::MoaoSimulator simulator(sc, {atm});
+  auto samples = [&](int n, std::uint64_t seed) {
+    Eigen::MatrixXf x(simulator.nslopes(), n), y(simulator.nmodes(), n);
+    sim::Frame f;
+    for (int k = 0; k < n; ++k) {
+      simulator.simulate(0, seed, k, f);
+      x.col(k) = f.slopes_arcsec.cast<float>();
+      y.col(k) = f.zernikes_nm.cast<float>();
+    }
+    return std::make_pair(x, y);
+  };
+  const auto test = samples(1000, 99);
+  auto error = [&](int learn) {
+    const auto l = samples(learn, 7);
+    const LinearEstimator e = LinearEstimator::learn(l.first, l.second, 1e-6);
+    return std::sqrt((e.predict(test.first) - test.second).squaredNorm() / 1000.0);
+  };
+  const double uncorrected = std::sqrt(test.second.squaredNorm() / 1000.0);
+  const double e300 = error(300), e1000 = error(1000), e5000 = error(5000);
+  EXPECT_GT(e300, e1000);
+  EXPECT_GT(e1000, e5000);
+  EXPECT_LT(e5000, 0.15 * uncorrected) << e300 << " " << e1000 << " " << e5000;
+}
+
+}  // namespace
+}  // namespace carmen::recon
