@@ -110,6 +110,46 @@ def sweep_plot(res, docs, fname, xlabel, parse, title, logx=False):
     return "\n".join(lines)
 
 
+def ls_choices(res):
+    out = []
+    for name, case in cases(res).items():
+        if "ls_search" in case:
+            ls = case["ls_search"]
+            out.append(f"{name}: {ls['chosen']} (best of {len(ls['trials'])} on "
+                       f"{ls['calibration_frames']} calibration frames of {ls['calibrated_on']})")
+    return "LS chosen by the search - " + "; ".join(out) + "." if out else ""
+
+
+def la_convergence(res, docs):
+    data = {}
+    for name, case in cases(res).items():
+        for r, m in case["reconstructors"].items():
+            if r.startswith("la_") and r[3:].isdigit():
+                data.setdefault(name, []).append((int(r[3:]), m["wfe_nm"], m["wfe_err_nm"]))
+    if not data:
+        return ""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, pts in data.items():
+        pts.sort()
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
+                    marker="o", ms=3, capsize=2, label=name)
+    ax.set_xscale("log")
+    ax.set_xlabel("L+A learn frames")
+    ax.set_ylabel("WFE (nm rms)")
+    ax.set_title("L+A: convergence with the learn frames")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(docs, "la_convergence.png"), dpi=110)
+    plt.close(fig)
+    frames = sorted({p[0] for pts in data.values() for p in pts})
+    lines = ["| learn frames | " + " | ".join(data) + " |", "| --- |" + " --- |" * len(data)]
+    for n in frames:
+        lines.append(f"| {n} | " + " | ".join(
+            next((f"{p[1]:.0f} +- {p[2]:.0f}" for p in pts if p[0] == n), "-")
+            for pts in data.values()) + " |")
+    return "\n".join(lines)
+
+
 def wfe(res, case, r):
     return cases(res)[case]["reconstructors"][r]["wfe_nm"]
 
@@ -223,6 +263,16 @@ non-linearity buys. Per-case details, PSFs (FITS) and plots are in `build/paper/
 {table(t2, PAPER_T2)}
 
 {verdicts(t2, "Table 2")}
+
+{ls_choices(t2)}
+
+L+A is W = C_on,off (C_off,off + lambda I)^-1 with lambda = 1e-6 x the mean slope variance,
+learned on 10000 frames of a calibration run (different phase maps). Its convergence with the
+learn frames (nested subsets of the same run, the same test frames):
+
+![L+A convergence](la_convergence.png)
+
+{la_convergence(t2, docs)}
 
 ## Calibrated on atm1, applied unchanged to atm2 and atm3
 

@@ -45,7 +45,9 @@ def plot_case(out_dir, case):
     name = case["name"]
     recs = case["reconstructors"]
     order = ["uncorrected", "ideal", "ls", "la", "la_noisy", "carmen_linear", "carmen"]
-    names = [r for r in order if r in recs] + sorted(r for r in recs if r not in order)
+    # The L+A convergence entries (la_<frames>) are a study of their own, not plotted here.
+    names = [r for r in order if r in recs] + sorted(
+        r for r in recs if r not in order and not r[3:].isdigit())
     # PSF images, log stretch, central 2 arcsec.
     fig, axes = plt.subplots(1, len(names), figsize=(3 * len(names), 3.2))
     for ax, r in zip(np.atleast_1d(axes), names):

@@ -177,6 +177,16 @@ EvaluationConfig load_evaluation(const std::string& path) {
       la.learn = LearnApplyConfig::Learn::kBoth;
     else
       s.fail("learn", "expected 'case', 'noiseless' or 'both', got '" + learn + "'");
+    if (s.has("convergence_frames")) {
+      const YAML::Node list = s.raw("convergence_frames");
+      if (!list.IsSequence()) s.fail("convergence_frames", "expected a list of frame counts");
+      for (const auto& v : list) {
+        long n = 0;
+        if (!v.IsScalar() || !YAML::convert<long>::decode(v, n) || n < 10)
+          s.fail("convergence_frames", "frame counts must be integers >= 10");
+        la.convergence_frames.push_back(n);
+      }
+    }
     s.finish();
     cfg.la = la;
   }
@@ -340,13 +350,20 @@ std::vector<Entry> case_entries(const EvaluationConfig& cfg, std::size_t ic, con
     auto learn = [&](const std::string& entry, bool noiseless) {
       Scenario s = cal;
       if (noiseless) s.sim.wfs.noise = false;
+      long frames = cfg.la->learn_frames;
+      for (long n : cfg.la->convergence_frames) frames = std::max(frames, n);
       log(name + ": learning " + entry + " on " + std::to_string(cfg.la->learn_frames) +
           (noiseless ? " noiseless" : "") + " frames of " + cal.name);
       const SampleMatrix m =
-          simulate_samples(s, cfg.la->learn_frames, cfg.seed + kLearnSeedOffset + ic, threads);
-      entries.push_back({entry, std::make_shared<recon::LinearReconstructor>(
-                                    recon::LinearEstimator::learn(m.slopes, m.zernikes,
-                                                                  cfg.la->regularisation))});
+          simulate_samples(s, frames, cfg.seed + kLearnSeedOffset + ic, threads);
+      auto learned = [&](long n) {
+        return std::make_shared<recon::LinearReconstructor>(recon::LinearEstimator::learn(
+            m.slopes.leftCols(n), m.zernikes.leftCols(n), cfg.la->regularisation));
+      };
+      entries.push_back({entry, learned(cfg.la->learn_frames)});
+      if (entry == "la")  // the convergence study: nested subsets of the same run
+        for (long n : cfg.la->convergence_frames)
+          entries.push_back({"la_" + std::to_string(n), learned(n)});
     };
     learn("la", cfg.la->learn != Learn::kCase);
     if (cfg.la->learn == Learn::kBoth) learn("la_noisy", false);

@@ -14,7 +14,8 @@
 //   reconstructors:       # any subset; the bounds `uncorrected` and `ideal` are always there
 //     ls: {calibration_frames: 3000, altitude_sets: [[0], [0, 10000]], pitches_m: [0.6],
 //          conditionings: [1e-3, 1e-2], inversion: tikhonov}
-//     la: {learn_frames: 10000, regularisation: 1e-6, learn: case}   # case | noiseless | both
+//     la: {learn_frames: 10000, regularisation: 1e-6, learn: case,    # case | noiseless | both
+//          convergence_frames: [300, 1000, 3000]}                    # extra la_<n> entries
 //     carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
 //                     regularisation: 1e-6}
 //     carmen: {weights: ../../build/carmen.json}   # --weights overrides
@@ -40,6 +41,9 @@ struct LearnApplyConfig {
   /// case: learned on the case's own WFS model and noise; noiseless: the same WFS model
   /// without noise (the paper's L+A in its noise study); both: `la` noiseless and `la_noisy`.
   enum class Learn { kCase, kNoiseless, kBoth } learn = Learn::kCase;
+  /// Also learn on the first n frames of the same calibration run for each n given, as
+  /// reconstructors `la_<n>`: how W converges with the learn frames.
+  std::vector<long> convergence_frames;
 };
 
 /// LS with virtual DMs, optimised by a search on a calibration run of the case.
