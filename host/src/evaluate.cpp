@@ -495,7 +495,6 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
   if (cfg.frames < 10) throw ConfigError("--frames must be >= 10");
   const int threads = detail::resolve_threads(opt.threads);
   const fs::path dir(opt.out_dir);
-  fs::create_directories(dir);
   const std::function<void(const std::string&)> log = [&](const std::string& msg) {
     if (opt.progress) std::fprintf(stderr, "evaluate: %s\n", msg.c_str());
   };
@@ -503,6 +502,10 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
   // Reconstructors that do not depend on the case: CARMEN and carmen_linear.
   const sim::MoaoSimulator probe = make_simulator(cfg.cases.front().scenario);
   std::shared_ptr<const recon::Reconstructor> carmen, carmen_linear;
+  if (!cfg.carmen_weights.empty() && !fs::exists(cfg.carmen_weights))
+    throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
+                      " does not exist: train it first (carmen train --data TRAINING.ds --out " +
+                      cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
   if (!cfg.carmen_weights.empty())
     carmen = std::make_shared<recon::MlpReconstructor>(
         load_mlp(cfg.carmen_weights, probe.nslopes(), probe.nmodes()));
@@ -560,6 +563,8 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
     done.push_back(std::move(pooled));
   }
 
+  // Everything is computed before anything is written: bad input leaves no output behind.
+  fs::create_directories(dir);
   nlohmann::json results;
   results["name"] = cfg.name;
   results["config"] = cfg.source;
