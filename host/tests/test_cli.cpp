@@ -147,10 +147,21 @@ TEST_F(Cli, SummaryAndInfoDescribeTheDataset) {
   EXPECT_NE(i.output.find("\"nmodes\": 27"), std::string::npos);
 }
 
+TEST_F(Cli, EvaluateWithoutItsWeightsExitsTwoAndWritesNothing) {
+  const auto cfg = dir_ / "eval.yaml";
+  std::ofstream(cfg) << "cases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
+                     << "reconstructors: {carmen: {weights: missing.json}}\n";
+  const RunResult r = run("evaluate --config " + cfg.string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("reconstructors.carmen.weights"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 TEST_F(Cli, HelpListsTheSubcommands) {
   const RunResult r = run("--help");
   EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.output.find("simulate"), std::string::npos);
+  for (const char* sub : {"simulate", "train", "evaluate", "info"})
+    EXPECT_NE(r.output.find(sub), std::string::npos) << sub;
 }
 
 }  // namespace
