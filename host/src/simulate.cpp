@@ -1,7 +1,5 @@
 #include "carmen/host/simulate.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
