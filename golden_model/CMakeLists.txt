@@ -1,3 +1,5 @@
-# golden_model/: physics simulation (sim/), reconstructors (recon/), later the quantiser (quant/).
+# golden_model/: physics simulation (sim/), reconstructors (recon/), quantiser and integer
+# reference (quant/).
 add_subdirectory(sim)
 add_subdirectory(recon)
+add_subdirectory(quant)
