@@ -42,8 +42,7 @@ BENCHMARK(BM_CarmenBatched)->Arg(256)->Arg(1024)->Arg(4096)->Unit(benchmark::kMi
 
 void BM_LinearBatched(benchmark::State& state) {
   const Eigen::MatrixXf x = random_slopes(216, 4096);
-  const recon::LinearEstimator e =
-      recon::LinearEstimator::learn(x, random_slopes(27, 4096), 1e-6);
+  const recon::LinearEstimator e = recon::LinearEstimator::learn(x, random_slopes(27, 4096), 1e-6);
   for (auto _ : state) benchmark::DoNotOptimize(e.predict(x).data());
   state.SetItemsProcessed(state.iterations() * 4096);
 }

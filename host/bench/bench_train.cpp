@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double epoch_sum = 0.0;
   for (const auto& e : r.curve) epoch_sum += e.seconds;
-  std::printf("{\"samples\": %ld, \"epochs\": %d, \"batch\": %d, \"threads\": %d, "
-              "\"seconds_per_epoch\": %.4f, \"total_seconds\": %.3f}\n",
-              n, epochs, batch, threads, epoch_sum / static_cast<double>(r.curve.size()), total);
+  std::printf(
+      "{\"samples\": %ld, \"epochs\": %d, \"batch\": %d, \"threads\": %d, "
+      "\"seconds_per_epoch\": %.4f, \"total_seconds\": %.3f}\n",
+      n, epochs, batch, threads, epoch_sum / static_cast<double>(r.curve.size()), total);
   return 0;
 }

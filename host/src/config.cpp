@@ -24,10 +24,10 @@ sim::TelescopeConfig read_telescope(Section s) {
   sim::TelescopeConfig t;
   t.diameter_m = s.positive("diameter_m", t.diameter_m);
   t.obscuration = s.number("obscuration", t.obscuration);
-  if (!(t.obscuration >= 0.0 && t.obscuration < 1.0))
-    s.fail("obscuration", "must be in [0, 1)");
+  if (!(t.obscuration >= 0.0 && t.obscuration < 1.0)) s.fail("obscuration", "must be in [0, 1)");
   t.nsub = static_cast<int>(s.integer_at_least("nsub", t.nsub, 1));
-  t.pixels_per_subap = static_cast<int>(s.integer_at_least("pixels_per_subap", t.pixels_per_subap, 2));
+  t.pixels_per_subap =
+      static_cast<int>(s.integer_at_least("pixels_per_subap", t.pixels_per_subap, 2));
   t.valid_fraction = s.positive("valid_fraction", t.valid_fraction);
   if (t.valid_fraction > 1.0) s.fail("valid_fraction", "must be <= 1");
   s.finish();
@@ -39,8 +39,7 @@ sim::Source read_source(Section s) {
   src.x_arcsec = s.number("x_arcsec", 0.0);
   src.y_arcsec = s.number("y_arcsec", 0.0);
   const std::string type = s.string("type", "ngs");
-  if (type == "lgs")
-    s.fail("type", "laser guide stars (cone effect) are not implemented yet");
+  if (type == "lgs") s.fail("type", "laser guide stars (cone effect) are not implemented yet");
   if (type != "ngs") s.fail("type", "expected 'ngs', got '" + type + "'");
   s.finish();
   return src;
@@ -134,7 +133,8 @@ std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenar
     const double h0 = w.number("altitude_start_m");
     const double h1 = w.number("altitude_stop_m");
     const long count = w.integer_at_least("count", 2, 2);
-    if (h0 < 0.0 || h1 < h0) w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
+    if (h0 < 0.0 || h1 < h0)
+      w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
     w.finish();
     sweep = AltitudeSweep{h0, h1, count};
     for (long i = 0; i < count; ++i) {
@@ -231,22 +231,29 @@ nlohmann::json to_json(const Scenario& s) {
   j["name"] = s.name;
   j["seed"] = s.seed;
   j["frames"] = s.frames;
-  j["telescope"] = {{"diameter_m", t.diameter_m}, {"obscuration", t.obscuration},
-                    {"nsub", t.nsub}, {"pixels_per_subap", t.pixels_per_subap},
+  j["telescope"] = {{"diameter_m", t.diameter_m},
+                    {"obscuration", t.obscuration},
+                    {"nsub", t.nsub},
+                    {"pixels_per_subap", t.pixels_per_subap},
                     {"valid_fraction", t.valid_fraction}};
   json gs = json::array();
   for (const auto& g : s.sim.asterism.guide_stars)
     gs.push_back({{"x_arcsec", g.x_arcsec}, {"y_arcsec", g.y_arcsec}});
   j["asterism"] = {{"guide_stars", gs},
-                   {"target", {{"x_arcsec", s.sim.asterism.target.x_arcsec},
-                               {"y_arcsec", s.sim.asterism.target.y_arcsec}}}};
+                   {"target",
+                    {{"x_arcsec", s.sim.asterism.target.x_arcsec},
+                     {"y_arcsec", s.sim.asterism.target.y_arcsec}}}};
   j["wfs"] = {{"model", w.model == sim::WfsModel::kGeometric ? "geometric" : "diffractive"},
               {"noise", w.noise},
               {"diffractive",
-               {{"wavelength_nm", d.wavelength_nm}, {"npix", d.npix},
-                {"pixel_scale_arcsec", d.pixel_scale_arcsec}, {"upsample", d.upsample},
-                {"binning", d.binning}, {"photons_per_subap", d.photons_per_subap},
-                {"read_noise_e", d.read_noise_e}, {"threshold_fraction", d.threshold_fraction}}}};
+               {{"wavelength_nm", d.wavelength_nm},
+                {"npix", d.npix},
+                {"pixel_scale_arcsec", d.pixel_scale_arcsec},
+                {"upsample", d.upsample},
+                {"binning", d.binning},
+                {"photons_per_subap", d.photons_per_subap},
+                {"read_noise_e", d.read_noise_e},
+                {"threshold_fraction", d.threshold_fraction}}}};
   j["screens"] = {{"subharmonic_levels", s.sim.subharmonic_levels},
                   {"min_size_d", s.sim.screen_min_size_d}};
   j["psf"] = {{"wavelength_nm", s.psf.wavelength_nm}, {"padding", s.psf.padding}};
@@ -259,7 +266,8 @@ nlohmann::json to_json(const Scenario& s) {
   } else {
     json layers = json::array();
     for (const auto& l : atm.layers)
-      layers.push_back({{"altitude_m", l.altitude_m}, {"fraction", l.fraction},
+      layers.push_back({{"altitude_m", l.altitude_m},
+                        {"fraction", l.fraction},
                         {"wind_speed_mps", l.wind_speed_mps},
                         {"wind_direction_deg", l.wind_direction_deg}});
     a["layers"] = layers;

@@ -2,12 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <functional>
 #include <map>
 #include <memory>
@@ -40,8 +40,7 @@ constexpr long kBlockFrames = 256;
 namespace {
 
 /// Applies one `set` override to a scenario: the sweeps of the paper (r0, L0, photons).
-void apply_override(Scenario& sc, const std::string& key, const YAML::Node& value,
-                    Section& where) {
+void apply_override(Scenario& sc, const std::string& key, const YAML::Node& value, Section& where) {
   auto number = [&](double lo) {
     double v = 0.0;
     if (!value.IsScalar() || !YAML::convert<double>::decode(value, v) || !(v > lo))
@@ -287,12 +286,10 @@ struct CaseResult {
   std::vector<std::string> order;  ///< reconstructor names, in the order they ran
   std::map<std::string, Accumulator> acc;
   double pixel_scale_arcsec = 0.0, wavelength_nm = 0.0;
-  nlohmann::json extra;            ///< ls_search etc.
+  nlohmann::json extra;  ///< ls_search etc.
 };
 
-double pupil_variance(const Eigen::VectorXd& v) {
-  return (v.array() - v.mean()).square().mean();
-}
+double pupil_variance(const Eigen::VectorXd& v) { return (v.array() - v.mean()).square().mean(); }
 
 std::string fmt(double v, int prec) {
   std::ostringstream os;
@@ -354,8 +351,7 @@ std::vector<Entry> case_entries(const EvaluationConfig& cfg, std::size_t ic, con
       for (long n : cfg.la->convergence_frames) frames = std::max(frames, n);
       log(name + ": learning " + entry + " on " + std::to_string(cfg.la->learn_frames) +
           (noiseless ? " noiseless" : "") + " frames of " + cal.name);
-      const SampleMatrix m =
-          simulate_samples(s, frames, cfg.seed + kLearnSeedOffset + ic, threads);
+      const SampleMatrix m = simulate_samples(s, frames, cfg.seed + kLearnSeedOffset + ic, threads);
       auto learned = [&](long n) {
         return std::make_shared<recon::LinearReconstructor>(recon::LinearEstimator::learn(
             m.slopes.leftCols(n), m.zernikes.leftCols(n), cfg.la->regularisation));
@@ -455,8 +451,7 @@ nlohmann::json report(const Accumulator& a, const std::string& case_name,
                       const fs::path& dir, Metrics& m) {
   const double n = static_cast<double>(a.frames);
   const double mean_var = a.var_sum / n;
-  const double var_err =
-      std::sqrt(std::max(0.0, a.var_sum2 / n - mean_var * mean_var) / (n - 1.0));
+  const double var_err = std::sqrt(std::max(0.0, a.var_sum2 / n - mean_var * mean_var) / (n - 1.0));
   m.wfe_nm = std::sqrt(mean_var);
   m.wfe_err_nm = var_err / (2.0 * m.wfe_nm);  // delta method: d sqrt(v) = dv / (2 sqrt(v))
   m.mode_var_nm2 = a.mode_sum / n;
@@ -519,8 +514,8 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
       throw ConfigError(cfg.carmen_linear->training + ": its system gives " +
                         std::to_string(s.slopes.rows()) + " slopes, the cases " +
                         std::to_string(probe.nslopes()));
-    carmen_linear = std::make_shared<recon::LinearReconstructor>(recon::LinearEstimator::learn(
-        s.slopes, s.zernikes, cfg.carmen_linear->regularisation));
+    carmen_linear = std::make_shared<recon::LinearReconstructor>(
+        recon::LinearEstimator::learn(s.slopes, s.zernikes, cfg.carmen_linear->regularisation));
   }
 
   std::vector<CaseResult> done;
@@ -585,8 +580,8 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
           "| --- | --- | --- | --- | --- |\n";
     for (const std::string& name : r.order) {
       Metrics m;
-      jrec[name] = report(r.acc.at(name), r.name, name, r.pixel_scale_arcsec, r.wavelength_nm,
-                          dir, m);
+      jrec[name] =
+          report(r.acc.at(name), r.name, name, r.pixel_scale_arcsec, r.wavelength_nm, dir, m);
       csv += r.name + "," + name + "," + std::to_string(frames) + "," + fmt(m.wfe_nm, 2) + "," +
              fmt(m.wfe_err_nm, 2) + "," + fmt(m.strehl, 4) + "," + fmt(m.fwhm_arcsec, 4) + "," +
              fmt(m.e50d_arcsec, 4) + "\n";

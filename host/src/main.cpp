@@ -19,8 +19,7 @@ namespace {
 
 constexpr int kExitBadInput = 2;
 
-int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions& opt,
-                 bool quiet) {
+int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions& opt, bool quiet) {
   using namespace carmen::host;
   Scenario sc = config.empty() ? default_scenario() : load_scenario(config);
   SimulateOptions o = opt;
@@ -32,9 +31,9 @@ int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions&
   std::printf("  frames           %ld in %zu case(s), seed %llu%s\n", s.frames, s.cases,
               static_cast<unsigned long long>(opt.seed.value_or(sc.seed)),
               opt.noise || sc.sim.wfs.noise ? ", photon + read noise" : ", noiseless");
-  std::printf("  screens          %d x %d samples of %.4f m\n", s.screen_size, s.screen_size,
-              sc.sim.telescope.diameter_m /
-                  (sc.sim.telescope.nsub * sc.sim.telescope.pixels_per_subap));
+  std::printf(
+      "  screens          %d x %d samples of %.4f m\n", s.screen_size, s.screen_size,
+      sc.sim.telescope.diameter_m / (sc.sim.telescope.nsub * sc.sim.telescope.pixels_per_subap));
   for (int w = 0; w < s.slope_rms_arcsec.size(); ++w)
     std::printf("  WFS %d slope rms  %.4f arcsec\n", w, s.slope_rms_arcsec(w));
   std::printf("  on-axis WFE      %.1f nm rms uncorrected (von Karman theory %.1f nm%s)\n",
@@ -55,8 +54,9 @@ int cmd_info(const std::string& path, bool scenario_only) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"carmen: the CARMEN neural-network tomographic reconstructor, from MOAO "
-               "simulation to fixed-point hardware"};
+  CLI::App app{
+      "carmen: the CARMEN neural-network tomographic reconstructor, from MOAO "
+      "simulation to fixed-point hardware"};
   app.require_subcommand(1);
   app.set_version_flag("--version", CARMEN_VERSION);
 
@@ -66,8 +66,9 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   bool quiet = false;
   CLI::App* sim = app.add_subcommand(
-      "simulate", "Monte-Carlo frames (WFS slopes in arcsec, true on-axis Zernikes 2-28 in nm) "
-                  "written as a dataset");
+      "simulate",
+      "Monte-Carlo frames (WFS slopes in arcsec, true on-axis Zernikes 2-28 in nm) "
+      "written as a dataset");
   sim->add_option("--config", config,
                   "scenario YAML (configs/...); default: the embedded default (atm2)")
       ->check(CLI::ExistingFile);
@@ -92,21 +93,25 @@ int main(int argc, char** argv) {
   train->add_option("--out", train_opt.out, "output weights (JSON)")->required();
   train->add_option("--curve", train_opt.curve,
                     "loss curve CSV (default: next to --out, .curve.csv)");
-  train->add_option("--optimizer", optimizer,
-                    "adam (mini-batch Adam) or sgd (the paper's per-sample backpropagation)")
+  train
+      ->add_option("--optimizer", optimizer,
+                   "adam (mini-batch Adam) or sgd (the paper's per-sample backpropagation)")
       ->check(CLI::IsMember({"adam", "sgd"}))
       ->capture_default_str();
   auto* batch_opt = train->add_option("--batch", train_opt.train.batch,
                                       "samples per update (default 128; sgd: 1)");
   auto* lr_opt = train->add_option("--lr", train_opt.train.learning_rate,
-                                   "learning rate (default adam 1e-3, sgd 0.01: the paper's 0.03 diverges with our standardised inputs)");
+                                   "learning rate (default adam 1e-3, sgd 0.01: the paper's 0.03 "
+                                   "diverges with our standardised inputs)");
   train->add_option("--epochs", train_opt.train.max_epochs, "maximum epochs")
       ->capture_default_str();
-  train->add_option("--patience", train_opt.train.patience,
-                    "early stopping: epochs without a better validation loss")
+  train
+      ->add_option("--patience", train_opt.train.patience,
+                   "early stopping: epochs without a better validation loss")
       ->capture_default_str();
-  train->add_option("--validation", train_opt.train.validation_fraction,
-                    "fraction of the frames held out for validation")
+  train
+      ->add_option("--validation", train_opt.train.validation_fraction,
+                   "fraction of the frames held out for validation")
       ->capture_default_str();
   train->add_option("--hidden", train_opt.hidden, "hidden neurons")->capture_default_str();
   train->add_option("--seed", train_opt.train.seed, "initial weights, split, shuffling")
@@ -125,8 +130,9 @@ int main(int argc, char** argv) {
   evaluate->add_option("--config", eval_opt.config, "evaluation YAML (configs/eval/...)")
       ->required()
       ->check(CLI::ExistingFile);
-  evaluate->add_option("--out", eval_opt.out_dir,
-                       "output directory: results.json/.csv/.md, long-exposure PSFs (FITS)")
+  evaluate
+      ->add_option("--out", eval_opt.out_dir,
+                   "output directory: results.json/.csv/.md, long-exposure PSFs (FITS)")
       ->required();
   auto* eval_frames_opt = evaluate->add_option("--frames", eval_frames, "test frames per case");
   auto* eval_seed_opt = evaluate->add_option("--seed", eval_seed, "test-frame seed");
@@ -191,10 +197,11 @@ int main(int argc, char** argv) {
       for (int i = 0; i < argc; ++i) train_opt.command += (i ? " " : "") + std::string(argv[i]);
       const auto s = carmen::host::run_train(train_opt);
       if (!train_quiet)
-        std::printf("carmen train: %zu epochs (best %d) in %.1f s; validation rms error %.2f nm "
-                    "per mode; wrote %s\n",
-                    s.result.curve.size(), s.result.best_epoch, s.seconds,
-                    s.best_validation_rmse_nm, train_opt.out.c_str());
+        std::printf(
+            "carmen train: %zu epochs (best %d) in %.1f s; validation rms error %.2f nm "
+            "per mode; wrote %s\n",
+            s.result.curve.size(), s.result.best_epoch, s.seconds, s.best_validation_rmse_nm,
+            train_opt.out.c_str());
       return 0;
     }
   } catch (const carmen::host::ConfigError& e) {

@@ -77,8 +77,8 @@ class Progress {
     if (!enabled_) return;
     const double t = now() - t0_;
     const double rate = static_cast<double>(done) / std::max(t, 1e-9);
-    std::fprintf(stderr, "\rsimulate: %ld/%ld frames (%3.0f%%), %.0f frames/s, ETA %.0f s   ",
-                 done, total_, 100.0 * static_cast<double>(done) / static_cast<double>(total_), rate,
+    std::fprintf(stderr, "\rsimulate: %ld/%ld frames (%3.0f%%), %.0f frames/s, ETA %.0f s   ", done,
+                 total_, 100.0 * static_cast<double>(done) / static_cast<double>(total_), rate,
                  static_cast<double>(total_ - done) / std::max(rate, 1e-9));
     std::fflush(stderr);
   }
@@ -193,10 +193,10 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   }
   sum.wfe_nm = std::sqrt(ws / static_cast<double>(sum.frames));
   const auto& atm0 = sc.cases[0].atmosphere;
-  sum.wfe_theory_nm = std::sqrt(sim::von_karman_pupil_variance(sc.sim.telescope.diameter_m,
-                                                               sc.sim.telescope.obscuration,
-                                                               atm0.r0_m, atm0.L0_m)) *
-                      sim::kR0WavelengthNm / (2.0 * sim::kPi);
+  sum.wfe_theory_nm =
+      std::sqrt(sim::von_karman_pupil_variance(
+          sc.sim.telescope.diameter_m, sc.sim.telescope.obscuration, atm0.r0_m, atm0.L0_m)) *
+      sim::kR0WavelengthNm / (2.0 * sim::kPi);
   sum.slope_rms_arcsec = (ss / static_cast<double>(sum.frames)).cwiseSqrt();
   sum.zernike_rms_nm = std::sqrt(zs / static_cast<double>(sum.frames));
   return sum;

@@ -24,9 +24,8 @@ void write_curve(const std::string& path, const recon::TrainResult& r) {
     out << "epoch,train_loss,validation_loss,train_rmse_nm,validation_rmse_nm,learning_rate,"
            "seconds\n";
     for (const auto& e : r.curve)
-      out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ','
-          << e.train_rmse_nm << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ','
-          << e.seconds << '\n';
+      out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
+          << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
   }
   std::filesystem::rename(tmp, path);
 }
@@ -48,8 +47,8 @@ TrainSummary run_train(const TrainOptions& opt) {
     std::fprintf(stderr,
                  "train: epoch %3d  loss %.5f / %.5f  rms error %.2f / %.2f nm per mode  "
                  "lr %.2g  %.2f s\n",
-                 e.epoch, e.train_loss, e.validation_loss, e.train_rmse_nm,
-                 e.validation_rmse_nm, e.learning_rate, e.seconds);
+                 e.epoch, e.train_loss, e.validation_loss, e.train_rmse_nm, e.validation_rmse_nm,
+                 e.learning_rate, e.seconds);
   };
   TrainSummary s;
   s.result = recon::train(net, x, y, opt.train, progress);
@@ -58,7 +57,8 @@ TrainSummary run_train(const TrainOptions& opt) {
 
   nlohmann::json curve = nlohmann::json::array();
   for (const auto& e : s.result.curve)
-    curve.push_back({{"epoch", e.epoch}, {"train_loss", e.train_loss},
+    curve.push_back({{"epoch", e.epoch},
+                     {"train_loss", e.train_loss},
                      {"validation_loss", e.validation_loss},
                      {"validation_rmse_nm", e.validation_rmse_nm}});
   const auto& t = opt.train;
@@ -78,14 +78,14 @@ TrainSummary run_train(const TrainOptions& opt) {
                         {"best_validation_rmse_nm", s.best_validation_rmse_nm},
                         {"loss", "0.5 * sum over modes of ((y - t) * out_scale)^2, per sample"},
                         {"curve", curve}};
-  record["provenance"] = {{"dataset", opt.data},
-                          {"dataset_config_hash", d.header.meta.value("config_hash", "")},
-                          {"dataset_name", d.header.meta.value("/scenario/name"_json_pointer,
-                                                               std::string())},
-                          {"dataset_frames", n},
-                          {"dataset_noise", d.header.meta.value("noise", false)},
-                          {"command", opt.command},
-                          {"carmen_version", CARMEN_VERSION}};
+  record["provenance"] = {
+      {"dataset", opt.data},
+      {"dataset_config_hash", d.header.meta.value("config_hash", "")},
+      {"dataset_name", d.header.meta.value("/scenario/name"_json_pointer, std::string())},
+      {"dataset_frames", n},
+      {"dataset_noise", d.header.meta.value("noise", false)},
+      {"command", opt.command},
+      {"carmen_version", CARMEN_VERSION}};
   save_mlp(opt.out, net, record);
   std::string curve_path = opt.curve;
   if (curve_path.empty()) {

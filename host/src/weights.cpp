@@ -59,8 +59,8 @@ class Reader {
                       std::to_string(cols) + ")");
     recon::MatrixXf m(rows, cols);
     for (Eigen::Index i = 0; i < rows; ++i)
-      m.row(i) = vector(v[static_cast<std::size_t>(i)], cols,
-                        field + "[" + std::to_string(i) + "]").transpose();
+      m.row(i) = vector(v[static_cast<std::size_t>(i)], cols, field + "[" + std::to_string(i) + "]")
+                     .transpose();
     return m;
   }
 
@@ -87,8 +87,8 @@ void save_mlp(const std::string& path, const recon::Mlp& net, const nlohmann::js
                   {"in_scale", vec(net.scaling.in_scale)},
                   {"out_offset", vec(net.scaling.out_offset)},
                   {"out_scale", net.scaling.out_scale}};
-  j["weights"] = {{"w1", mat(net.w1)}, {"b1", vec(net.b1)}, {"w2", mat(net.w2)},
-                  {"b2", vec(net.b2)}};
+  j["weights"] = {
+      {"w1", mat(net.w1)}, {"b1", vec(net.b1)}, {"w2", mat(net.w2)}, {"b2", vec(net.b2)}};
   for (const auto& [k, v] : record.items()) j[k] = v;
   const std::string tmp = path + ".partial";
   {
@@ -128,8 +128,8 @@ recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outpu
     r.fail("architecture.inputs", "the network takes " + std::to_string(n_in) +
                                       " slopes, the data has " + std::to_string(expect_inputs));
   if (expect_outputs > 0 && n_out != expect_outputs)
-    r.fail("architecture.outputs", "the network gives " + std::to_string(n_out) +
-                                       " modes, " + std::to_string(expect_outputs) + " needed");
+    r.fail("architecture.outputs", "the network gives " + std::to_string(n_out) + " modes, " +
+                                       std::to_string(expect_outputs) + " needed");
   const json& w = r.at(j, "weights", "weights");
   const json& s = r.at(j, "scaling", "scaling");
   recon::Mlp net;
@@ -137,12 +137,12 @@ recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outpu
   net.b1 = r.vector(r.at(w, "b1", "weights.b1"), n_hid, "weights.b1");
   net.w2 = r.matrix(r.at(w, "w2", "weights.w2"), n_out, n_hid, "weights.w2");
   net.b2 = r.vector(r.at(w, "b2", "weights.b2"), n_out, "weights.b2");
-  net.scaling.in_offset = r.vector(r.at(s, "in_offset", "scaling.in_offset"), n_in,
-                                   "scaling.in_offset");
-  net.scaling.in_scale = r.vector(r.at(s, "in_scale", "scaling.in_scale"), n_in,
-                                  "scaling.in_scale");
-  net.scaling.out_offset = r.vector(r.at(s, "out_offset", "scaling.out_offset"), n_out,
-                                    "scaling.out_offset");
+  net.scaling.in_offset =
+      r.vector(r.at(s, "in_offset", "scaling.in_offset"), n_in, "scaling.in_offset");
+  net.scaling.in_scale =
+      r.vector(r.at(s, "in_scale", "scaling.in_scale"), n_in, "scaling.in_scale");
+  net.scaling.out_offset =
+      r.vector(r.at(s, "out_offset", "scaling.out_offset"), n_out, "scaling.out_offset");
   const json& os = r.at(s, "out_scale", "scaling.out_scale");
   if (!os.is_number() || !(os.get<double>() > 0.0))
     r.fail("scaling.out_scale", "expected a positive number");

@@ -19,14 +19,16 @@ namespace carmen::host::detail {
 class Section {
  public:
   Section(YAML::Node node, std::string file, std::string path, std::string base_dir)
-      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)),
+      : node_(std::move(node)),
+        file_(std::move(file)),
+        path_(std::move(path)),
         base_dir_(std::move(base_dir)) {
     if (!node_.IsMap()) fail("", "expected a mapping of keys");
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& msg) const {
-    throw ConfigError(file_ + ": " + (key.empty() ? (path_.empty() ? "(top level)" : path_)
-                                                  : qualified(key)) +
+    throw ConfigError(file_ + ": " +
+                      (key.empty() ? (path_.empty() ? "(top level)" : path_) : qualified(key)) +
                       ": " + msg);
   }
 
@@ -39,7 +41,9 @@ class Section {
     return static_cast<bool>(cn[key]);
   }
 
-  double number(const std::string& key, double def) { return has(key) ? number(key) : touch(key, def); }
+  double number(const std::string& key, double def) {
+    return has(key) ? number(key) : touch(key, def);
+  }
   double number(const std::string& key) {
     const YAML::Node n = get(key);
     double v = 0.0;
@@ -82,7 +86,8 @@ class Section {
 
   /// A sub-mapping, inline or a path to a YAML file holding it. Absent -> empty mapping.
   Section child(const std::string& key) {
-    if (!has(key)) return Section(YAML::Node(YAML::NodeType::Map), file_, qualified(key), base_dir_);
+    if (!has(key))
+      return Section(YAML::Node(YAML::NodeType::Map), file_, qualified(key), base_dir_);
     const YAML::Node n = get(key);
     if (n.IsScalar()) {
       const std::filesystem::path p = std::filesystem::path(base_dir_) / n.Scalar();

@@ -1,12 +1,12 @@
 // The carmen executable: exit codes, messages, no partial output, determinism across threads.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sys/wait.h>
 
 namespace {
 
@@ -36,8 +36,8 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("carmen_cli_" + std::string(::testing::UnitTest::GetInstance()
-                                            ->current_test_info()->name()));
+           ("carmen_cli_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -49,22 +49,30 @@ TEST_F(Cli, SameSeedSameBytesWhateverTheThreadCount) {
   const auto a = dir_ / "a.ds", b = dir_ / "b.ds";
   const std::string cfg = std::string(CARMEN_CONFIG_DIR) + "/sim/atm2.yaml";
   ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 9 --threads 1 --out " +
-                a.string()).code, 0);
+                a.string())
+                .code,
+            0);
   ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 9 --threads 2 --out " +
-                b.string()).code, 0);
+                b.string())
+                .code,
+            0);
   const std::string da = slurp(a), db = slurp(b);
   EXPECT_GT(da.size(), 300u * 243u * 4u);
   EXPECT_TRUE(da == db) << "datasets differ between 1 and 2 threads";
   const auto c = dir_ / "c.ds";
   ASSERT_EQ(run("simulate --quiet --config " + cfg + " --frames 300 --seed 10 --threads 2 --out " +
-                c.string()).code, 0);
+                c.string())
+                .code,
+            0);
   EXPECT_FALSE(slurp(c) == da) << "a different seed gave the same data";
 }
 
 TEST_F(Cli, StoredScenarioRecreatesTheDatasetByteForByte) {
   const auto a = dir_ / "a.ds", b = dir_ / "b.ds", cfg = dir_ / "scenario.yaml";
   ASSERT_EQ(run("simulate --quiet --config " + std::string(CARMEN_CONFIG_DIR) +
-                "/sim/atm3.yaml --frames 50 --seed 77 --out " + a.string()).code, 0);
+                "/sim/atm3.yaml --frames 50 --seed 77 --out " + a.string())
+                .code,
+            0);
   const RunResult info = run("info --scenario " + a.string());
   ASSERT_EQ(info.code, 0);
   std::ofstream(cfg) << info.output;
@@ -82,9 +90,9 @@ TEST_F(Cli, NoisyDiffractiveRunIsDeterministicToo) {
 
 struct BadInput {
   const char* label;
-  std::string yaml;     ///< written to dir/bad.yaml; empty: use `args` alone
+  std::string yaml;  ///< written to dir/bad.yaml; empty: use `args` alone
   std::string args;
-  std::string expect;   ///< must appear in the message
+  std::string expect;  ///< must appear in the message
 };
 
 void PrintTo(const BadInput& b, std::ostream* os) { *os << b.label; }
@@ -120,7 +128,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "", "atmosphere.r0_m"},
         BadInput{"fractions",
                  "atmosphere: {layers: [{altitude_m: 0, fraction: 0.7}, {altitude_m: 9, "
-                 "fraction: 0.7}]}\n", "", "atmosphere.layers"},
+                 "fraction: 0.7}]}\n",
+                 "", "atmosphere.layers"},
         BadInput{"missing_config", "", "--config /nonexistent/x.yaml", "/nonexistent/x.yaml"},
         BadInput{"bad_frames_option", "", "--frames 0", "frames"}),
     [](const auto& tp) { return std::string(tp.param.label); });
@@ -128,11 +137,11 @@ INSTANTIATE_TEST_SUITE_P(
 TEST_F(Cli, FitsOutputHoldsScreensOpdAndPsf) {
   const auto out = dir_ / "d.ds";
   const auto fits = dir_ / "fits";
-  const RunResult r = run("simulate --quiet --frames 3 --out " + out.string() + " --fits " +
-                          fits.string());
+  const RunResult r =
+      run("simulate --quiet --frames 3 --out " + out.string() + " --fits " + fits.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"screen_layer0.fits", "screen_layer3.fits", "target_opd.fits",
-                        "psf_frame0.fits"})
+  for (const char* f :
+       {"screen_layer0.fits", "screen_layer3.fits", "target_opd.fits", "psf_frame0.fits"})
     EXPECT_TRUE(fs::exists(fits / f)) << f;
 }
 
@@ -151,7 +160,8 @@ TEST_F(Cli, EvaluateWithoutItsWeightsExitsTwoAndWritesNothing) {
   const auto cfg = dir_ / "eval.yaml";
   std::ofstream(cfg) << "cases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
                      << "reconstructors: {carmen: {weights: missing.json}}\n";
-  const RunResult r = run("evaluate --config " + cfg.string() + " --out " + (dir_ / "out").string());
+  const RunResult r =
+      run("evaluate --config " + cfg.string() + " --out " + (dir_ / "out").string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("reconstructors.carmen.weights"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));

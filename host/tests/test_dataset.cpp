@@ -16,8 +16,8 @@ class DatasetFile : public ::testing::Test {
  protected:
   void SetUp() override {
     path_ = (fs::temp_directory_path() /
-             ("carmen_ds_" + std::string(::testing::UnitTest::GetInstance()
-                                             ->current_test_info()->name()) + ".ds"))
+             ("carmen_ds_" +
+              std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".ds"))
                 .string();
     header_.frames = 5;
     header_.nslopes = 4;

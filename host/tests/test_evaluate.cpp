@@ -1,11 +1,10 @@
 // A short paired evaluation on atm2: the ordering of the reconstructors and the results.json
 // contract.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <unistd.h>
 
 #include "carmen/host/evaluate.h"
 #include "carmen/host/simulate.h"

@@ -1,6 +1,5 @@
-#include <gtest/gtest.h>
-
 #include <fitsio.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 

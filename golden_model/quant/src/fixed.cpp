@@ -34,13 +34,13 @@ i128 quantise(i128 a, int k, Quant q) {
   // A tie: exactly halfway between floor_v and floor_v + 1.
   switch (q) {
     case Quant::kRnd:
-      return floor_v + 1;                            // towards +inf
+      return floor_v + 1;  // towards +inf
     case Quant::kRndZero:
-      return negative ? floor_v + 1 : floor_v;       // towards zero
+      return negative ? floor_v + 1 : floor_v;  // towards zero
     case Quant::kRndInf:
-      return negative ? floor_v : floor_v + 1;       // away from zero
+      return negative ? floor_v : floor_v + 1;  // away from zero
     case Quant::kRndMinInf:
-      return floor_v;                                // towards -inf
+      return floor_v;  // towards -inf
     case Quant::kRndConv:
       return (floor_v & 1) == 0 ? floor_v : floor_v + 1;  // to even
     default:
@@ -56,9 +56,7 @@ void Format::check() const {
                                 std::to_string(width));
 }
 
-std::int64_t Format::raw_min() const {
-  return is_signed ? -(std::int64_t{1} << (width - 1)) : 0;
-}
+std::int64_t Format::raw_min() const { return is_signed ? -(std::int64_t{1} << (width - 1)) : 0; }
 
 std::int64_t Format::raw_max() const {
   return is_signed ? (std::int64_t{1} << (width - 1)) - 1 : (std::int64_t{1} << width) - 1;
@@ -68,23 +66,34 @@ double Format::lsb() const { return std::ldexp(1.0, -frac_bits()); }
 
 std::string to_string(Quant q) {
   switch (q) {
-    case Quant::kTrn: return "AP_TRN";
-    case Quant::kTrnZero: return "AP_TRN_ZERO";
-    case Quant::kRnd: return "AP_RND";
-    case Quant::kRndZero: return "AP_RND_ZERO";
-    case Quant::kRndInf: return "AP_RND_INF";
-    case Quant::kRndMinInf: return "AP_RND_MIN_INF";
-    case Quant::kRndConv: return "AP_RND_CONV";
+    case Quant::kTrn:
+      return "AP_TRN";
+    case Quant::kTrnZero:
+      return "AP_TRN_ZERO";
+    case Quant::kRnd:
+      return "AP_RND";
+    case Quant::kRndZero:
+      return "AP_RND_ZERO";
+    case Quant::kRndInf:
+      return "AP_RND_INF";
+    case Quant::kRndMinInf:
+      return "AP_RND_MIN_INF";
+    case Quant::kRndConv:
+      return "AP_RND_CONV";
   }
   return "?";
 }
 
 std::string to_string(Overflow o) {
   switch (o) {
-    case Overflow::kWrap: return "AP_WRAP";
-    case Overflow::kSat: return "AP_SAT";
-    case Overflow::kSatZero: return "AP_SAT_ZERO";
-    case Overflow::kSatSym: return "AP_SAT_SYM";
+    case Overflow::kWrap:
+      return "AP_WRAP";
+    case Overflow::kSat:
+      return "AP_SAT";
+    case Overflow::kSatZero:
+      return "AP_SAT_ZERO";
+    case Overflow::kSatSym:
+      return "AP_SAT_SYM";
   }
   return "?";
 }

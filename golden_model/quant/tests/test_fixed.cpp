@@ -25,14 +25,14 @@ TEST(Fixed, RoundingModesOnHandWorkedTies) {
     double in, out;
   };
   const std::vector<Case> cases = {
-      {Quant::kTrn, 2.75, 2},       {Quant::kTrn, -2.25, -3},      {Quant::kTrn, -2.0, -2},
-      {Quant::kTrnZero, 2.75, 2},   {Quant::kTrnZero, -2.75, -2},  {Quant::kTrnZero, -3.0, -3},
-      {Quant::kRnd, 2.5, 3},        {Quant::kRnd, -2.5, -2},       {Quant::kRnd, -2.75, -3},
-      {Quant::kRndZero, 2.5, 2},    {Quant::kRndZero, -2.5, -2},   {Quant::kRndZero, 2.75, 3},
-      {Quant::kRndInf, 2.5, 3},     {Quant::kRndInf, -2.5, -3},    {Quant::kRndInf, -2.25, -2},
-      {Quant::kRndMinInf, 2.5, 2},  {Quant::kRndMinInf, -2.5, -3}, {Quant::kRndMinInf, 2.75, 3},
-      {Quant::kRndConv, 2.5, 2},    {Quant::kRndConv, 3.5, 4},     {Quant::kRndConv, -2.5, -2},
-      {Quant::kRndConv, -3.5, -4},  {Quant::kRndConv, 2.25, 2},    {Quant::kRndConv, -2.75, -3},
+      {Quant::kTrn, 2.75, 2},      {Quant::kTrn, -2.25, -3},      {Quant::kTrn, -2.0, -2},
+      {Quant::kTrnZero, 2.75, 2},  {Quant::kTrnZero, -2.75, -2},  {Quant::kTrnZero, -3.0, -3},
+      {Quant::kRnd, 2.5, 3},       {Quant::kRnd, -2.5, -2},       {Quant::kRnd, -2.75, -3},
+      {Quant::kRndZero, 2.5, 2},   {Quant::kRndZero, -2.5, -2},   {Quant::kRndZero, 2.75, 3},
+      {Quant::kRndInf, 2.5, 3},    {Quant::kRndInf, -2.5, -3},    {Quant::kRndInf, -2.25, -2},
+      {Quant::kRndMinInf, 2.5, 2}, {Quant::kRndMinInf, -2.5, -3}, {Quant::kRndMinInf, 2.75, 3},
+      {Quant::kRndConv, 2.5, 2},   {Quant::kRndConv, 3.5, 4},     {Quant::kRndConv, -2.5, -2},
+      {Quant::kRndConv, -3.5, -4}, {Quant::kRndConv, 2.25, 2},    {Quant::kRndConv, -2.75, -3},
   };
   for (const auto& c : cases)
     EXPECT_EQ(q8(c.in, fmt(true, 8, 8, c.q)), c.out) << to_string(c.q) << " of " << c.in;
@@ -40,8 +40,8 @@ TEST(Fixed, RoundingModesOnHandWorkedTies) {
 
 TEST(Fixed, OverflowModesAtTheLimits) {
   // ap_fixed<4,4>: raw range [-8, 7].
-  EXPECT_EQ(q8(9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kWrap)), -7);   // 9 - 16
-  EXPECT_EQ(q8(-9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kWrap)), 7);   // -9 + 16
+  EXPECT_EQ(q8(9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kWrap)), -7);  // 9 - 16
+  EXPECT_EQ(q8(-9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kWrap)), 7);  // -9 + 16
   EXPECT_EQ(q8(9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kSat)), 7);
   EXPECT_EQ(q8(-9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kSat)), -8);
   EXPECT_EQ(q8(-9.0, fmt(true, 4, 4, Quant::kTrn, Overflow::kSatSym)), -7);
@@ -92,12 +92,24 @@ double reference(double v_lsb, const Format& f) {
   double q = fl;
   const bool tie = frac == 0.5, neg = v_lsb < 0;
   switch (f.quant) {
-    case Quant::kTrn: q = fl; break;
-    case Quant::kTrnZero: q = std::trunc(v_lsb); break;
-    case Quant::kRnd: q = frac > 0.5 || tie ? fl + 1 : fl; break;
-    case Quant::kRndZero: q = frac > 0.5 || (tie && neg) ? fl + 1 : fl; break;
-    case Quant::kRndInf: q = frac > 0.5 || (tie && !neg) ? fl + 1 : fl; break;
-    case Quant::kRndMinInf: q = frac > 0.5 ? fl + 1 : fl; break;
+    case Quant::kTrn:
+      q = fl;
+      break;
+    case Quant::kTrnZero:
+      q = std::trunc(v_lsb);
+      break;
+    case Quant::kRnd:
+      q = frac > 0.5 || tie ? fl + 1 : fl;
+      break;
+    case Quant::kRndZero:
+      q = frac > 0.5 || (tie && neg) ? fl + 1 : fl;
+      break;
+    case Quant::kRndInf:
+      q = frac > 0.5 || (tie && !neg) ? fl + 1 : fl;
+      break;
+    case Quant::kRndMinInf:
+      q = frac > 0.5 ? fl + 1 : fl;
+      break;
     case Quant::kRndConv:
       q = frac > 0.5 || (tie && std::fmod(std::fabs(fl), 2.0) == 1.0) ? fl + 1 : fl;
       break;
@@ -105,9 +117,12 @@ double reference(double v_lsb, const Format& f) {
   const double lo = static_cast<double>(f.raw_min()), hi = static_cast<double>(f.raw_max());
   if (q >= lo && q <= hi) return q;
   switch (f.overflow) {
-    case Overflow::kSat: return q < lo ? lo : hi;
-    case Overflow::kSatZero: return 0;
-    case Overflow::kSatSym: return f.is_signed ? (q < lo ? -hi : hi) : (q < lo ? lo : hi);
+    case Overflow::kSat:
+      return q < lo ? lo : hi;
+    case Overflow::kSatZero:
+      return 0;
+    case Overflow::kSatSym:
+      return f.is_signed ? (q < lo ? -hi : hi) : (q < lo ? lo : hi);
     case Overflow::kWrap: {
       const double mod = std::ldexp(1.0, f.width);
       double w = std::fmod(q, mod);
@@ -122,7 +137,7 @@ double reference(double v_lsb, const Format& f) {
 TEST(Fixed, ExhaustiveSmallWidthsAgainstTheDoubleDefinition) {
   // Every raw value of a 12-bit source with 6 fractional bits, into every target of width
   // 1..8, integer bits -2..W+2, signed and unsigned, every Q and every O.
-  const std::vector<Quant> qs = {Quant::kTrn, Quant::kTrnZero, Quant::kRnd, Quant::kRndZero,
+  const std::vector<Quant> qs = {Quant::kTrn,    Quant::kTrnZero,   Quant::kRnd,    Quant::kRndZero,
                                  Quant::kRndInf, Quant::kRndMinInf, Quant::kRndConv};
   const std::vector<Overflow> os = {Overflow::kWrap, Overflow::kSat, Overflow::kSatZero,
                                     Overflow::kSatSym};

@@ -38,9 +38,9 @@ LinearEstimator LinearEstimator::learn(const Eigen::Ref<const Eigen::MatrixXf>& 
   cxx.diagonal().array() += lambda;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(cxx);
   if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14))
-    throw std::runtime_error(
-        "linear estimator: the slope covariance is singular (rcond " +
-        std::to_string(ldlt.rcond()) + "); increase the regularisation or the learn samples");
+    throw std::runtime_error("linear estimator: the slope covariance is singular (rcond " +
+                             std::to_string(ldlt.rcond()) +
+                             "); increase the regularisation or the learn samples");
   // W = C_yx C_xx^-1  <=>  C_xx W^T = C_yx^T (C_xx symmetric).
   e.w_ = ldlt.solve(cyx.transpose()).transpose();
   e.finalise();

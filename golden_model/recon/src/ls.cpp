@@ -32,8 +32,8 @@ std::vector<Actuator> actuator_grid(double radius_m, double pitch_m) {
 double tent(double d, double pitch) { return std::max(0.0, 1.0 - std::fabs(d) / pitch); }
 
 /// OPD (nm) on the pupil grid of one actuator of unit stroke, seen through a layer shift.
-void influence_map(const sim::PupilGrid& pupil, const Actuator& a, double pitch,
-                   double shift_x, double shift_y, sim::Map2D& map) {
+void influence_map(const sim::PupilGrid& pupil, const Actuator& a, double pitch, double shift_x,
+                   double shift_y, sim::Map2D& map) {
   const int n = pupil.n();
   map.setZero(n, n);
   for (int iy = 0; iy < n; ++iy) {
@@ -152,9 +152,8 @@ LsSearchResult search_ls(const sim::PupilGrid& pupil, const sim::ZernikeBasis& z
         cfg.conditioning = c;
         invert_ls(m, c, cfg.inversion);
         const Eigen::MatrixXf r = m.reconstructor.cast<float>();
-        const double err =
-            std::sqrt((r * slopes - truth).cast<double>().squaredNorm() /
-                      static_cast<double>(slopes.cols()));
+        const double err = std::sqrt((r * slopes - truth).cast<double>().squaredNorm() /
+                                     static_cast<double>(slopes.cols()));
         out.trials.push_back({cfg, err});
         if (err < best) {
           best = err;

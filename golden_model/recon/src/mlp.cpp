@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <condition_variable>
-#include <mutex>
 #include <thread>
 
 #include "carmen/sim/rng.h"
@@ -18,8 +18,7 @@ namespace carmen::recon {
 namespace {
 
 double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 /// Adam state for one tensor.
@@ -139,8 +138,8 @@ Scaling Scaling::fit(const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const
   const Eigen::VectorXd xv =
       (x.cast<double>().colwise() - xm).array().square().rowwise().mean().matrix();
   s.in_offset = xm.cast<float>();
-  s.in_scale = xv.unaryExpr([](double v) { return v > 0.0 ? 1.0 / std::sqrt(v) : 1.0; })
-                   .cast<float>();
+  s.in_scale =
+      xv.unaryExpr([](double v) { return v > 0.0 ? 1.0 / std::sqrt(v) : 1.0; }).cast<float>();
   const Eigen::VectorXd ym = y.cast<double>().rowwise().mean();
   s.out_offset = ym.cast<float>();
   const double yrms = std::sqrt((y.cast<double>().colwise() - ym).array().square().mean());
@@ -176,21 +175,20 @@ void Mlp::check() const {
   need(w1.size() > 0 && w2.size() > 0, "empty weights");
   need(b1.size() == w1.rows(), "b1 has " + std::to_string(b1.size()) + " entries, w1 has " +
                                    std::to_string(w1.rows()) + " rows");
-  need(w2.cols() == w1.rows(), "w2 has " + std::to_string(w2.cols()) + " columns, the hidden "
-                               "layer has " + std::to_string(w1.rows()) + " neurons");
+  need(w2.cols() == w1.rows(), "w2 has " + std::to_string(w2.cols()) +
+                                   " columns, the hidden "
+                                   "layer has " +
+                                   std::to_string(w1.rows()) + " neurons");
   need(b2.size() == w2.rows(), "b2 has " + std::to_string(b2.size()) + " entries, w2 has " +
                                    std::to_string(w2.rows()) + " rows");
   need(scaling.in_offset.size() == w1.cols() && scaling.in_scale.size() == w1.cols(),
        "input scaling does not match the " + std::to_string(w1.cols()) + " inputs");
   need(scaling.out_offset.size() == w2.rows(),
        "output scaling does not match the " + std::to_string(w2.rows()) + " outputs");
-  need(w1.allFinite() && w2.allFinite() && b1.allFinite() && b2.allFinite(),
-       "non-finite weights");
+  need(w1.allFinite() && w2.allFinite() && b1.allFinite() && b2.allFinite(), "non-finite weights");
 }
 
-void sigmoid_inplace(MatrixXf& z) {
-  z = (1.0f + (-z.array()).exp()).inverse().matrix();
-}
+void sigmoid_inplace(MatrixXf& z) { z = (1.0f + (-z.array()).exp()).inverse().matrix(); }
 
 void Mlp::forward_normalised(const Eigen::Ref<const MatrixXf>& xn, MatrixXf& hidden,
                              MatrixXf& yn) const {
@@ -329,7 +327,8 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
     for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng() % i]);
   };
   shuffle(perm);
-  const std::size_t n_val = static_cast<std::size_t>(cfg.validation_fraction * static_cast<double>(n));
+  const std::size_t n_val =
+      static_cast<std::size_t>(cfg.validation_fraction * static_cast<double>(n));
   std::vector<Eigen::Index> val(perm.begin(), perm.begin() + static_cast<std::ptrdiff_t>(n_val));
   std::vector<Eigen::Index> tr(perm.begin() + static_cast<std::ptrdiff_t>(n_val), perm.end());
 

@@ -77,8 +77,8 @@ TEST(Ls, SearchPicksTheBestTrialOnCalibrationData) {
   ASSERT_EQ(r.trials.size(), 4u);
   double best = 1e300;
   for (const auto& t : r.trials) best = std::min(best, t.rms_error_nm);
-  const double chosen = std::sqrt(
-      (r.model.reconstructor.cast<float>() * x - y).cast<double>().squaredNorm() / 300.0);
+  const double chosen =
+      std::sqrt((r.model.reconstructor.cast<float>() * x - y).cast<double>().squaredNorm() / 300.0);
   EXPECT_NEAR(chosen, best, 1e-6 * best);
   EXPECT_EQ(r.best.dms.size(), 2u);  // the DM at the layer's altitude wins
 }

@@ -71,7 +71,8 @@ TEST(Mlp, LearnsAKnownNonlinearFunction) {
   cfg.patience = 15;
   const TrainResult r = train(net, x, y, cfg);
   const MatrixXf pred = net.predict(x);
-  const double rmse = std::sqrt((pred - y).cast<double>().squaredNorm() / static_cast<double>(y.size()));
+  const double rmse =
+      std::sqrt((pred - y).cast<double>().squaredNorm() / static_cast<double>(y.size()));
   EXPECT_LT(rmse, 0.1) << "after " << r.curve.size() << " epochs";
   ASSERT_FALSE(r.curve.empty());
   EXPECT_LT(r.curve.back().train_loss, r.curve.front().train_loss);

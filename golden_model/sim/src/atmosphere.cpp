@@ -2,14 +2,14 @@
 
 #include <fftw3.h>
 
-#include "fftw_planner.h"
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+
+#include "fftw_planner.h"
 
 namespace carmen::sim {
 
@@ -20,8 +20,7 @@ double kolmogorov_k() { return std::pow(24.0 / 5.0 * std::tgamma(6.0 / 5.0), 5.0
 
 /// PSD prefactor: Gamma(11/6)^2 / (2 pi^(11/3)) * (24/5 Gamma(6/5))^(5/6) = 0.022896.
 double psd_constant() {
-  return std::pow(std::tgamma(11.0 / 6.0), 2) / (2.0 * std::pow(kPi, 11.0 / 3.0)) *
-         kolmogorov_k();
+  return std::pow(std::tgamma(11.0 / 6.0), 2) / (2.0 * std::pow(kPi, 11.0 / 3.0)) * kolmogorov_k();
 }
 
 /// Covariance prefactor: Gamma(11/6) / (2^(5/6) pi^(8/3)) * (24/5 Gamma(6/5))^(5/6).
@@ -106,7 +105,8 @@ double von_karman_pupil_variance(double d_m, double eps, double r0_m, double L0_
     if (x < 1e-3) {
       filter = (1.0 + eps * eps) * x * x / 4.0;
     } else {
-      const double a = (airy(x) - eps * eps * (eps > 0.0 ? airy(eps * x) : 0.0)) / (1.0 - eps * eps);
+      const double a =
+          (airy(x) - eps * eps * (eps > 0.0 ? airy(eps * x) : 0.0)) / (1.0 - eps * eps);
       filter = 1.0 - a * a;
     }
     sum += von_karman_psd(f, r0_m, L0_m) * filter * 2.0 * kPi * f * f * h;

@@ -40,8 +40,8 @@ LayerProjection::LayerProjection(const PupilGrid& pupil, int screen_size, double
   fy_ = uy - iy0_;
   if (ix0_ < 0 || iy0_ < 0 || ix0_ + n_ >= screen_size || iy0_ + n_ >= screen_size)
     throw std::invalid_argument("layer footprint at " + std::to_string(altitude_m) +
-                                " m does not fit in a screen of " +
-                                std::to_string(screen_size) + " samples");
+                                " m does not fit in a screen of " + std::to_string(screen_size) +
+                                " samples");
 }
 
 void LayerProjection::accumulate(const Map2D& screen, double scale, Map2D& opd) const {

@@ -2,14 +2,14 @@
 
 #include <fftw3.h>
 
-#include "fftw_planner.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string>
+
+#include "fftw_planner.h"
 
 namespace carmen::sim {
 

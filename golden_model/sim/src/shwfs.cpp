@@ -4,8 +4,7 @@
 
 namespace carmen::sim {
 
-GeometricShwfs::GeometricShwfs(const PupilGrid& pupil)
-    : pupil_(pupil), nsa_(pupil.nvalid()) {
+GeometricShwfs::GeometricShwfs(const PupilGrid& pupil) : pupil_(pupil), nsa_(pupil.nvalid()) {
   const int p = pupil.config().pixels_per_subap;
   // (sum of p differences) / p / ((p-1) dx) nm/m -> 1e-9 rad -> arcsec.
   scale_ = 1e-9 * kRadToArcsec / (p * (p - 1) * pupil.dx_m());

@@ -2,9 +2,6 @@
 
 #include <fftw3.h>
 
-#include "fast_math.h"
-#include "fftw_planner.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,6 +10,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "fast_math.h"
+#include "fftw_planner.h"
 
 namespace carmen::sim {
 

@@ -10,8 +10,8 @@ namespace carmen::sim {
 int derive_screen_size(const PupilGrid& pupil, const std::vector<Source>& sources,
                        double max_altitude_m, double min_size_d) {
   const int n = pupil.n();
-  const int shift_px = static_cast<int>(std::ceil(max_shift_m(sources, max_altitude_m) /
-                                                  pupil.dx_m()));
+  const int shift_px =
+      static_cast<int>(std::ceil(max_shift_m(sources, max_altitude_m) / pupil.dx_m()));
   const int min_d = static_cast<int>(std::ceil(min_size_d * n));
   int m = std::max(n + 2 * shift_px + 2, min_d);
   for (m = fft_friendly_size(m); (m - n) % 2 != 0; m = fft_friendly_size(m + 1)) {
@@ -63,8 +63,7 @@ MoaoSimulator::MoaoSimulator(const SimConfig& cfg, std::vector<AtmosphereConfig>
 
   zernike_ = std::make_unique<ZernikeBasis>(pupil_, 2, cfg_.jmax);
   if (cfg_.wfs.model == WfsModel::kGeometric) {
-    if (cfg_.wfs.noise)
-      throw std::invalid_argument("wfs.noise requires wfs.model: diffractive");
+    if (cfg_.wfs.noise) throw std::invalid_argument("wfs.noise requires wfs.model: diffractive");
     geometric_ = std::make_unique<GeometricShwfs>(pupil_);
   } else {
     diffractive_ = std::make_unique<DiffractiveShwfs>(pupil_, cfg_.wfs.diffractive);

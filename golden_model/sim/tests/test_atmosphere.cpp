@@ -21,15 +21,13 @@ TEST(Atmosphere, SpectrumConstantIsTheTextbookOne) {
 TEST(Atmosphere, StructureFunctionClosedFormMatchesSpectrumIntegral) {
   // D(r) = 2 int PSD(f) (1 - J0(2 pi f r)) 2 pi f df.
   for (double r : {0.05, 0.3, 1.0, 4.0, 20.0}) {
-    const double integral = theory::filtered_variance(0.12, 30.0, [&](double f) {
-      return 2.0 * theory::one_minus_j0(2.0 * kPi * f * r);
-    });
+    const double integral = theory::filtered_variance(
+        0.12, 30.0, [&](double f) { return 2.0 * theory::one_minus_j0(2.0 * kPi * f * r); });
     EXPECT_NEAR(von_karman_structure_function(r, 0.12, 30.0) / integral, 1.0, 1e-3) << r;
   }
   // Kolmogorov limit of the integral: 6.88 (r/r0)^(5/3) for r << L0.
-  const double kolmogorov = theory::filtered_variance(0.12, 1e12, [](double f) {
-    return 2.0 * theory::one_minus_j0(2.0 * kPi * f * 0.5);
-  });
+  const double kolmogorov = theory::filtered_variance(
+      0.12, 1e12, [](double f) { return 2.0 * theory::one_minus_j0(2.0 * kPi * f * 0.5); });
   EXPECT_NEAR(kolmogorov / (6.8839 * std::pow(0.5 / 0.12, 5.0 / 3.0)), 1.0, 1e-3);
 }
 
@@ -55,10 +53,10 @@ TEST(Atmosphere, ScreenStructureFunctionFollowsVonKarman) {
       for (std::size_t il = 0; il < lags.size(); ++il) {
         const int lag = lags[il];
         const int m = sc.size - lag;
-        const double dxv = ((s->block(0, lag, sc.size, m) - s->block(0, 0, sc.size, m)).square())
-                               .mean();
-        const double dyv = ((s->block(lag, 0, m, sc.size) - s->block(0, 0, m, sc.size)).square())
-                               .mean();
+        const double dxv =
+            ((s->block(0, lag, sc.size, m) - s->block(0, 0, sc.size, m)).square()).mean();
+        const double dyv =
+            ((s->block(lag, 0, m, sc.size) - s->block(0, 0, m, sc.size)).square()).mean();
         const double d = 0.5 * (dxv + dyv) / (kNmPerRad * kNmPerRad);
         d_r[il].add(d);
       }
@@ -68,9 +66,10 @@ TEST(Atmosphere, ScreenStructureFunctionFollowsVonKarman) {
     const double r = lags[il] * sc.dx_m;
     const double mean = d_r[il].mean(), err = d_r[il].error();
     const double th = von_karman_structure_function(r, sc.r0_m, sc.L0_m);
-    theory::record("structure_function_" + std::to_string(lags[il]), "von Karman D(r) at r = " +
-                   std::to_string(r).substr(0, 4) + " m (r0 0.12 m, L0 30 m)", "rad^2", th,
-                   mean, err, 0.03);
+    theory::record(
+        "structure_function_" + std::to_string(lags[il]),
+        "von Karman D(r) at r = " + std::to_string(r).substr(0, 4) + " m (r0 0.12 m, L0 30 m)",
+        "rad^2", th, mean, err, 0.03);
     EXPECT_LT(err / th, 0.01) << "Monte-Carlo error too large to test 3% at r=" << r;
     EXPECT_NEAR(mean / th, 1.0, 0.03) << "r = " << r << " m, MC error " << err / th;
   }
@@ -114,8 +113,8 @@ TEST(Atmosphere, PistonRemovedPupilVarianceMatchesFilteredSpectrum) {
   const double th =
       theory::filtered_variance(r0, L0, [&](double f) { return theory::piston_filter(f, d, eps); });
   EXPECT_NEAR(von_karman_pupil_variance(d, eps, r0, L0) / th, 1.0, 1e-4);
-  theory::record("piston_removed_variance", "piston-removed phase variance, annular pupil",
-                 "rad^2", th, mean, err, 0.05);
+  theory::record("piston_removed_variance", "piston-removed phase variance, annular pupil", "rad^2",
+                 th, mean, err, 0.05);
   EXPECT_LT(err / th, 0.02);
   EXPECT_NEAR(mean / th, 1.0, 0.05) << "MC error " << err / th;
 }

@@ -14,16 +14,18 @@ namespace {
 
 struct NollCase {
   int j;
-  double delta;     ///< Delta_J / (D/r0)^(5/3), rad^2
-  double tolerance; ///< relative, from the issue's acceptance criteria
+  double delta;      ///< Delta_J / (D/r0)^(5/3), rad^2
+  double tolerance;  ///< relative, from the issue's acceptance criteria
 };
 
 // Noll 1976, Table IV (J <= 21); J = 28 from his asymptotic 0.2944 J^(-sqrt(3)/2) corrected
 // by its 1.4% excess at J = 21, as quoted in the issue (0.0162). All five are checked against
 // the integral of the spectrum below.
-const std::vector<NollCase> kNoll = {
-    {3, 0.134, 0.10}, {6, 0.0648, 0.05}, {10, 0.0401, 0.05}, {21, 0.0208, 0.05},
-    {28, 0.0162, 0.05}};
+const std::vector<NollCase> kNoll = {{3, 0.134, 0.10},
+                                     {6, 0.0648, 0.05},
+                                     {10, 0.0401, 0.05},
+                                     {21, 0.0208, 0.05},
+                                     {28, 0.0162, 0.05}};
 
 int radial_order(int j) {
   int n = 0;

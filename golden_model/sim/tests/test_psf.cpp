@@ -165,10 +165,13 @@ TEST_P(PsfAiryTest, FwhmAndE50MatchBesselTheoryWithinTwoPercent) {
   const double fwhm_theory = airy_fwhm_lambda_over_d();
   const double e50d_theory = airy_e50d_lambda_over_d();
   const std::string tag = "n" + std::to_string(pupil.n()) + "_pad" + std::to_string(s.padding);
-  theory::record("airy_fwhm_" + tag, "Airy FWHM, n = " + std::to_string(pupil.n()) +
-                 ", padding " + std::to_string(s.padding), "lambda/D", fwhm_theory, fwhm, 0.0, 0.02);
-  theory::record("airy_e50d_" + tag, "Airy 50% encircled-energy diameter, n = " +
-                 std::to_string(pupil.n()) + ", padding " + std::to_string(s.padding),
+  theory::record(
+      "airy_fwhm_" + tag,
+      "Airy FWHM, n = " + std::to_string(pupil.n()) + ", padding " + std::to_string(s.padding),
+      "lambda/D", fwhm_theory, fwhm, 0.0, 0.02);
+  theory::record("airy_e50d_" + tag,
+                 "Airy 50% encircled-energy diameter, n = " + std::to_string(pupil.n()) +
+                     ", padding " + std::to_string(s.padding),
                  "lambda/D", e50d_theory, e50d, 0.0, 0.02);
   EXPECT_NEAR(m.strehl, 1.0, 1e-12);
   EXPECT_NEAR(fwhm / fwhm_theory, 1.0, 0.02) << "FWHM " << fwhm << " lambda/D";

@@ -26,8 +26,8 @@ TEST(Pupil, SamplesAreCentredAndMaskAreaMatchesAnnulus) {
   const PupilGrid pupil(cfg);
   EXPECT_DOUBLE_EQ(pupil.coord_m(0), -pupil.coord_m(pupil.n() - 1));
   const double area = pupil.npix_pupil() * pupil.dx_m() * pupil.dx_m();
-  const double expected = kPi / 4.0 * cfg.diameter_m * cfg.diameter_m *
-                          (1.0 - cfg.obscuration * cfg.obscuration);
+  const double expected =
+      kPi / 4.0 * cfg.diameter_m * cfg.diameter_m * (1.0 - cfg.obscuration * cfg.obscuration);
   EXPECT_NEAR(area / expected, 1.0, 5e-3);
 }
 

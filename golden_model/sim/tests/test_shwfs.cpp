@@ -44,14 +44,18 @@ double slope_variance_theory(double r0, double L0, int p, double dx, bool band_l
   for (int ia = 0; ia < nang; ++ia) {
     const double ang = (ia + 0.5) * 2.0 * kPi / nang;
     const double c = std::cos(ang), s = std::sin(ang);
-    total += theory::log_integral([&](double f) {
-      const double fx = f * c, fy = f * s;
-      if (band_limited && (std::fabs(fx) > fn || std::fabs(fy) > fn)) return 0.0;
-      const double hx = 2.0 * std::sin(kPi * fx * len) / len;
-      const double den = ideal ? p * kPi * fy * dx : p * std::sin(kPi * fy * dx);
-      const double hy = std::fabs(den) < 1e-12 ? 1.0 : std::sin(p * kPi * fy * dx) / den;
-      return von_karman_psd(f, r0, L0) * hx * hx * hy * hy * f;
-    }, 200) * 2.0 * kPi / nang;
+    total += theory::log_integral(
+                 [&](double f) {
+                   const double fx = f * c, fy = f * s;
+                   if (band_limited && (std::fabs(fx) > fn || std::fabs(fy) > fn)) return 0.0;
+                   const double hx = 2.0 * std::sin(kPi * fx * len) / len;
+                   const double den = ideal ? p * kPi * fy * dx : p * std::sin(kPi * fy * dx);
+                   const double hy =
+                       std::fabs(den) < 1e-12 ? 1.0 : std::sin(p * kPi * fy * dx) / den;
+                   return von_karman_psd(f, r0, L0) * hx * hx * hy * hy * f;
+                 },
+                 200) *
+             2.0 * kPi / nang;
   }
   return total * to_arcsec * to_arcsec;
 }

@@ -85,8 +85,8 @@ inline void record(const std::string& key, const std::string& what, const std::s
                    double theory_value, double simulated, double mc_error, double tolerance) {
   std::ostringstream os;
   os.precision(6);
-  os << "what=" << what << ";unit=" << unit << ";theory=" << theory_value
-     << ";sim=" << simulated << ";err=" << mc_error << ";tol=" << tolerance;
+  os << "what=" << what << ";unit=" << unit << ";theory=" << theory_value << ";sim=" << simulated
+     << ";err=" << mc_error << ";tol=" << tolerance;
   ::testing::Test::RecordProperty(key, os.str());
 }
 

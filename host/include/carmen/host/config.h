@@ -7,12 +7,11 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "carmen/sim/psf.h"
 #include "carmen/sim/simulator.h"
@@ -26,7 +25,7 @@ class ConfigError : public std::runtime_error {
 };
 
 struct AtmosphereCase {
-  std::string name;               ///< e.g. "atm2" or "h=2500m"
+  std::string name;  ///< e.g. "atm2" or "h=2500m"
   sim::AtmosphereConfig atmosphere;
 };
 
@@ -39,9 +38,9 @@ struct AltitudeSweep {
 
 struct Scenario {
   std::string name;
-  std::string source;             ///< file it was read from ("<embedded default>" otherwise)
+  std::string source;  ///< file it was read from ("<embedded default>" otherwise)
   std::uint64_t seed = 1;
-  long frames = 1000;             ///< frames per case
+  long frames = 1000;  ///< frames per case
   sim::SimConfig sim;
   sim::PsfConfig psf;
   std::vector<AtmosphereCase> cases;

@@ -13,13 +13,12 @@
 // scenario, seed and frames gives the same bytes).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
 
 namespace carmen::host {
 

@@ -23,12 +23,11 @@
 // wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
 #pragma once
 
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <nlohmann/json.hpp>
 
 #include "carmen/host/config.h"
 #include "carmen/recon/ls.h"
@@ -53,7 +52,7 @@ struct LsEvalConfig {
 };
 
 struct CarmenLinearConfig {
-  std::string training;           ///< training scenario file
+  std::string training;            ///< training scenario file
   long frames_per_altitude = 300;  ///< frames per training case
   double regularisation = 1e-6;
 };
@@ -77,7 +76,7 @@ struct EvaluationConfig {
   std::optional<LearnApplyConfig> la;
   std::optional<LsEvalConfig> ls;
   std::optional<CarmenLinearConfig> carmen_linear;
-  std::string carmen_weights;   ///< empty: no CARMEN
+  std::string carmen_weights;  ///< empty: no CARMEN
 };
 
 EvaluationConfig load_evaluation(const std::string& path);
@@ -94,12 +93,12 @@ struct EvaluateOptions {
 
 /// One reconstructor's metrics on one case.
 struct Metrics {
-  double wfe_nm = 0.0;       ///< sqrt(mean over frames of the residual variance over the pupil)
-  double wfe_err_nm = 0.0;   ///< its Monte-Carlo standard error
-  double strehl = 0.0;       ///< of the long-exposure PSF
+  double wfe_nm = 0.0;      ///< sqrt(mean over frames of the residual variance over the pupil)
+  double wfe_err_nm = 0.0;  ///< its Monte-Carlo standard error
+  double strehl = 0.0;      ///< of the long-exposure PSF
   double fwhm_arcsec = 0.0;
   double e50d_arcsec = 0.0;
-  Eigen::VectorXd mode_var_nm2;  ///< residual variance per mode, Noll 2..28
+  Eigen::VectorXd mode_var_nm2;            ///< residual variance per mode, Noll 2..28
   Eigen::VectorXd radius_arcsec, profile;  ///< azimuthal average of the long-exposure PSF
 };
 

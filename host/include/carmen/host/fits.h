@@ -9,7 +9,7 @@
 namespace carmen::host {
 
 struct FitsKey {
-  std::string name;     ///< up to 8 characters, upper case
+  std::string name;  ///< up to 8 characters, upper case
   double value;
   std::string comment;  ///< units go here
 };

@@ -1,10 +1,9 @@
 // `carmen simulate`: scenario -> dataset file, in parallel, deterministic.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "carmen/host/config.h"
 

@@ -8,13 +8,13 @@
 namespace carmen::host {
 
 struct TrainOptions {
-  std::string data;         ///< dataset from `carmen simulate`
-  std::string out;          ///< weights JSON
-  std::string curve;        ///< loss-curve CSV (default: <out without .json>.curve.csv)
-  int hidden = 216;         ///< hidden neurons (the paper: as many as inputs)
+  std::string data;   ///< dataset from `carmen simulate`
+  std::string out;    ///< weights JSON
+  std::string curve;  ///< loss-curve CSV (default: <out without .json>.curve.csv)
+  int hidden = 216;   ///< hidden neurons (the paper: as many as inputs)
   recon::TrainConfig train;
-  bool progress = true;     ///< one line per epoch on stderr
-  std::string command;      ///< the command line, for provenance
+  bool progress = true;  ///< one line per epoch on stderr
+  std::string command;   ///< the command line, for provenance
 };
 
 struct TrainSummary {

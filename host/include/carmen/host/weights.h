@@ -11,10 +11,9 @@
 // trip is exact.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "carmen/recon/mlp.h"
 

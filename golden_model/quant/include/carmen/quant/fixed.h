@@ -51,8 +51,7 @@ struct Format {
 /// The raw value `raw` * 2^-from_frac narrowed (or widened) to `to`: quantisation, then
 /// overflow. `raw` may be any 64-bit integer (a wide accumulator). Sets *overflowed when the
 /// quantised value did not fit (whatever the overflow mode did about it).
-std::int64_t convert(std::int64_t raw, int from_frac, const Format& to,
-                     bool* overflowed = nullptr);
+std::int64_t convert(std::int64_t raw, int from_frac, const Format& to, bool* overflowed = nullptr);
 
 /// A double to the format, as ap_fixed's constructor from double does (exact: the double is
 /// decomposed into its integer mantissa and exponent, then converted). NaN is an error.

@@ -4,10 +4,9 @@
 // Zernike modes. The result is one matrix: slopes (arcsec) -> on-axis Zernikes (nm).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "carmen/recon/linear.h"
 #include "carmen/sim/geometry.h"
@@ -33,9 +32,9 @@ struct LsConfig {
 };
 
 struct LsModel {
-  Eigen::MatrixXd interaction;  ///< nslopes x nact, arcsec per nm of actuator stroke
-  Eigen::MatrixXd control;      ///< nact x nslopes
-  Eigen::MatrixXd projection;   ///< nmodes x nact: target-direction DM shape -> Zernikes
+  Eigen::MatrixXd interaction;    ///< nslopes x nact, arcsec per nm of actuator stroke
+  Eigen::MatrixXd control;        ///< nact x nslopes
+  Eigen::MatrixXd projection;     ///< nmodes x nact: target-direction DM shape -> Zernikes
   Eigen::MatrixXd reconstructor;  ///< nmodes x nslopes = projection * control
   std::vector<int> actuators_per_dm;
 };
@@ -58,8 +57,8 @@ LinearEstimator ls_estimator(const LsModel& m);
 /// altitude sets, pitches and conditionings and keeps the one with the lowest rms Zernike
 /// error on the calibration samples (slopes n x N, truth nmodes x N) - never the test frames.
 struct LsSearch {
-  std::vector<std::vector<double>> altitude_sets{{0.0}, {0.0, 5000.0}, {0.0, 10000.0},
-                                                 {0.0, 4000.0, 12000.0}};
+  std::vector<std::vector<double>> altitude_sets{
+      {0.0}, {0.0, 5000.0}, {0.0, 10000.0}, {0.0, 4000.0, 12000.0}};
   std::vector<double> pitches_m{0.6, 0.42};
   std::vector<double> conditionings{1e-4, 1e-3, 1e-2, 1e-1};
   Inversion inversion = Inversion::kTikhonov;

@@ -2,12 +2,11 @@
 // (on-axis Zernike coefficients), with explicit input and output scaling, and its training.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace carmen::recon {
 
@@ -95,21 +94,21 @@ enum class Optimizer {
 
 struct TrainConfig {
   Optimizer optimizer = Optimizer::kAdam;
-  int batch = 128;                 ///< samples per update (SGD: the paper's 1)
-  double learning_rate = 1e-3;     ///< Adam default; the paper's SGD uses 0.03
+  int batch = 128;              ///< samples per update (SGD: the paper's 1)
+  double learning_rate = 1e-3;  ///< Adam default; the paper's SGD uses 0.03
   int max_epochs = 200;
-  int patience = 10;               ///< stop after this many epochs without a better validation
+  int patience = 10;  ///< stop after this many epochs without a better validation
   double validation_fraction = 0.1;
-  double lr_decay = 0.5;           ///< learning rate factor after patience/2 epochs of no gain
-  std::uint64_t seed = 1;          ///< initial weights, split and shuffling
-  int threads = 1;                 ///< data-parallel gradient over the batch
+  double lr_decay = 0.5;   ///< learning rate factor after patience/2 epochs of no gain
+  std::uint64_t seed = 1;  ///< initial weights, split and shuffling
+  int threads = 1;         ///< data-parallel gradient over the batch
 };
 
 struct EpochStats {
   int epoch;
-  double train_loss;       ///< mean 0.5 * sum of squared normalised errors per sample
+  double train_loss;  ///< mean 0.5 * sum of squared normalised errors per sample
   double validation_loss;
-  double train_rmse_nm;    ///< rms error per mode in nm on the training split
+  double train_rmse_nm;  ///< rms error per mode in nm on the training split
   double validation_rmse_nm;
   double learning_rate;
   double seconds;
@@ -123,10 +122,10 @@ struct TrainResult {
 
 /// Trains `net` on slopes x (n_in x N, arcsec) and truth y (n_out x N, nm). The hidden size is
 /// net's (the input size if net is empty); the weights are re-initialised from cfg.seed. The
-/// scaling is fitted on the training split. Keeps the weights of the best validation epoch. `progress` is called
-/// after every epoch.
-TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y,
-                  const TrainConfig& cfg,
+/// scaling is fitted on the training split. Keeps the weights of the best validation epoch.
+/// `progress` is called after every epoch.
+TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
+                  const Eigen::Ref<const MatrixXf>& y, const TrainConfig& cfg,
                   const std::function<void(const EpochStats&)>& progress = {});
 
 /// Gradient of the normalised loss 0.5/B sum (yn - tn)^2 on one batch (for tests and train).

@@ -1,10 +1,9 @@
 // The one reconstructor interface: guide-star slopes in, on-axis Zernike coefficients out.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "carmen/recon/linear.h"
 #include "carmen/recon/mlp.h"

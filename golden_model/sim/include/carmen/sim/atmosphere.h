@@ -17,8 +17,8 @@ constexpr double kR0WavelengthNm = 500.0;
 
 struct LayerConfig {
   double altitude_m = 0.0;
-  double fraction = 1.0;          ///< fraction of the integrated Cn2 (the fractions sum to 1)
-  double wind_speed_mps = 0.0;    ///< kept for the record: frames are independent draws
+  double fraction = 1.0;        ///< fraction of the integrated Cn2 (the fractions sum to 1)
+  double wind_speed_mps = 0.0;  ///< kept for the record: frames are independent draws
   double wind_direction_deg = 0.0;
 };
 
@@ -49,11 +49,11 @@ double von_karman_variance(double r0_m, double L0_m);
 double von_karman_pupil_variance(double d_m, double eps, double r0_m, double L0_m);
 
 struct ScreenConfig {
-  int size = 128;               ///< FFT size (samples across the square screen)
-  double dx_m = 0.075;          ///< sample pitch
-  double r0_m = 0.12;           ///< r0 of this layer at 500 nm
+  int size = 128;       ///< FFT size (samples across the square screen)
+  double dx_m = 0.075;  ///< sample pitch
+  double r0_m = 0.12;   ///< r0 of this layer at 500 nm
   double L0_m = 30.0;
-  int subharmonic_levels = 3;   ///< levels of 3x3 low-frequency components (Lane et al. 1992)
+  int subharmonic_levels = 3;  ///< levels of 3x3 low-frequency components (Lane et al. 1992)
 };
 
 /// Generates statistically independent von Karman screens of OPD in nm.

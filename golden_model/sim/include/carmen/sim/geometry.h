@@ -46,8 +46,8 @@ class LayerProjection {
 
  private:
   int n_;
-  int iy0_, ix0_;    ///< screen sample under pupil sample (0, 0), before the fractional part
-  double fy_, fx_;   ///< fractional offsets in [0, 1)
+  int iy0_, ix0_;   ///< screen sample under pupil sample (0, 0), before the fractional part
+  double fy_, fx_;  ///< fractional offsets in [0, 1)
 };
 
 }  // namespace carmen::sim

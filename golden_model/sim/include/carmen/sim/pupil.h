@@ -13,8 +13,8 @@ struct TelescopeConfig {
   /// Central obscuration as a fraction of the diameter. 0.25 (1.05 m) gives the
   /// 36-subaperture CANARY map with the 0.5 validity rule; any ratio in [0.15, 0.285] does.
   double obscuration = 0.25;
-  int nsub = 7;                ///< subapertures across the pupil
-  int pixels_per_subap = 8;    ///< phase samples across one subaperture
+  int nsub = 7;              ///< subapertures across the pupil
+  int pixels_per_subap = 8;  ///< phase samples across one subaperture
   /// A subaperture is valid when at least this fraction of its area is illuminated
   /// (computed geometrically on a 64x64 supersampled grid, not from the coarse mask).
   double valid_fraction = 0.5;
@@ -27,8 +27,8 @@ class PupilGrid {
   explicit PupilGrid(const TelescopeConfig& cfg);
 
   const TelescopeConfig& config() const { return cfg_; }
-  int n() const { return n_; }                 ///< samples across (nsub * pixels_per_subap)
-  double dx_m() const { return dx_m_; }        ///< sample pitch
+  int n() const { return n_; }           ///< samples across (nsub * pixels_per_subap)
+  double dx_m() const { return dx_m_; }  ///< sample pitch
   double diameter_m() const { return cfg_.diameter_m; }
   double coord_m(int j) const { return (j + 0.5 - 0.5 * n_) * dx_m_; }
   /// 1 inside the annulus obscuration*D/2 <= r <= D/2 at the sample centre, else 0.

@@ -72,9 +72,9 @@ class MoaoSimulator {
  private:
   struct CaseData {
     const PhaseScreenGenerator* generator;
-    std::vector<double> scale;                 ///< per used layer: sqrt(f) r0^(-5/6)
+    std::vector<double> scale;                           ///< per used layer: sqrt(f) r0^(-5/6)
     std::vector<std::vector<LayerProjection>> wfs_proj;  ///< [layer][wfs]
-    std::vector<LayerProjection> target_proj;  ///< [layer]
+    std::vector<LayerProjection> target_proj;            ///< [layer]
   };
   SimConfig cfg_;
   std::vector<AtmosphereConfig> cases_;
