@@ -1,9 +1,12 @@
-// bench_recon: float inference of the reconstructors, one core.
+// bench_recon: inference of the reconstructors (float) and of the integer reference, one core.
 //   single frame (CARMEN 216-216-27, folded scaling, no allocation): target <= 2.5 us
 //   batched (frames as columns): target >= 800,000 frames/s
 // Weights are random: the cost does not depend on their values.
 #include <benchmark/benchmark.h>
 
+#include <vector>
+
+#include "carmen/quant/network.h"
 #include "carmen/recon/linear.h"
 #include "carmen/recon/mlp.h"
 #include "carmen/sim/rng.h"
@@ -47,6 +50,34 @@ void BM_LinearBatched(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 4096);
 }
 BENCHMARK(BM_LinearBatched)->Unit(benchmark::kMicrosecond);
+
+void BM_IntegerReferenceBatched(benchmark::State& state) {
+  // The bit-accurate integer reference, default formats (target >= 100,000 frames/s).
+  recon::Mlp net(216, 216, 27, 1);
+  net.scaling.in_scale.setConstant(5.0f);
+  net.scaling.out_scale = 1.0f / 180.0f;
+  const quant::QuantizedNetwork q = quant::quantize(net, quant::Precision{});
+  const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 1024));
+  for (auto _ : state) benchmark::DoNotOptimize(quant::reference_batch(q, in).data());
+  state.SetItemsProcessed(state.iterations() * 1024);
+}
+BENCHMARK(BM_IntegerReferenceBatched)->Unit(benchmark::kMicrosecond);
+
+void BM_IntegerReferenceScalar(benchmark::State& state) {
+  recon::Mlp net(216, 216, 27, 1);
+  net.scaling.in_scale.setConstant(5.0f);
+  net.scaling.out_scale = 1.0f / 180.0f;
+  const quant::QuantizedNetwork q = quant::quantize(net, quant::Precision{});
+  const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 64));
+  std::vector<std::int64_t> out(27);
+  int k = 0;
+  for (auto _ : state) {
+    quant::reference_frame(q, in.col(k++ & 63).data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_IntegerReferenceScalar);
 
 }  // namespace
 
