@@ -51,12 +51,18 @@ void BM_LinearBatched(benchmark::State& state) {
 }
 BENCHMARK(BM_LinearBatched)->Unit(benchmark::kMicrosecond);
 
-void BM_IntegerReferenceBatched(benchmark::State& state) {
-  // The bit-accurate integer reference, default formats (target >= 100,000 frames/s).
+/// A CARMEN-shaped network quantised with the default formats (slopes ~0.2 arcsec: input
+/// scale 5; outputs ~180 nm).
+quant::QuantizedNetwork quantized_network() {
   recon::Mlp net(216, 216, 27, 1);
   net.scaling.in_scale.setConstant(5.0f);
   net.scaling.out_scale = 1.0f / 180.0f;
-  const quant::QuantizedNetwork q = quant::quantize(net, quant::Precision{});
+  return quant::quantize(net, quant::Precision{});
+}
+
+void BM_IntegerReferenceBatched(benchmark::State& state) {
+  // The bit-accurate integer reference, default formats (target >= 100,000 frames/s).
+  const quant::QuantizedNetwork q = quantized_network();
   const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 1024));
   for (auto _ : state) benchmark::DoNotOptimize(quant::reference_batch(q, in).data());
   state.SetItemsProcessed(state.iterations() * 1024);
@@ -64,10 +70,7 @@ void BM_IntegerReferenceBatched(benchmark::State& state) {
 BENCHMARK(BM_IntegerReferenceBatched)->Unit(benchmark::kMicrosecond);
 
 void BM_IntegerReferenceScalar(benchmark::State& state) {
-  recon::Mlp net(216, 216, 27, 1);
-  net.scaling.in_scale.setConstant(5.0f);
-  net.scaling.out_scale = 1.0f / 180.0f;
-  const quant::QuantizedNetwork q = quant::quantize(net, quant::Precision{});
+  const quant::QuantizedNetwork q = quantized_network();
   const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 64));
   std::vector<std::int64_t> out(27);
   int k = 0;
