@@ -156,6 +156,18 @@ TEST_F(Cli, SummaryAndInfoDescribeTheDataset) {
   EXPECT_NE(i.output.find("\"nmodes\": 27"), std::string::npos);
 }
 
+TEST_F(Cli, EvaluateWritesTablesPsfsAndPlots) {
+  const auto cfg = dir_ / "eval.yaml";
+  std::ofstream(cfg) << "frames: 20\ncases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
+                     << "reconstructors: {la: {learn_frames: 400}}\n";
+  const auto out = dir_ / "out";
+  const RunResult r = run("evaluate --quiet --config " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"results.json", "results.csv", "results.md", "psf_atm2_la.fits",
+                        "psf_atm2.png", "profile_atm2.png", "modes_atm2.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
 TEST_F(Cli, EvaluateWithoutItsWeightsExitsTwoAndWritesNothing) {
   const auto cfg = dir_ / "eval.yaml";
   std::ofstream(cfg) << "cases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
