@@ -32,10 +32,10 @@ D(r) at 1.4-2 m came out 4-5% short; the 3x refinement of the central cells fixe
 Screen sides are at least 2 D (a periodic screen has the wrong covariance near half its
 period) and hold every footprint at the highest layer.
 
-**Sampling.** The screens carry no power above their Nyquist frequency 1/(2 dx). At the default
-7.5 cm that lowers D(r) at small r and the variance of the finest structure by
-0.0867 (f_N r0)^(-5/3) rad^2 (0.1 rad^2 at 500 nm for r0 = 0.12 m): about 1.7% of D(0.12 m) in
-the 4 cm test above, which is why the small-r structure function sits 1-2% low.
+**Sampling.** The screens carry no power above their Nyquist frequency 1/(2 dx). The missing
+phase variance is 0.0867 (f_N r0)^(-5/3) rad^2: 0.1 rad^2 at 500 nm for r0 = 0.12 m at the
+default 7.5 cm, which lowers D(r) at small r and the variance of the finest structure. The
+structure-function test samples at 2.5 cm, where it costs about 1% of D(0.1 m).
 
 **Noll's table.** The residuals Delta_J are checked twice: the simulated screens against
 Noll (1976, Table IV), and Noll's table against our own integral of the spectrum through the

@@ -32,21 +32,21 @@ TEST(Atmosphere, StructureFunctionClosedFormMatchesSpectrumIntegral) {
 }
 
 TEST(Atmosphere, ScreenStructureFunctionFollowsVonKarman) {
-  // 1000 screens (500 FFTs) of 256 x 256 at 4 cm: the sampling misses power above the
-  // 12.5 1/m Nyquist frequency, which lowers D(0.1 m) by ~0.6% (0.0867 (f_N r0)^(-5/3) rad^2
-  // of missing variance, twice). The Monte-Carlo error is measured from the screen-to-screen
+  // 800 screens (400 FFTs) of 512 x 512 at 2.5 cm: the sampling misses power above the
+  // 20 1/m Nyquist frequency, which lowers D(0.1 m) by ~1% (0.0867 (f_N r0)^(-5/3) rad^2 of
+  // missing variance, twice). The Monte-Carlo error is measured from the screen-to-screen
   // spread and must stay well below the 3% tolerance for the test to mean anything.
   ScreenConfig sc;
-  sc.size = 256;
-  sc.dx_m = 0.04;
+  sc.size = 512;
+  sc.dx_m = 0.025;
   sc.r0_m = 0.12;
   sc.L0_m = 30.0;
   const PhaseScreenGenerator gen(sc);
-  const std::vector<int> lags = {3, 5, 10, 20, 35, 50};  // 0.12 .. 2.0 m
+  const std::vector<int> lags = {4, 8, 16, 32, 56, 80};  // 0.1 .. 2.0 m
   std::vector<theory::Sample> d_r(lags.size());
   Rng rng(42, 0);
   Map2D a, b;
-  const int npairs = 500;
+  const int npairs = 400;
   for (int k = 0; k < npairs; ++k) {
     gen.generate_pair(rng, a, b);
     for (const Map2D* s : {&a, &b}) {
