@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace carmen::quant {
 
@@ -161,6 +162,80 @@ std::int64_t from_double(double x, const Format& to, bool* overflowed) {
   const auto mant = static_cast<std::int64_t>(std::ldexp(m, 53));
   exp -= 53;
   return scale_and_narrow(mant, exp + to.frac_bits(), to, overflowed);
+}
+
+Format parse_format(const std::string& text, bool allow_auto, bool* is_auto) {
+  auto fail = [&](const std::string& why) -> Format {
+    throw std::invalid_argument("'" + text + "' is not a fixed-point format: " + why +
+                                " (expected e.g. ap_fixed<16,3,AP_RND_CONV,AP_SAT>)");
+  };
+  std::string t;
+  for (char c : text)
+    if (c != ' ') t += c;
+  Format f;
+  std::string rest;
+  if (t.rfind("ap_fixed<", 0) == 0) {
+    f.is_signed = true;
+    rest = t.substr(9);
+  } else if (t.rfind("ap_ufixed<", 0) == 0) {
+    f.is_signed = false;
+    rest = t.substr(10);
+  } else {
+    return fail("it must start with ap_fixed< or ap_ufixed<");
+  }
+  if (rest.empty() || rest.back() != '>') return fail("missing '>'");
+  rest.pop_back();
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= rest.size(); ++i)
+    if (i == rest.size() || rest[i] == ',') {
+      parts.push_back(rest.substr(start, i - start));
+      start = i + 1;
+    }
+  if (parts.size() < 2 || parts.size() > 4) return fail("2 to 4 parameters");
+  auto integer = [&](const std::string& s) {
+    std::size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || s.empty()) fail("'" + s + "' is not an integer");
+    return v;
+  };
+  f.width = integer(parts[0]);
+  if (is_auto != nullptr) *is_auto = false;
+  if (parts[1] == "auto") {
+    if (!allow_auto) return fail("'auto' integer bits are not allowed here");
+    if (is_auto != nullptr) *is_auto = true;
+    f.int_bits = 0;
+  } else {
+    f.int_bits = integer(parts[1]);
+  }
+  f.quant = Quant::kTrn;
+  f.overflow = Overflow::kWrap;
+  if (parts.size() > 2) {
+    bool found = false;
+    for (Quant q : {Quant::kTrn, Quant::kTrnZero, Quant::kRnd, Quant::kRndZero, Quant::kRndInf,
+                    Quant::kRndMinInf, Quant::kRndConv})
+      if (to_string(q) == parts[2]) {
+        f.quant = q;
+        found = true;
+      }
+    if (!found) return fail("unknown quantisation mode '" + parts[2] + "'");
+  }
+  if (parts.size() > 3) {
+    bool found = false;
+    for (Overflow o : {Overflow::kWrap, Overflow::kSat, Overflow::kSatZero, Overflow::kSatSym})
+      if (to_string(o) == parts[3]) {
+        f.overflow = o;
+        found = true;
+      }
+    if (!found) return fail("unknown overflow mode '" + parts[3] + "'");
+  }
+  if (f.width < 1 || f.width > 62) return fail("width must be in [1, 62]");
+  return f;
 }
 
 double to_double(std::int64_t raw, const Format& f) {

@@ -85,6 +85,28 @@ TEST(Fixed, FromDoubleIsExactAndRejectsNan) {
   EXPECT_THROW(from_double(std::nan(""), f), std::invalid_argument);
 }
 
+TEST(Fixed, ParsesTheVendorSpelling) {
+  const Format a = parse_format("ap_fixed<16,3,AP_RND_CONV,AP_SAT>");
+  EXPECT_TRUE(a.is_signed);
+  EXPECT_EQ(a.width, 16);
+  EXPECT_EQ(a.int_bits, 3);
+  EXPECT_EQ(a.quant, Quant::kRndConv);
+  EXPECT_EQ(a.overflow, Overflow::kSat);
+  EXPECT_EQ(parse_format(a.name()).name(), a.name());
+  const Format b = parse_format("ap_ufixed<8, -2>");
+  EXPECT_FALSE(b.is_signed);
+  EXPECT_EQ(b.int_bits, -2);
+  EXPECT_EQ(b.quant, Quant::kTrn);  // ap_fixed's defaults
+  EXPECT_EQ(b.overflow, Overflow::kWrap);
+  bool is_auto = false;
+  EXPECT_EQ(parse_format("ap_fixed<16,auto,AP_RND>", true, &is_auto).width, 16);
+  EXPECT_TRUE(is_auto);
+  EXPECT_THROW(parse_format("ap_fixed<16,auto>"), std::invalid_argument);
+  EXPECT_THROW(parse_format("ap_int<16>"), std::invalid_argument);
+  EXPECT_THROW(parse_format("ap_fixed<16,3,AP_ROUND>"), std::invalid_argument);
+  EXPECT_THROW(parse_format("ap_fixed<99,3>"), std::invalid_argument);
+}
+
 /// An independent definition with doubles (exact for these small widths): the quantised value
 /// by floor/ceil and the tie rules, then the overflow rules.
 double reference(double v_lsb, const Format& f) {

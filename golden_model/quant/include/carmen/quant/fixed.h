@@ -63,4 +63,9 @@ double to_double(std::int64_t raw, const Format& f);
 std::string to_string(Quant q);
 std::string to_string(Overflow o);
 
+/// Parses the vendor spelling: "ap_fixed<16,3>", "ap_ufixed<16,0,AP_RND_CONV,AP_SAT>" (Q and O
+/// default to AP_TRN and AP_WRAP as in ap_fixed). If `allow_auto`, the integer bits may be
+/// "auto" (returned as *is_auto = true, int_bits 0). Throws std::invalid_argument.
+Format parse_format(const std::string& text, bool allow_auto = false, bool* is_auto = nullptr);
+
 }  // namespace carmen::quant
