@@ -15,6 +15,7 @@ add_library(carmen_host
   src/dataset.cpp
   src/evaluate.cpp
   src/fits.cpp
+  src/quantize.cpp
   src/simulate.cpp
   src/train.cpp
   src/weights.cpp
@@ -24,9 +25,17 @@ target_include_directories(carmen_host
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(carmen_host
-  PUBLIC carmen::sim carmen::recon nlohmann_json::nlohmann_json
+  PUBLIC carmen::sim carmen::recon carmen::quant nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
-target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
+# The revision the build was configured from (what generated artefacts record).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE CARMEN_SOURCE_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                RESULT_VARIABLE git_result ERROR_QUIET)
+if(NOT git_result EQUAL 0)
+  set(CARMEN_SOURCE_REVISION "unknown")
+endif()
+target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
+  CARMEN_SOURCE_REVISION="${CARMEN_SOURCE_REVISION}")
 
 add_executable(carmen src/main.cpp)
 target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
@@ -35,7 +44,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
-    tests/test_weights.cpp tests/test_evaluate.cpp
+    tests/test_weights.cpp tests/test_evaluate.cpp tests/test_quantize.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

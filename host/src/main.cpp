@@ -11,6 +11,8 @@
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/evaluate.h"
+#include "carmen/host/quantize.h"
+#include "carmen/quant/rom.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
 #include "carmen/host/weights.h"
@@ -142,6 +144,20 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   evaluate->add_flag("--quiet", eval_quiet, "no progress and no table");
 
+  carmen::host::QuantizeOptions quant_opt;
+  CLI::App* quantize = app.add_subcommand(
+      "quantize", "quantise CARMEN weights: ROM images (.mem .coe .mif .bin) and a manifest");
+  quantize->add_option("--weights", quant_opt.weights, "float weights (carmen train)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  quantize->add_option("--precision", quant_opt.precision,
+                       "formats YAML (configs/precision/default.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  quantize->add_option("--out", quant_opt.out_dir, "output directory")->required();
+  quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes of layer 1 (layer 2: min(L, 27))")
+      ->capture_default_str();
+
   std::string info_path;
   CLI::App* info = app.add_subcommand("info", "print a dataset's header");
   info->add_option("file", info_path, "dataset file")->required()->check(CLI::ExistingFile);
@@ -186,6 +202,15 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (*quantize) {
+      for (int i = 0; i < argc; ++i) quant_opt.command += (i ? " " : "") + std::string(argv[i]);
+      const auto m = carmen::host::run_quantize(quant_opt);
+      std::printf("carmen quantize: %zu images x 4 formats in %s; accumulators %s and %s\n",
+                  m["images"].size(), quant_opt.out_dir.c_str(),
+                  m["formats"]["acc1"].get<std::string>().c_str(),
+                  m["formats"]["acc2"].get<std::string>().c_str());
+      return 0;
+    }
     if (*train) {
       auto& t = train_opt.train;
       if (optimizer == "sgd") {
@@ -209,6 +234,9 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   } catch (const carmen::host::DatasetError& e) {
     std::fprintf(stderr, "carmen: dataset error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const carmen::quant::RomError& e) {
+    std::fprintf(stderr, "carmen: ROM image error: %s\n", e.what());
     return kExitBadInput;
   } catch (const carmen::host::WeightsError& e) {
     std::fprintf(stderr, "carmen: weight file error: %s\n", e.what());

@@ -202,6 +202,19 @@ RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counte
   return out;
 }
 
+std::vector<RawVector> weight_banks(const RawMatrix& w, int lanes) {
+  if (lanes < 1 || lanes > w.rows())
+    throw std::invalid_argument("weight banks: lanes must be in [1, " + std::to_string(w.rows()) +
+                                "], got " + std::to_string(lanes));
+  const Eigen::Index per_lane = (w.rows() + lanes - 1) / lanes;
+  std::vector<RawVector> banks(static_cast<std::size_t>(lanes),
+                               RawVector::Zero(per_lane * w.cols()));
+  for (Eigen::Index j = 0; j < w.rows(); ++j)
+    for (Eigen::Index i = 0; i < w.cols(); ++i)
+      banks[static_cast<std::size_t>(j % lanes)]((j / lanes) * w.cols() + i) = w(j, i);
+  return banks;
+}
+
 Eigen::MatrixXd output_nm(const QuantizedNetwork& q, const RawMatrix& out) {
   return out.cast<double>() * q.precision.output.lsb();
 }

@@ -101,6 +101,22 @@ TEST(IntegerReference, AccumulatorProofRejectsWeightsThatCouldOverflow) {
   }
 }
 
+TEST(IntegerReference, WeightBanksFollowTheLaneLayout) {
+  RawMatrix w(5, 3);
+  for (Eigen::Index j = 0; j < 5; ++j)
+    for (Eigen::Index i = 0; i < 3; ++i) w(j, i) = 10 * j + i;
+  const std::vector<RawVector> banks = weight_banks(w, 2);  // 5 neurons over 2 lanes: 3 each
+  ASSERT_EQ(banks.size(), 2u);
+  ASSERT_EQ(banks[0].size(), 9);
+  // Lane 0: neurons 0, 2, 4; lane 1: neurons 1, 3 and one padding neuron.
+  EXPECT_EQ(banks[0](0), 0);
+  EXPECT_EQ(banks[0](3 + 2), 22);
+  EXPECT_EQ(banks[0](6 + 1), 41);
+  EXPECT_EQ(banks[1](3 + 0), 30);
+  EXPECT_EQ(banks[1](6 + 2), 0);
+  EXPECT_THROW(weight_banks(w, 6), std::invalid_argument);
+}
+
 TEST(IntegerReference, SigmoidTableErrorIsWithinItsBound) {
   const QuantizedNetwork q = quantize(test_network(7), Precision{});
   const Format& a = q.precision.act_in;

@@ -82,6 +82,12 @@ void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int
 /// 64-bit integer products when they are not.
 RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counters* c = nullptr);
 
+/// The memory layout of a layer's weights over `lanes` MAC lanes: output neuron j belongs to
+/// lane j mod L as its (j div L)-th neuron; lane l's bank holds, neuron after neuron, the n_in
+/// weights in input order: bank_l[k n_in + i] = W[k L + l][i], k < ceil(n_out / L). Neurons
+/// past n_out (when L does not divide it) are zero padding.
+std::vector<RawVector> weight_banks(const RawMatrix& w, int lanes);
+
 /// Raw outputs to nm.
 Eigen::MatrixXd output_nm(const QuantizedNetwork& q, const RawMatrix& out);
 

@@ -1,0 +1,149 @@
+#include "carmen/host/quantize.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "carmen/host/config.h"
+#include "carmen/host/weights.h"
+#include "carmen/quant/rom.h"
+#include "yaml_section.h"
+
+namespace carmen::host {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::pair<quant::RomFormat, const char*>> kRomFormats = {
+    {quant::RomFormat::kMem, "mem"},
+    {quant::RomFormat::kCoe, "coe"},
+    {quant::RomFormat::kMif, "mif"},
+    {quant::RomFormat::kBin, "bin"}};
+
+quant::Format format_key(detail::Section& s, const char* key, const quant::Format& def,
+                         bool allow_auto, bool* is_auto) {
+  if (!s.has(key)) {
+    if (is_auto != nullptr) *is_auto = allow_auto;
+    return def;
+  }
+  try {
+    return quant::parse_format(s.string(key, ""), allow_auto, is_auto);
+  } catch (const std::invalid_argument& e) {
+    s.fail(key, e.what());
+  }
+}
+
+}  // namespace
+
+quant::Precision load_precision(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open the precision file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  detail::Section s(root, path, "", fs::path(path).parent_path().string());
+  quant::Precision p;
+  bool auto1 = false, auto2 = false;
+  p.input = format_key(s, "input", p.input, false, nullptr);
+  p.w1 = format_key(s, "w1", p.w1, true, &auto1);
+  p.act_in = format_key(s, "act_in", p.act_in, false, nullptr);
+  p.act_out = format_key(s, "act_out", p.act_out, false, nullptr);
+  p.w2 = format_key(s, "w2", p.w2, true, &auto2);
+  p.output = format_key(s, "output", p.output, false, nullptr);
+  if (auto1 != auto2) s.fail("w2", "w1 and w2 must both use 'auto' integer bits or neither");
+  p.auto_weight_int_bits = auto1;
+  p.bias_width = static_cast<int>(s.integer_at_least("bias_width", p.bias_width, 2));
+  if (p.bias_width > 62) s.fail("bias_width", "must be <= 62");
+  detail::Section sg = s.child("sigmoid");
+  p.sigmoid.size = static_cast<int>(sg.integer_at_least("size", p.sigmoid.size, 2));
+  p.sigmoid.range_log2 = static_cast<int>(sg.integer("range_log2", p.sigmoid.range_log2));
+  sg.finish();
+  s.finish();
+  return p;
+}
+
+nlohmann::json run_quantize(const QuantizeOptions& opt) {
+  const quant::Precision p = load_precision(opt.precision);
+  const recon::Mlp net = load_mlp(opt.weights);
+  quant::QuantizedNetwork q;
+  try {
+    q = quant::quantize(net, p);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(opt.precision + ": " + e.what());
+  }
+  const int lanes1 = opt.lanes;
+  const int lanes2 = std::min(opt.lanes, q.n_out());
+  if (lanes1 < 1 || lanes1 > q.n_hidden())
+    throw ConfigError("--lanes must be in [1, " + std::to_string(q.n_hidden()) + "]");
+  const std::vector<quant::RawVector> banks1 = quant::weight_banks(q.w1, lanes1);
+  const std::vector<quant::RawVector> banks2 = quant::weight_banks(q.w2, lanes2);
+
+  // Everything computed: now write (into a fresh directory).
+  const fs::path dir(opt.out_dir);
+  fs::create_directories(dir);
+  nlohmann::json images = nlohmann::json::array();
+  const std::string made_by = "made by: " + opt.command;
+  auto emit = [&](const std::string& stem, const quant::RawVector& v, const quant::Format& f,
+                  const std::string& what) {
+    quant::RomImage rom;
+    rom.width = f.width;
+    rom.words.assign(v.data(), v.data() + v.size());
+    nlohmann::json files = nlohmann::json::object();
+    for (const auto& [fmt, ext] : kRomFormats) {
+      const std::string name = stem + "." + ext;
+      quant::write_rom((dir / name).string(), fmt, rom,
+                       {made_by, what + ": " + std::to_string(v.size()) + " words of " +
+                                     f.name(),
+                        "carmen " CARMEN_VERSION ", source revision " CARMEN_SOURCE_REVISION});
+      files[ext] = {{"file", name}, {"sha256", quant::sha256_file((dir / name).string())}};
+    }
+    images.push_back({{"name", stem}, {"what", what}, {"format", f.name()},
+                      {"width", f.width}, {"signed", f.is_signed},
+                      {"depth", v.size()}, {"files", files}});
+  };
+  for (int l = 0; l < lanes1; ++l)
+    emit("w1_lane" + std::to_string(l), banks1[static_cast<std::size_t>(l)], q.precision.w1,
+         "layer-1 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes1));
+  emit("b1", q.b1_raw, q.b1, "layer-1 biases at the accumulator fraction");
+  emit("sigmoid", q.sigmoid, q.precision.act_out, "sigmoid table over |u| in [0, 2^range)");
+  for (int l = 0; l < lanes2; ++l)
+    emit("w2_lane" + std::to_string(l), banks2[static_cast<std::size_t>(l)], q.precision.w2,
+         "layer-2 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes2));
+  emit("b2", q.b2_raw, q.b2, "layer-2 biases at the accumulator fraction");
+
+  const auto& pr = q.precision;
+  nlohmann::json manifest;
+  manifest["format"] = "carmen-quantized";
+  manifest["version"] = 1;
+  manifest["architecture"] = {{"inputs", q.n_in()}, {"hidden", q.n_hidden()},
+                              {"outputs", q.n_out()}, {"hidden_activation", "sigmoid"}};
+  manifest["formats"] = {{"input", pr.input.name()},   {"w1", pr.w1.name()},
+                         {"b1", q.b1.name()},          {"acc1", q.acc1.name()},
+                         {"act_in", pr.act_in.name()}, {"act_out", pr.act_out.name()},
+                         {"w2", pr.w2.name()},         {"b2", q.b2.name()},
+                         {"acc2", q.acc2.name()},      {"output", pr.output.name()}};
+  manifest["accumulator_bounds_raw"] = {{"layer1", q.acc1_bound}, {"layer2", q.acc2_bound}};
+  manifest["sigmoid"] = {{"size", pr.sigmoid.size}, {"range_log2", pr.sigmoid.range_log2},
+                         {"symmetric", true}, {"interpolation", false}};
+  manifest["scaling"] = "folded into w1, b1, w2, b2: slopes in arcsec in, Zernikes in nm out";
+  manifest["lanes"] = {{"layer1", lanes1}, {"layer2", lanes2}};
+  manifest["bank_layout"] =
+      "neuron j on lane j mod L as its (j div L)-th neuron; bank[k n_in + i] = W[k L + l][i]";
+  manifest["images"] = images;
+  manifest["command"] = opt.command;
+  manifest["weights"] = {{"file", opt.weights}, {"sha256", quant::sha256_file(opt.weights)}};
+  manifest["precision_file"] = opt.precision;
+  manifest["source_revision"] = CARMEN_SOURCE_REVISION;
+  {
+    const fs::path tmp = dir / "manifest.json.partial";
+    std::ofstream(tmp) << manifest.dump(1) << "\n";
+    fs::rename(tmp, dir / "manifest.json");
+  }
+  return manifest;
+}
+
+}  // namespace carmen::host
