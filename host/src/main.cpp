@@ -12,10 +12,10 @@
 #include "carmen/host/dataset.h"
 #include "carmen/host/evaluate.h"
 #include "carmen/host/quantize.h"
-#include "carmen/quant/rom.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
 #include "carmen/host/weights.h"
+#include "carmen/quant/rom.h"
 
 namespace {
 
@@ -150,13 +150,29 @@ int main(int argc, char** argv) {
   quantize->add_option("--weights", quant_opt.weights, "float weights (carmen train)")
       ->required()
       ->check(CLI::ExistingFile);
-  quantize->add_option("--precision", quant_opt.precision,
-                       "formats YAML (configs/precision/default.yaml)")
+  quantize
+      ->add_option("--precision", quant_opt.precision,
+                   "formats YAML (configs/precision/default.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   quantize->add_option("--out", quant_opt.out_dir, "output directory")->required();
   quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes of layer 1 (layer 2: min(L, 27))")
       ->capture_default_str();
+
+  std::string vec_net, vec_out, vec_config;
+  long vec_frames = 1000;
+  std::uint64_t vec_seed = 1;
+  CLI::App* vectors = app.add_subcommand(
+      "vectors", "test vectors: input frames and the integer reference's exact outputs");
+  vectors->add_option("--net", vec_net, "quantised network directory (carmen quantize)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  vectors->add_option("--frames", vec_frames, "frames (the last tenth saturate)")
+      ->capture_default_str();
+  vectors->add_option("--seed", vec_seed, "random seed")->capture_default_str();
+  vectors->add_option("--config", vec_config, "scenario (default: the embedded default)")
+      ->check(CLI::ExistingFile);
+  vectors->add_option("--out", vec_out, "output file")->required();
 
   std::string info_path;
   CLI::App* info = app.add_subcommand("info", "print a dataset's header");
@@ -209,6 +225,19 @@ int main(int argc, char** argv) {
                   m["images"].size(), quant_opt.out_dir.c_str(),
                   m["formats"]["acc1"].get<std::string>().c_str(),
                   m["formats"]["acc2"].get<std::string>().c_str());
+      return 0;
+    }
+    if (*vectors) {
+      std::string command;
+      for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+      const auto sc = vec_config.empty() ? carmen::host::default_scenario()
+                                         : carmen::host::load_scenario(vec_config);
+      const auto v =
+          carmen::host::write_vectors(vec_net, sc, vec_frames, vec_seed, vec_out, command);
+      std::printf(
+          "carmen vectors: %ld frames in %s (saturations: input %ld, act_in %ld, "
+          "output %ld)\n",
+          v.frames, vec_out.c_str(), v.saturation.input, v.saturation.act_in, v.saturation.output);
       return 0;
     }
     if (*train) {

@@ -1,10 +1,13 @@
 #include "carmen/host/quantize.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "carmen/host/config.h"
+#include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
 #include "carmen/quant/rom.h"
 #include "yaml_section.h"
@@ -96,14 +99,17 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     for (const auto& [fmt, ext] : kRomFormats) {
       const std::string name = stem + "." + ext;
       quant::write_rom((dir / name).string(), fmt, rom,
-                       {made_by, what + ": " + std::to_string(v.size()) + " words of " +
-                                     f.name(),
+                       {made_by, what + ": " + std::to_string(v.size()) + " words of " + f.name(),
                         "carmen " CARMEN_VERSION ", source revision " CARMEN_SOURCE_REVISION});
       files[ext] = {{"file", name}, {"sha256", quant::sha256_file((dir / name).string())}};
     }
-    images.push_back({{"name", stem}, {"what", what}, {"format", f.name()},
-                      {"width", f.width}, {"signed", f.is_signed},
-                      {"depth", v.size()}, {"files", files}});
+    images.push_back({{"name", stem},
+                      {"what", what},
+                      {"format", f.name()},
+                      {"width", f.width},
+                      {"signed", f.is_signed},
+                      {"depth", v.size()},
+                      {"files", files}});
   };
   for (int l = 0; l < lanes1; ++l)
     emit("w1_lane" + std::to_string(l), banks1[static_cast<std::size_t>(l)], q.precision.w1,
@@ -119,16 +125,20 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   nlohmann::json manifest;
   manifest["format"] = "carmen-quantized";
   manifest["version"] = 1;
-  manifest["architecture"] = {{"inputs", q.n_in()}, {"hidden", q.n_hidden()},
-                              {"outputs", q.n_out()}, {"hidden_activation", "sigmoid"}};
+  manifest["architecture"] = {{"inputs", q.n_in()},
+                              {"hidden", q.n_hidden()},
+                              {"outputs", q.n_out()},
+                              {"hidden_activation", "sigmoid"}};
   manifest["formats"] = {{"input", pr.input.name()},   {"w1", pr.w1.name()},
                          {"b1", q.b1.name()},          {"acc1", q.acc1.name()},
                          {"act_in", pr.act_in.name()}, {"act_out", pr.act_out.name()},
                          {"w2", pr.w2.name()},         {"b2", q.b2.name()},
                          {"acc2", q.acc2.name()},      {"output", pr.output.name()}};
   manifest["accumulator_bounds_raw"] = {{"layer1", q.acc1_bound}, {"layer2", q.acc2_bound}};
-  manifest["sigmoid"] = {{"size", pr.sigmoid.size}, {"range_log2", pr.sigmoid.range_log2},
-                         {"symmetric", true}, {"interpolation", false}};
+  manifest["sigmoid"] = {{"size", pr.sigmoid.size},
+                         {"range_log2", pr.sigmoid.range_log2},
+                         {"symmetric", true},
+                         {"interpolation", false}};
   manifest["scaling"] = "folded into w1, b1, w2, b2: slopes in arcsec in, Zernikes in nm out";
   manifest["lanes"] = {{"layer1", lanes1}, {"layer2", lanes2}};
   manifest["bank_layout"] =
@@ -144,6 +154,132 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     fs::rename(tmp, dir / "manifest.json");
   }
   return manifest;
+}
+
+quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
+  const fs::path dir(dir_name);
+  nlohmann::json m;
+  {
+    std::ifstream in(dir / "manifest.json");
+    if (!in) throw ConfigError((dir / "manifest.json").string() + ": cannot open the manifest");
+    try {
+      in >> m;
+    } catch (const nlohmann::json::exception& e) {
+      throw ConfigError((dir / "manifest.json").string() + ": not valid JSON: " + e.what());
+    }
+  }
+  const std::string mpath = (dir / "manifest.json").string();
+  if (m.value("format", "") != "carmen-quantized" || m.value("version", 0) != 1)
+    throw ConfigError(mpath + ": format: not a carmen-quantized manifest of version 1");
+  quant::QuantizedNetwork q;
+  try {
+    const auto& f = m.at("formats");
+    auto fmt = [&](const char* k) { return quant::parse_format(f.at(k).get<std::string>()); };
+    q.precision.input = fmt("input");
+    q.precision.w1 = fmt("w1");
+    q.precision.act_in = fmt("act_in");
+    q.precision.act_out = fmt("act_out");
+    q.precision.w2 = fmt("w2");
+    q.precision.output = fmt("output");
+    q.precision.auto_weight_int_bits = false;
+    q.b1 = fmt("b1");
+    q.b2 = fmt("b2");
+    q.acc1 = fmt("acc1");
+    q.acc2 = fmt("acc2");
+    q.precision.bias_width = q.b1.width;
+    q.precision.sigmoid.size = m.at("sigmoid").at("size").get<int>();
+    q.precision.sigmoid.range_log2 = m.at("sigmoid").at("range_log2").get<int>();
+    q.acc1_bound = m.at("accumulator_bounds_raw").at("layer1").get<std::int64_t>();
+    q.acc2_bound = m.at("accumulator_bounds_raw").at("layer2").get<std::int64_t>();
+  } catch (const std::exception& e) {
+    throw ConfigError(mpath + ": " + e.what());
+  }
+  const int n_in = m.at("architecture").at("inputs"), n_hid = m.at("architecture").at("hidden");
+  const int n_out = m.at("architecture").at("outputs");
+  const int lanes1 = m.at("lanes").at("layer1"), lanes2 = m.at("lanes").at("layer2");
+  std::map<std::string, quant::RawVector> data;
+  for (const auto& img : m.at("images")) {
+    const std::string name = img.at("name");
+    const int width = img.at("width");
+    const std::size_t depth = img.at("depth");
+    const bool is_signed = img.at("signed");
+    std::vector<std::int64_t> first;
+    for (const auto& [fmt, ext] : kRomFormats) {
+      const auto& entry = img.at("files").at(ext);
+      const std::string path = (dir / entry.at("file").get<std::string>()).string();
+      if (quant::sha256_file(path) != entry.at("sha256").get<std::string>())
+        throw quant::RomError(path +
+                              ": SHA-256 differs from the manifest's: the image was "
+                              "changed or damaged");
+      const quant::RomImage rom = quant::read_rom(path, fmt, width, depth, is_signed);
+      if (first.empty())
+        first = rom.words;
+      else if (rom.words != first)
+        throw quant::RomError(path + ": holds other integers than the ." +
+                              std::string(kRomFormats.front().second) + " image");
+    }
+    data[name] =
+        Eigen::Map<const quant::RawVector>(first.data(), static_cast<Eigen::Index>(first.size()));
+  }
+  auto unbank = [&](const std::string& stem, int lanes, int rows, int cols) {
+    quant::RawMatrix w(rows, cols);
+    for (int j = 0; j < rows; ++j) {
+      const auto it = data.find(stem + std::to_string(j % lanes));
+      if (it == data.end())
+        throw ConfigError(mpath + ": images: no " + stem + std::to_string(j % lanes));
+      for (int i = 0; i < cols; ++i) w(j, i) = it->second((j / lanes) * cols + i);
+    }
+    return w;
+  };
+  q.w1 = unbank("w1_lane", lanes1, n_hid, n_in);
+  q.w2 = unbank("w2_lane", lanes2, n_out, n_hid);
+  q.b1_raw = data.at("b1");
+  q.b2_raw = data.at("b2");
+  q.sigmoid = data.at("sigmoid");
+  return q;
+}
+
+VectorsSummary write_vectors(const std::string& net_dir, const Scenario& sc, long frames,
+                             std::uint64_t seed, const std::string& out,
+                             const std::string& command) {
+  const quant::QuantizedNetwork q = load_quantized(net_dir);
+  if (frames < 10) throw ConfigError("--frames must be >= 10");
+  if (sc.cases.size() != 1) throw ConfigError(sc.source + ": vectors need a one-case scenario");
+  SampleMatrix s = simulate_samples(sc, frames, seed, 0);
+  const long strong = frames / 10;
+  s.slopes.rightCols(strong) *= 20.0f;  // drive the input and the sigmoid input into saturation
+  VectorsSummary sum;
+  sum.frames = frames;
+  const quant::RawMatrix in = quant::quantize_inputs(q, s.slopes, &sum.saturation);
+  const quant::RawMatrix res = quant::reference_batch(q, in, &sum.saturation);
+  std::ostringstream os;
+  os << "// carmen test vectors: " << command << "\n"
+     << "// " << frames << " frames (" << sc.name << ", seed " << seed << "; the last " << strong
+     << " x20 to saturate); per line " << q.n_in() << " inputs " << q.precision.input.name()
+     << " then " << q.n_out() << " outputs " << q.precision.output.name()
+     << ", raw two's complement hex\n"
+     << "// saturations: input " << sum.saturation.input << ", act_in " << sum.saturation.act_in
+     << ", output " << sum.saturation.output << "\n";
+  auto hex = [](std::int64_t v, int width) {
+    const std::uint64_t m = width >= 64 ? ~0ULL : (1ULL << width) - 1;
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "%0*llx", (width + 3) / 4,
+                  static_cast<unsigned long long>(static_cast<std::uint64_t>(v) & m));
+    return std::string(buf);
+  };
+  for (Eigen::Index k = 0; k < in.cols(); ++k) {
+    for (int i = 0; i < q.n_in(); ++i) os << hex(in(i, k), q.precision.input.width) << ' ';
+    for (int m = 0; m < q.n_out(); ++m)
+      os << hex(res(m, k), q.precision.output.width) << (m + 1 < q.n_out() ? ' ' : '\n');
+  }
+  const std::string tmp = out + ".partial";
+  {
+    std::ofstream f(tmp);
+    f << os.str();
+    if (!f) throw std::runtime_error(out + ": write failed");
+  }
+  fs::rename(tmp, out);
+  return sum;
 }
 
 }  // namespace carmen::host

@@ -1,8 +1,9 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
+#include <sstream>
 
 #include "carmen/host/config.h"
 #include "carmen/host/quantize.h"
@@ -54,14 +55,65 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
                                      : std::string(ext) == "coe" ? quant::RomFormat::kCoe
                                      : std::string(ext) == "mif" ? quant::RomFormat::kMif
                                                                  : quant::RomFormat::kBin;
-        const quant::RomImage back = quant::read_rom(
-            (dir_ / "q" / img["files"][ext]["file"].get<std::string>()).string(), fmt,
-            img["width"], img["depth"], true);
+        const quant::RomImage back =
+            quant::read_rom((dir_ / "q" / img["files"][ext]["file"].get<std::string>()).string(),
+                            fmt, img["width"], img["depth"], true);
         ASSERT_EQ(back.words.size(), static_cast<std::size_t>(banks[2].size())) << ext;
         for (std::size_t i = 0; i < back.words.size(); ++i)
           ASSERT_EQ(back.words[i], banks[2](static_cast<Eigen::Index>(i))) << ext << " word " << i;
       }
     }
+  }
+}
+
+TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
+  QuantizeOptions opt;
+  opt.weights = (dir_ / "w.json").string();
+  opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
+  opt.out_dir = (dir_ / "q").string();
+  opt.lanes = 3;
+  run_quantize(opt);
+  const quant::QuantizedNetwork a =
+      quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
+  const quant::QuantizedNetwork b = load_quantized(opt.out_dir);
+  EXPECT_TRUE(a.w1 == b.w1 && a.w2 == b.w2 && a.b1_raw == b.b1_raw && a.b2_raw == b.b2_raw &&
+              a.sigmoid == b.sigmoid);
+  EXPECT_EQ(a.acc1.name(), b.acc1.name());
+  // Test vectors: every line's outputs are the reference's for its inputs.
+  const auto v =
+      write_vectors(opt.out_dir, default_scenario(), 50, 3, (dir_ / "v.txt").string(), "test");
+  EXPECT_GT(v.saturation.input, 0);  // the last 5 frames saturate
+  std::ifstream vf(dir_ / "v.txt");
+  std::string line;
+  int frames = 0;
+  auto word = [](const std::string& h, int width) {
+    std::uint64_t u = std::stoull(h, nullptr, 16);
+    if ((u >> (width - 1)) & 1) u |= ~((std::uint64_t{1} << width) - 1);  // sign-extend
+    return static_cast<std::int64_t>(u);
+  };
+  while (std::getline(vf, line)) {
+    if (line.rfind("//", 0) == 0) continue;
+    std::istringstream ls(line);
+    std::vector<std::int64_t> in(216), want(27), got(27);
+    std::string h;
+    for (auto& x : in) ls >> h, x = word(h, 16);
+    for (auto& x : want) ls >> h, x = word(h, 16);
+    quant::reference_frame(b, in.data(), got.data());
+    ASSERT_EQ(got, want) << "vector line " << frames;
+    ++frames;
+  }
+  EXPECT_EQ(frames, 50);
+  // One changed byte in one image: refused by its checksum.
+  {
+    std::fstream f(dir_ / "q" / "w1_lane1.bin", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(10);
+    f.put('\x5a');
+  }
+  try {
+    load_quantized(opt.out_dir);
+    FAIL() << "a damaged image was accepted";
+  } catch (const quant::RomError& e) {
+    EXPECT_NE(std::string(e.what()).find("w1_lane1.bin"), std::string::npos) << e.what();
   }
 }
 
