@@ -38,6 +38,7 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
   opt.lanes = 4;
   const nlohmann::json m = run_quantize(opt);
   ASSERT_TRUE(fs::exists(dir_ / "q" / "manifest.json"));
+  EXPECT_EQ(quant::sha256_file((dir_ / "q" / "carmen_weights.h").string()), m["header"]["sha256"]);
   EXPECT_EQ(m["lanes"]["layer1"], 4);
   // Layer 1: 4 banks, layer 2: 4 banks, plus b1, b2 and the sigmoid table.
   ASSERT_EQ(m["images"].size(), 11u);
@@ -114,6 +115,38 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
     FAIL() << "a damaged image was accepted";
   } catch (const quant::RomError& e) {
     EXPECT_NE(std::string(e.what()).find("w1_lane1.bin"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(QuantizeRun, TheGeneratedHeaderCompilesAsCAndCpp14AndHoldsTheWeights) {
+  QuantizeOptions opt;
+  opt.weights = (dir_ / "w.json").string();
+  opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
+  opt.out_dir = (dir_ / "q").string();
+  run_quantize(opt);
+  const quant::QuantizedNetwork q = load_quantized(opt.out_dir);
+  // A program that prints a checksum of the arrays, compiled with the system's compilers.
+  std::ofstream(dir_ / "probe.c")
+      << "#include <stdio.h>\n#include \"carmen_weights.h\"\nint main(void) {\n"
+         "  long long s = 0; int j, i;\n"
+         "  for (j = 0; j < CARMEN_HIDDEN; ++j) for (i = 0; i < CARMEN_INPUTS; ++i)\n"
+         "    s += carmen_w1[j][i] * (j + 1) + i;\n"
+         "  for (j = 0; j < CARMEN_OUTPUTS; ++j) s += carmen_b2[j];\n"
+         "  printf(\"%lld\\n\", s); return 0; }\n";
+  long long want = 0;
+  for (int j = 0; j < q.n_hidden(); ++j)
+    for (int i = 0; i < q.n_in(); ++i) want += q.w1(j, i) * (j + 1) + i;
+  for (int j = 0; j < q.n_out(); ++j) want += q.b2_raw(j);
+  for (const std::string cc : {"cc -std=c99 -x c", "c++ -std=c++14 -x c++"}) {
+    const std::string exe = (dir_ / "probe").string();
+    const std::string cmd = cc + " -Wall -Werror -I" + opt.out_dir + " " +
+                            (dir_ / "probe.c").string() + " -o " + exe + " && " + exe + " > " +
+                            (dir_ / "probe.out").string();
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream out(dir_ / "probe.out");
+    long long got = 0;
+    out >> got;
+    EXPECT_EQ(got, want) << cc;
   }
 }
 
