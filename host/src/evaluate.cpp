@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "atomic_file.h"
 #include "carmen/host/fits.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
@@ -302,16 +303,6 @@ std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
-void write_text(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".partial";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error(p.string() + ": write failed");
-  }
-  fs::rename(tmp, p);
-}
-
 /// The reconstructors of one case: L+A and LS calibrated on `cal` (the case's own profile
 /// unless calibrate_on says otherwise), then the case-independent ones.
 std::vector<Entry> case_entries(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal,
@@ -592,9 +583,9 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
     jcase["reconstructors"] = jrec;
     results["cases"].push_back(jcase);
   }
-  write_text(dir / "results.json", results.dump(1) + "\n");
-  write_text(dir / "results.csv", csv);
-  write_text(dir / "results.md", md);
+  detail::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
+  detail::write_file_atomically(dir / "results.csv", csv);
+  detail::write_file_atomically(dir / "results.md", md);
   return results;
 }
 

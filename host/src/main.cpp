@@ -47,6 +47,13 @@ int cmd_simulate(const std::string& config, const carmen::host::SimulateOptions&
   return 0;
 }
 
+/// The command line as typed, for the provenance of generated files.
+std::string command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  return s;
+}
+
 int cmd_info(const std::string& path, bool scenario_only) {
   const auto h = carmen::host::read_dataset_header(path);
   std::cout << (scenario_only ? h.meta.at("scenario") : h.meta).dump(2) << "\n";
@@ -219,7 +226,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*quantize) {
-      for (int i = 0; i < argc; ++i) quant_opt.command += (i ? " " : "") + std::string(argv[i]);
+      quant_opt.command = command_line(argc, argv);
       const auto m = carmen::host::run_quantize(quant_opt);
       std::printf("carmen quantize: %zu images x 4 formats in %s; accumulators %s and %s\n",
                   m["images"].size(), quant_opt.out_dir.c_str(),
@@ -228,8 +235,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*vectors) {
-      std::string command;
-      for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+      const std::string command = command_line(argc, argv);
       const auto sc = vec_config.empty() ? carmen::host::default_scenario()
                                          : carmen::host::load_scenario(vec_config);
       const auto v =
@@ -248,7 +254,7 @@ int main(int argc, char** argv) {
         if (!*lr_opt) t.learning_rate = 0.01;
       }
       train_opt.progress = !train_quiet;
-      for (int i = 0; i < argc; ++i) train_opt.command += (i ? " " : "") + std::string(argv[i]);
+      train_opt.command = command_line(argc, argv);
       const auto s = carmen::host::run_train(train_opt);
       if (!train_quiet)
         std::printf(

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "atomic_file.h"
 #include "carmen/host/config.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
@@ -169,9 +170,7 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     array("carmen_w2", q.w2);
     vector("carmen_b2", q.b2_raw);
     h << "#endif /* CARMEN_WEIGHTS_H_ */\n";
-    const fs::path tmp = dir / (header_name + ".partial");
-    std::ofstream(tmp) << h.str();
-    fs::rename(tmp, dir / header_name);
+    detail::write_file_atomically(dir / header_name, h.str());
   }
 
   const auto& pr = q.precision;
@@ -203,11 +202,7 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   manifest["weights"] = {{"file", opt.weights}, {"sha256", quant::sha256_file(opt.weights)}};
   manifest["precision_file"] = opt.precision;
   manifest["source_revision"] = CARMEN_SOURCE_REVISION;
-  {
-    const fs::path tmp = dir / "manifest.json.partial";
-    std::ofstream(tmp) << manifest.dump(1) << "\n";
-    fs::rename(tmp, dir / "manifest.json");
-  }
+  detail::write_file_atomically(dir / "manifest.json", manifest.dump(1) + "\n");
   return manifest;
 }
 
@@ -315,25 +310,13 @@ VectorsSummary write_vectors(const std::string& net_dir, const Scenario& sc, lon
      << ", raw two's complement hex\n"
      << "// saturations: input " << sum.saturation.input << ", act_in " << sum.saturation.act_in
      << ", output " << sum.saturation.output << "\n";
-  auto hex = [](std::int64_t v, int width) {
-    const std::uint64_t m = width >= 64 ? ~0ULL : (1ULL << width) - 1;
-    char buf[24];
-    std::snprintf(buf, sizeof buf, "%0*llx", (width + 3) / 4,
-                  static_cast<unsigned long long>(static_cast<std::uint64_t>(v) & m));
-    return std::string(buf);
-  };
   for (Eigen::Index k = 0; k < in.cols(); ++k) {
-    for (int i = 0; i < q.n_in(); ++i) os << hex(in(i, k), q.precision.input.width) << ' ';
+    for (int i = 0; i < q.n_in(); ++i)
+      os << quant::to_hex(in(i, k), q.precision.input.width) << ' ';
     for (int m = 0; m < q.n_out(); ++m)
-      os << hex(res(m, k), q.precision.output.width) << (m + 1 < q.n_out() ? ' ' : '\n');
+      os << quant::to_hex(res(m, k), q.precision.output.width) << (m + 1 < q.n_out() ? ' ' : '\n');
   }
-  const std::string tmp = out + ".partial";
-  {
-    std::ofstream f(tmp);
-    f << os.str();
-    if (!f) throw std::runtime_error(out + ": write failed");
-  }
-  fs::rename(tmp, out);
+  detail::write_file_atomically(out, os.str());
   return sum;
 }
 

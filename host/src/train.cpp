@@ -3,8 +3,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 
+#include "atomic_file.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/weights.h"
 
@@ -17,17 +18,13 @@ const char* optimizer_name(recon::Optimizer o) {
 }
 
 void write_curve(const std::string& path, const recon::TrainResult& r) {
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(path + ": cannot create the loss-curve file");
-    out << "epoch,train_loss,validation_loss,train_rmse_nm,validation_rmse_nm,learning_rate,"
-           "seconds\n";
-    for (const auto& e : r.curve)
-      out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
-          << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
-  }
-  std::filesystem::rename(tmp, path);
+  std::ostringstream out;
+  out << "epoch,train_loss,validation_loss,train_rmse_nm,validation_rmse_nm,learning_rate,"
+         "seconds\n";
+  for (const auto& e : r.curve)
+    out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
+        << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
+  detail::write_file_atomically(path, out.str());
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "atomic_file.h"
+
 namespace carmen::host {
 
 namespace {
@@ -90,18 +92,12 @@ void save_mlp(const std::string& path, const recon::Mlp& net, const nlohmann::js
   j["weights"] = {
       {"w1", mat(net.w1)}, {"b1", vec(net.b1)}, {"w2", mat(net.w2)}, {"b2", vec(net.b2)}};
   for (const auto& [k, v] : record.items()) j[k] = v;
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw WeightsError(path + ": cannot create the weight file");
+  try {
     // nlohmann writes floats with the shortest representation that round-trips.
-    out << j.dump(1) << "\n";
-    if (!out) {
-      std::filesystem::remove(tmp);
-      throw WeightsError(path + ": write failed");
-    }
+    detail::write_file_atomically(path, j.dump(1) + "\n");
+  } catch (const std::runtime_error& e) {
+    throw WeightsError(e.what());
   }
-  std::filesystem::rename(tmp, path);
 }
 
 recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outputs,

@@ -27,15 +27,19 @@ class QuantizeRun : public ::testing::Test {
     save_mlp((dir_ / "w.json").string(), net, {});
   }
   void TearDown() override { fs::remove_all(dir_); }
+  QuantizeOptions options(int lanes) const {
+    QuantizeOptions opt;
+    opt.weights = (dir_ / "w.json").string();
+    opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
+    opt.out_dir = (dir_ / "q").string();
+    opt.lanes = lanes;
+    return opt;
+  }
   fs::path dir_;
 };
 
 TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
-  QuantizeOptions opt;
-  opt.weights = (dir_ / "w.json").string();
-  opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
-  opt.out_dir = (dir_ / "q").string();
-  opt.lanes = 4;
+  const QuantizeOptions opt = options(4);
   const nlohmann::json m = run_quantize(opt);
   ASSERT_TRUE(fs::exists(dir_ / "q" / "manifest.json"));
   EXPECT_EQ(quant::sha256_file((dir_ / "q" / "carmen_weights.h").string()), m["header"]["sha256"]);
@@ -68,11 +72,7 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
 }
 
 TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
-  QuantizeOptions opt;
-  opt.weights = (dir_ / "w.json").string();
-  opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
-  opt.out_dir = (dir_ / "q").string();
-  opt.lanes = 3;
+  const QuantizeOptions opt = options(3);
   run_quantize(opt);
   const quant::QuantizedNetwork a =
       quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
@@ -119,10 +119,7 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
 }
 
 TEST_F(QuantizeRun, TheGeneratedHeaderCompilesAsCAndCpp14AndHoldsTheWeights) {
-  QuantizeOptions opt;
-  opt.weights = (dir_ / "w.json").string();
-  opt.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
-  opt.out_dir = (dir_ / "q").string();
+  const QuantizeOptions opt = options(1);
   run_quantize(opt);
   const quant::QuantizedNetwork q = load_quantized(opt.out_dir);
   // A program that prints a checksum of the arrays, compiled with the system's compilers.

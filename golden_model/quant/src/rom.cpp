@@ -17,13 +17,6 @@ std::uint64_t mask(int width) {
 
 int hex_digits(int width) { return (width + 3) / 4; }
 
-std::string hex(std::uint64_t v, int width) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%0*llx", hex_digits(width),
-                static_cast<unsigned long long>(v & mask(width)));
-  return buf;
-}
-
 std::int64_t extend(std::uint64_t v, int width, bool is_signed) {
   v &= mask(width);
   if (is_signed && width < 64 && (v >> (width - 1)) & 1) v |= ~mask(width);
@@ -67,6 +60,13 @@ std::uint64_t parse_hex(const std::string& tok, int width, const std::string& pa
 
 }  // namespace
 
+std::string to_hex(std::int64_t raw, int width) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%0*llx", hex_digits(width),
+                static_cast<unsigned long long>(static_cast<std::uint64_t>(raw) & mask(width)));
+  return buf;
+}
+
 void write_rom(const std::string& path, RomFormat format, const RomImage& rom,
                const std::vector<std::string>& header) {
   check_width(rom.width, path);
@@ -75,22 +75,21 @@ void write_rom(const std::string& path, RomFormat format, const RomImage& rom,
   switch (format) {
     case RomFormat::kMem:
       for (const auto& h : header) os << "// " << h << "\n";
-      for (auto w : rom.words) os << hex(static_cast<std::uint64_t>(w), rom.width) << "\n";
+      for (auto w : rom.words) os << to_hex(w, rom.width) << "\n";
       break;
     case RomFormat::kCoe:
       for (const auto& h : header) os << "; " << h << "\n";
       os << "memory_initialization_radix=16;\nmemory_initialization_vector=\n";
       for (std::size_t i = 0; i < depth; ++i)
-        os << hex(static_cast<std::uint64_t>(rom.words[i]), rom.width)
-           << (i + 1 < depth ? ",\n" : ";\n");
+        os << to_hex(rom.words[i], rom.width) << (i + 1 < depth ? ",\n" : ";\n");
       break;
     case RomFormat::kMif:
       for (const auto& h : header) os << "-- " << h << "\n";
       os << "WIDTH=" << rom.width << ";\nDEPTH=" << depth
          << ";\nADDRESS_RADIX=HEX;\nDATA_RADIX=HEX;\nCONTENT BEGIN\n";
       for (std::size_t i = 0; i < depth; ++i)
-        os << "  " << hex(i, 32) << " : "
-           << hex(static_cast<std::uint64_t>(rom.words[i]), rom.width) << ";\n";
+        os << "  " << to_hex(static_cast<std::int64_t>(i), 32) << " : "
+           << to_hex(rom.words[i], rom.width) << ";\n";
       os << "END;\n";
       break;
     case RomFormat::kBin: {

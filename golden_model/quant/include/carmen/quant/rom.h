@@ -36,6 +36,10 @@ void write_rom(const std::string& path, RomFormat format, const RomImage& rom,
 RomImage read_rom(const std::string& path, RomFormat format, int width, std::size_t depth,
                   bool is_signed);
 
+/// The low `width` bits of a raw word as ceil(width / 4) lowercase hex digits (the word
+/// spelling of every text image and of the test vectors).
+std::string to_hex(std::int64_t raw, int width);
+
 /// SHA-256 of a file's bytes, as 64 lowercase hex digits (FIPS 180-4).
 std::string sha256_file(const std::string& path);
 /// SHA-256 of a byte string.
