@@ -163,6 +163,10 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   quantize->add_option("--out", quant_opt.out_dir, "output directory")->required();
+  quantize
+      ->add_option("--calibration", quant_opt.calibration,
+                   "dataset (carmen simulate) whose ranges set 'auto' input/act_in/output bits")
+      ->check(CLI::ExistingFile);
   quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes of layer 1 (layer 2: min(L, 27))")
       ->capture_default_str();
 

@@ -8,6 +8,7 @@
 
 #include "atomic_file.h"
 #include "carmen/host/config.h"
+#include "carmen/host/dataset.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
 #include "carmen/quant/rom.h"
@@ -25,10 +26,12 @@ const std::vector<std::pair<quant::RomFormat, const char*>> kRomFormats = {
     {quant::RomFormat::kMif, "mif"},
     {quant::RomFormat::kBin, "bin"}};
 
+/// A tensor's format; an absent key keeps the default, whose integer bits are auto when
+/// `auto_by_default`.
 quant::Format format_key(detail::Section& s, const char* key, const quant::Format& def,
-                         bool allow_auto, bool* is_auto) {
+                         bool allow_auto, bool* is_auto, bool auto_by_default) {
   if (!s.has(key)) {
-    if (is_auto != nullptr) *is_auto = allow_auto;
+    if (is_auto != nullptr) *is_auto = auto_by_default;
     return def;
   }
   try {
@@ -51,18 +54,31 @@ quant::Precision load_precision(const std::string& path) {
   }
   detail::Section s(root, path, "", fs::path(path).parent_path().string());
   quant::Precision p;
-  bool auto1 = false, auto2 = false;
-  p.input = format_key(s, "input", p.input, false, nullptr);
-  p.w1 = format_key(s, "w1", p.w1, true, &auto1);
-  p.act_in = format_key(s, "act_in", p.act_in, false, nullptr);
-  p.act_out = format_key(s, "act_out", p.act_out, false, nullptr);
-  p.w2 = format_key(s, "w2", p.w2, true, &auto2);
-  p.output = format_key(s, "output", p.output, false, nullptr);
-  if (auto1 != auto2) s.fail("w2", "w1 and w2 must both use 'auto' integer bits or neither");
-  p.auto_weight_int_bits = auto1;
+  auto& a = p.auto_int;
+  p.input = format_key(s, "input", p.input, true, &a.input, false);
+  p.w1 = format_key(s, "w1", p.w1, true, &a.w1, true);
+  p.act_in = format_key(s, "act_in", p.act_in, true, &a.act_in, false);
+  p.act_out = format_key(s, "act_out", p.act_out, false, nullptr, false);
+  p.w2 = format_key(s, "w2", p.w2, true, &a.w2, true);
+  p.output = format_key(s, "output", p.output, true, &a.output, false);
+  a.headroom_bits = static_cast<int>(s.integer("headroom_bits", a.headroom_bits));
+  if (a.headroom_bits < 0 || a.headroom_bits > 8) s.fail("headroom_bits", "must be in [0, 8]");
   p.bias_width = static_cast<int>(s.integer_at_least("bias_width", p.bias_width, 2));
   if (p.bias_width > 62) s.fail("bias_width", "must be <= 62");
+  auto accumulator = [&](const char* key) {
+    if (!s.has(key) || s.string(key, "") == "exact") return 0;
+    const long w = s.integer(key, 0);
+    if (w < 2 || w > 62) s.fail(key, "expected 'exact' or a width in [2, 62] bits");
+    return static_cast<int>(w);
+  };
+  p.acc1_width = accumulator("acc1");
+  p.acc2_width = accumulator("acc2");
   detail::Section sg = s.child("sigmoid");
+  try {
+    p.sigmoid.method = quant::parse_sigmoid_method(sg.string("method", "table"));
+  } catch (const std::invalid_argument& e) {
+    sg.fail("method", e.what());
+  }
   p.sigmoid.size = static_cast<int>(sg.integer_at_least("size", p.sigmoid.size, 2));
   p.sigmoid.range_log2 = static_cast<int>(sg.integer("range_log2", p.sigmoid.range_log2));
   sg.finish();
@@ -73,9 +89,15 @@ quant::Precision load_precision(const std::string& path) {
 nlohmann::json run_quantize(const QuantizeOptions& opt) {
   const quant::Precision p = load_precision(opt.precision);
   const recon::Mlp net = load_mlp(opt.weights);
+  if (p.auto_int.needs_calibration() && opt.calibration.empty())
+    throw ConfigError(opt.precision +
+                      ": 'auto' integer bits of input, act_in or output need --calibration "
+                      "DATASET (frames whose ranges set them)");
+  Eigen::MatrixXf calibration;
+  if (!opt.calibration.empty()) calibration = read_dataset(opt.calibration).slopes.transpose();
   quant::QuantizedNetwork q;
   try {
-    q = quant::quantize(net, p);
+    q = quant::quantize(net, p, opt.calibration.empty() ? nullptr : &calibration);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(opt.precision + ": " + e.what());
   }
@@ -116,7 +138,11 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     emit("w1_lane" + std::to_string(l), banks1[static_cast<std::size_t>(l)], q.precision.w1,
          "layer-1 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes1));
   emit("b1", q.b1_raw, q.b1, "layer-1 biases at the accumulator fraction");
-  emit("sigmoid", q.sigmoid, q.precision.act_out, "sigmoid table over |u| in [0, 2^range)");
+  if (q.sigmoid.size() > 0)
+    emit("sigmoid", q.sigmoid, q.precision.act_out,
+         q.precision.sigmoid.method == quant::SigmoidMethod::kTable
+             ? "sigmoid table, bin centres over |u| in [0, 2^range_log2)"
+             : "sigmoid table, bin edges over |u| in [0, 2^range_log2]");
   for (int l = 0; l < lanes2; ++l)
     emit("w2_lane" + std::to_string(l), banks2[static_cast<std::size_t>(l)], q.precision.w2,
          "layer-2 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes2));
@@ -133,8 +159,13 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     h << "enum {\n  CARMEN_INPUTS = " << q.n_in() << ",\n  CARMEN_HIDDEN = " << q.n_hidden()
       << ",\n  CARMEN_OUTPUTS = " << q.n_out() << ",\n  CARMEN_LANES1 = " << lanes1
       << ",\n  CARMEN_LANES2 = " << lanes2
-      << ",\n  CARMEN_SIGMOID_SIZE = " << q.precision.sigmoid.size
-      << ",\n  CARMEN_SIGMOID_RANGE_LOG2 = " << q.precision.sigmoid.range_log2 << ",\n";
+      << ",\n  CARMEN_SIGMOID_METHOD = " << static_cast<int>(q.precision.sigmoid.method)
+      << ",  /* 0 table, 1 interpolated table, 2 PLAN */"
+      << "\n  CARMEN_SIGMOID_SIZE = " << q.precision.sigmoid.size
+      << ",\n  CARMEN_SIGMOID_ENTRIES = " << q.sigmoid.size()
+      << ",\n  CARMEN_SIGMOID_RANGE_LOG2 = " << q.precision.sigmoid.range_log2
+      << ",\n  CARMEN_ACC1_DROP = " << q.acc1_drop << ",  /* product bits truncated */"
+      << "\n  CARMEN_ACC2_DROP = " << q.acc2_drop << ",\n";
     const std::vector<std::pair<const char*, quant::Format>> formats = {
         {"INPUT", q.precision.input},
         {"W1", q.precision.w1},
@@ -166,7 +197,7 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
     };
     array("carmen_w1", q.w1);
     vector("carmen_b1", q.b1_raw);
-    vector("carmen_sigmoid", q.sigmoid);
+    if (q.sigmoid.size() > 0) vector("carmen_sigmoid", q.sigmoid);
     array("carmen_w2", q.w2);
     vector("carmen_b2", q.b2_raw);
     h << "#endif /* CARMEN_WEIGHTS_H_ */\n";
@@ -187,10 +218,13 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
                          {"w2", pr.w2.name()},         {"b2", q.b2.name()},
                          {"acc2", q.acc2.name()},      {"output", pr.output.name()}};
   manifest["accumulator_bounds_raw"] = {{"layer1", q.acc1_bound}, {"layer2", q.acc2_bound}};
-  manifest["sigmoid"] = {{"size", pr.sigmoid.size},
+  manifest["accumulator_dropped_bits"] = {{"layer1", q.acc1_drop}, {"layer2", q.acc2_drop}};
+  manifest["sigmoid"] = {{"method", quant::to_string(pr.sigmoid.method)},
+                         {"size", pr.sigmoid.size},
+                         {"entries", q.sigmoid.size()},
                          {"range_log2", pr.sigmoid.range_log2},
                          {"symmetric", true},
-                         {"interpolation", false}};
+                         {"max_error", quant::sigmoid_max_error(q)}};
   manifest["scaling"] = "folded into w1, b1, w2, b2: slopes in arcsec in, Zernikes in nm out";
   manifest["lanes"] = {{"layer1", lanes1}, {"layer2", lanes2}};
   manifest["bank_layout"] =
@@ -201,6 +235,10 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   manifest["command"] = opt.command;
   manifest["weights"] = {{"file", opt.weights}, {"sha256", quant::sha256_file(opt.weights)}};
   manifest["precision_file"] = opt.precision;
+  if (!opt.calibration.empty())
+    manifest["calibration"] = {{"file", opt.calibration},
+                               {"frames", calibration.cols()},
+                               {"headroom_bits", p.auto_int.headroom_bits}};
   manifest["source_revision"] = CARMEN_SOURCE_REVISION;
   detail::write_file_atomically(dir / "manifest.json", manifest.dump(1) + "\n");
   return manifest;
@@ -231,16 +269,20 @@ quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
     q.precision.act_out = fmt("act_out");
     q.precision.w2 = fmt("w2");
     q.precision.output = fmt("output");
-    q.precision.auto_weight_int_bits = false;
+    q.precision.auto_int = quant::AutoIntBits{false, false, false, false, false, 0};
     q.b1 = fmt("b1");
     q.b2 = fmt("b2");
     q.acc1 = fmt("acc1");
     q.acc2 = fmt("acc2");
     q.precision.bias_width = q.b1.width;
+    q.precision.sigmoid.method =
+        quant::parse_sigmoid_method(m.at("sigmoid").at("method").get<std::string>());
     q.precision.sigmoid.size = m.at("sigmoid").at("size").get<int>();
     q.precision.sigmoid.range_log2 = m.at("sigmoid").at("range_log2").get<int>();
     q.acc1_bound = m.at("accumulator_bounds_raw").at("layer1").get<std::int64_t>();
     q.acc2_bound = m.at("accumulator_bounds_raw").at("layer2").get<std::int64_t>();
+    q.acc1_drop = m.at("accumulator_dropped_bits").at("layer1").get<int>();
+    q.acc2_drop = m.at("accumulator_dropped_bits").at("layer2").get<int>();
   } catch (const std::exception& e) {
     throw ConfigError(mpath + ": " + e.what());
   }
@@ -285,7 +327,14 @@ quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
   q.w2 = unbank("w2_lane", lanes2, n_out, n_hid);
   q.b1_raw = data.at("b1");
   q.b2_raw = data.at("b2");
-  q.sigmoid = data.at("sigmoid");
+  const std::size_t entries = m.at("sigmoid").at("entries");
+  if (entries > 0) {
+    const auto it = data.find("sigmoid");
+    if (it == data.end() || static_cast<std::size_t>(it->second.size()) != entries)
+      throw ConfigError(mpath + ": images: the sigmoid table of " + std::to_string(entries) +
+                        " entries is missing or of another size");
+    q.sigmoid = it->second;
+  }
   return q;
 }
 

@@ -157,10 +157,50 @@ TEST_F(QuantizeRun, BadPrecisionNamesTheFileAndKey) {
     EXPECT_NE(std::string(e.what()).find("p.yaml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("input"), std::string::npos) << e.what();
   }
-  std::ofstream(p) << "w1: ap_fixed<16,auto>\nw2: ap_fixed<16,4>\n";
-  EXPECT_THROW(load_precision(p.string()), ConfigError);
-  std::ofstream(p) << "act_in: ap_fixed<16,auto>\n";
-  EXPECT_THROW(load_precision(p.string()), ConfigError);
+  for (const char* bad :
+       {"act_out: ap_ufixed<16,auto>\n", "acc1: 70\n", "acc2: wide\n", "headroom_bits: 9\n",
+        "sigmoid: {method: cubic}\n", "sigmoid: {entries: 12}\n"}) {
+    std::ofstream(p) << bad;
+    EXPECT_THROW(load_precision(p.string()), ConfigError) << bad;
+  }
+}
+
+TEST_F(QuantizeRun, AutoDataRangesNeedCalibrationFramesAndWriteNothingWithout) {
+  const fs::path p = dir_ / "p.yaml";
+  std::ofstream(p) << "act_in: ap_fixed<16,auto,AP_RND_CONV,AP_SAT>\nheadroom_bits: 2\n"
+                      "acc2: 24\nsigmoid: {method: interp, size: 256, range_log2: 3}\n";
+  const quant::Precision pr = load_precision(p.string());
+  EXPECT_TRUE(pr.auto_int.act_in && pr.auto_int.w1 && !pr.auto_int.input);
+  EXPECT_EQ(pr.auto_int.headroom_bits, 2);
+  EXPECT_EQ(pr.acc2_width, 24);
+  EXPECT_EQ(pr.sigmoid.method, quant::SigmoidMethod::kInterp);
+  QuantizeOptions opt = options(2);
+  opt.precision = p.string();
+  try {
+    run_quantize(opt);
+    FAIL() << "auto act_in without calibration frames was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--calibration"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(opt.out_dir));
+}
+
+TEST_F(QuantizeRun, PlanSigmoidNeedsNoTableAndLoadsBack) {
+  const fs::path p = dir_ / "p.yaml";
+  std::ofstream(p) << "sigmoid: {method: plan}\nacc1: 30\n";
+  QuantizeOptions opt = options(2);
+  opt.precision = p.string();
+  const nlohmann::json m = run_quantize(opt);
+  EXPECT_EQ(m["sigmoid"]["entries"], 0);
+  for (const auto& img : m["images"]) EXPECT_NE(img["name"], "sigmoid");
+  const quant::QuantizedNetwork b = load_quantized(opt.out_dir);
+  EXPECT_EQ(b.precision.sigmoid.method, quant::SigmoidMethod::kPlan);
+  EXPECT_EQ(b.acc1.width, 30);
+  EXPECT_GT(b.acc1_drop, 0);
+  const quant::QuantizedNetwork a =
+      quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
+  EXPECT_EQ(a.acc1_drop, b.acc1_drop);
+  EXPECT_TRUE(a.w1 == b.w1 && a.b1_raw == b.b1_raw);
 }
 
 }  // namespace

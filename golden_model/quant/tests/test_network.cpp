@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <limits>
 
 #include "carmen/quant/network.h"
 #include "carmen/sim/rng.h"
@@ -26,8 +28,42 @@ Eigen::MatrixXf slopes(int n, double rms, std::uint64_t seed) {
   return x;
 }
 
-TEST(IntegerReference, BatchedEqualsTheScalarOracleBitForBit) {
-  const QuantizedNetwork q = quantize(test_network(1), Precision{});
+/// Precisions the bit-exactness test runs through: the default, every sigmoid method, narrow
+/// formats and accumulators that drop product bits.
+struct PrecisionCase {
+  const char* name;
+  Precision p;
+};
+
+Precision with(std::function<void(Precision&)> edit) {
+  Precision p;
+  edit(p);
+  return p;
+}
+
+const PrecisionCase kPrecisions[] = {
+    {"default", Precision{}},
+    {"interp", with([](Precision& p) { p.sigmoid = {SigmoidMethod::kInterp, 256, 3}; })},
+    {"plan", with([](Precision& p) { p.sigmoid = {SigmoidMethod::kPlan, 2, 3}; })},
+    {"narrow", with([](Precision& p) {
+       p.input = Format{true, 10, 3, Quant::kRnd, Overflow::kSat};
+       p.w1.width = p.w2.width = 9;
+       p.act_in = Format{true, 11, 5, Quant::kTrn, Overflow::kSatSym};
+       p.act_out = Format{false, 8, 0, Quant::kRndInf, Overflow::kSat};
+       p.output = Format{true, 12, 12, Quant::kRndZero, Overflow::kSat};
+       p.sigmoid = {SigmoidMethod::kTable, 64, 3};
+     })},
+    {"dropped_products", with([](Precision& p) {
+       p.acc1_width = 24;
+       p.acc2_width = 20;
+       p.sigmoid = {SigmoidMethod::kInterp, 128, 3};
+     })},
+};
+
+class BitExact : public ::testing::TestWithParam<PrecisionCase> {};
+
+TEST_P(BitExact, BatchedEqualsTheScalarOracle) {
+  const QuantizedNetwork q = quantize(test_network(1), GetParam().p);
   // 2000 ordinary frames and 1000 that saturate the input (10 arcsec rms, range +-4) and the
   // sigmoid input.
   Eigen::MatrixXf x(216, 3000);
@@ -50,6 +86,9 @@ TEST(IntegerReference, BatchedEqualsTheScalarOracleBitForBit) {
   EXPECT_EQ(cb.output, cs.output);
   EXPECT_GT(cb.act_in, 0);  // the saturating frames did saturate the sigmoid input
 }
+
+INSTANTIATE_TEST_SUITE_P(Precisions, BitExact, ::testing::ValuesIn(kPrecisions),
+                         [](const auto& c) { return std::string(c.param.name); });
 
 TEST(IntegerReference, AgreesWithTheFloatNetworkWithinTheDerivedBound) {
   // Error propagation for inputs inside the input range, per hidden unit j and output m:
@@ -89,7 +128,7 @@ TEST(IntegerReference, AccumulatorProofRejectsWeightsThatCouldOverflow) {
   Precision p;
   p.input = Format{true, 40, 8, Quant::kRndConv, Overflow::kSat};
   p.w1 = Format{true, 40, 20, Quant::kRndConv, Overflow::kSat};
-  p.auto_weight_int_bits = false;
+  p.auto_int.w1 = false;
   p.bias_width = 62;  // the biases fit: it is the accumulator that must be refused
   recon::Mlp net = test_network(6);
   net.w1.setConstant(4.0e5f);  // 216 x 2^39 (input) x ~2^38 (weight raws) >> 2^62
@@ -134,6 +173,126 @@ TEST(IntegerReference, SigmoidTableErrorIsWithinItsBound) {
         std::max(worst, std::fabs(to_double(h, q.precision.act_out) - 1.0 / (1.0 + std::exp(-x))));
   }
   EXPECT_LE(worst, step / 8 + e_h);
+}
+
+double logistic(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+/// Largest |h(u) - sigmoid(u)| over every act_in value, and that every u < 0 obeys the symmetry.
+double method_error(const QuantizedNetwork& q) {
+  const Format& a = q.precision.act_in;
+  const std::int64_t one = std::int64_t{1} << q.precision.act_out.frac_bits();
+  double worst = 0.0;
+  for (std::int64_t u = a.raw_min(); u <= a.raw_max(); ++u) {
+    const std::int64_t h = sigmoid_raw(q, u);
+    if (u < 0) {
+      EXPECT_EQ(h, one - sigmoid_raw(q, -u)) << "u raw " << u;
+    }
+    worst = std::max(worst, std::fabs(to_double(h, q.precision.act_out) - logistic(to_double(u, a))));
+  }
+  EXPECT_DOUBLE_EQ(worst, sigmoid_max_error(q));
+  return worst;
+}
+
+TEST(Sigmoid, InterpolatedTableErrorIsWithinItsBound) {
+  // Linear interpolation between exact samples errs by at most step^2 max|sigmoid''| / 8
+  // (max |sigmoid''| = 1 / (6 sqrt 3)); rounded entries and the rounded product add at most
+  // one act_out LSB; beyond the range the last entry misses by sigmoid(-range).
+  for (int size : {64, 256, 1024}) {
+    Precision p;
+    p.sigmoid = {SigmoidMethod::kInterp, size, 3};
+    const QuantizedNetwork q = quantize(test_network(7), p);
+    ASSERT_EQ(q.sigmoid.size(), size + 1);
+    const double step = 8.0 / size, lsb = q.precision.act_out.lsb();
+    const double bound =
+        std::max(step * step / (6.0 * std::sqrt(3.0)) / 8.0, logistic(-8.0)) + lsb;
+    const double e = method_error(q);
+    EXPECT_LE(e, bound) << size << " entries";
+    EXPECT_GT(e, 0.25 * bound) << size << " entries: the bound should be nearly tight";
+  }
+}
+
+TEST(Sigmoid, PlanMatchesHandWorkedValuesAndItsPublishedError) {
+  Precision p;
+  p.sigmoid.method = SigmoidMethod::kPlan;
+  const QuantizedNetwork q = quantize(test_network(7), p);
+  EXPECT_EQ(q.sigmoid.size(), 0);  // no table
+  const int fi = q.precision.act_in.frac_bits();
+  auto at = [&](double u) {
+    return to_double(sigmoid_raw(q, from_double(u, q.precision.act_in)), q.precision.act_out);
+  };
+  // Segments: 0.25|u| + 0.5 below 1, 0.125|u| + 0.625 below 2.375, |u|/32 + 0.84375 below 5.
+  EXPECT_DOUBLE_EQ(at(0.0), 0.5);
+  EXPECT_DOUBLE_EQ(at(0.5), 0.625);
+  EXPECT_DOUBLE_EQ(at(1.0), 0.75);
+  EXPECT_DOUBLE_EQ(at(2.0), 0.875);
+  EXPECT_DOUBLE_EQ(at(2.375), 0.91796875);
+  EXPECT_DOUBLE_EQ(at(-1.0), 0.25);
+  EXPECT_DOUBLE_EQ(at(4.0), 0.96875);
+  // |u| >= 5 is 1, saturated to act_out's largest value 1 - 2^-16.
+  EXPECT_DOUBLE_EQ(at(6.0), 1.0 - std::ldexp(1.0, -16));
+  EXPECT_GE(fi, 3);
+  // Amin et al. (1997) give a maximum error of 0.0189 (at |u| = 1); act_out rounding adds half
+  // an LSB.
+  const double e = method_error(q);
+  EXPECT_LE(e, 0.01895 + q.precision.act_out.lsb() / 2);
+  EXPECT_GT(e, 0.0189);
+}
+
+TEST(Quantize, AutoIntegerBitsOfDataTensorsComeFromCalibrationWithHeadroom) {
+  const recon::Mlp net = test_network(8);
+  Precision p;
+  p.auto_int.input = p.auto_int.act_in = p.auto_int.output = true;
+  EXPECT_THROW(quantize(net, p), std::invalid_argument);  // no calibration frames
+  const Eigen::MatrixXf cal = slopes(500, 0.2, 9);
+  for (int headroom : {0, 1, 2}) {
+    p.auto_int.headroom_bits = headroom;
+    const QuantizedNetwork q = quantize(net, p, &cal);
+    // The input: the fewest integer bits holding 2^headroom max|slope| (0.2 rms: max ~0.8).
+    const double xmax = std::ldexp(cal.cwiseAbs().maxCoeff(), headroom);
+    const Format& in = q.precision.input;
+    EXPECT_LE(xmax, to_double(in.raw_max(), in));
+    Format one_less = in;
+    --one_less.int_bits;
+    EXPECT_GT(xmax, to_double(one_less.raw_max(), one_less)) << "headroom " << headroom;
+    // More headroom, more integer bits (one each: the max is not near a power of two here).
+    if (headroom > 0) {
+      p.auto_int.headroom_bits = headroom - 1;
+      EXPECT_EQ(quantize(net, p, &cal).precision.input.int_bits + 1, in.int_bits);
+    }
+  }
+  Eigen::MatrixXf bad = cal;
+  bad(3, 7) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(quantize(net, p, &bad), std::invalid_argument);
+}
+
+TEST(Quantize, NarrowAccumulatorDropsProductBitsAndStaysProvenFree) {
+  const recon::Mlp net = test_network(10);
+  Precision p;
+  const QuantizedNetwork exact = quantize(net, p);
+  EXPECT_EQ(exact.acc1_drop, 0);
+  p.acc1_width = exact.acc1.width - 6;
+  const QuantizedNetwork q = quantize(net, p);
+  EXPECT_EQ(q.acc1.width, p.acc1_width);
+  EXPECT_GE(q.acc1_drop, 6);
+  EXPECT_EQ(q.acc1.frac_bits(), exact.acc1.frac_bits() - q.acc1_drop);
+  EXPECT_LT(q.acc1_bound, std::int64_t{1} << (q.acc1.width - 1));
+  // Worst-case inputs (each at the input's extreme with the sign of its weight) reach close to
+  // the bound but never past it.
+  for (int j = 0; j < 216; j += 43) {
+    std::int64_t acc = q.b1_raw(j);
+    for (int i = 0; i < 216; ++i) {
+      const std::int64_t x = q.w1(j, i) < 0 ? q.precision.input.raw_min() : q.precision.input.raw_max();
+      acc += (q.w1(j, i) * x) >> q.acc1_drop;
+    }
+    EXPECT_LE(std::abs(acc), q.acc1_bound) << "neuron " << j;
+  }
+  EXPECT_THROW(
+      [&] {
+        Precision tiny;
+        tiny.acc2_width = 3;
+        quantize(net, tiny);
+      }(),
+      std::invalid_argument);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ quant::Precision load_precision(const std::string& path);
 struct QuantizeOptions {
   std::string weights;    ///< float weights (carmen train)
   std::string precision;  ///< precision YAML
+  std::string calibration;  ///< dataset whose slopes set 'auto' data-tensor ranges (optional)
   std::string out_dir;
   int lanes = 1;        ///< MAC lanes of layer 1; layer 2 uses min(lanes, outputs)
   std::string command;  ///< for provenance

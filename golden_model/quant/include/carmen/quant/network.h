@@ -2,10 +2,11 @@
 //
 // Data path (the contract is docs/datapath.md):
 //   x  = slopes quantised to `input`                      (host side)
-//   a1 = W1 x + b1, exact integer sum                     (accumulator 1, frac F_in + F_w1)
+//   a1 = W1 x + b1, integer sum                           (accumulator 1, frac F_in + F_w1
+//                                                          unless narrowed: acc1_width)
 //   u  = a1 narrowed to `act_in`                          (quantisation + overflow of act_in)
-//   h  = sigmoid table(u) in `act_out`                    (symmetric table, see SigmoidTable)
-//   a2 = W2 h + b2, exact integer sum                     (accumulator 2, frac F_out_h + F_w2)
+//   h  = sigmoid(u) in `act_out`                          (table, interpolated table or PLAN)
+//   a2 = W2 h + b2, integer sum                           (accumulator 2, frac F_h + F_w2)
 //   z  = a2 narrowed to `output`                          (Zernikes, nm)
 // The float model's input and output scaling are folded into W1, b1, W2, b2 (Mlp::folded), so
 // the hardware sees slopes in arcsec and produces Zernikes in nm.
@@ -13,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "carmen/quant/fixed.h"
@@ -23,14 +25,35 @@ namespace carmen::quant {
 using RawMatrix = Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic>;
 using RawVector = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
 
-/// sigmoid(u) by a table of `size` entries over |u| in [0, range): entry k is sigmoid at the
-/// bin centre (k + 0.5) range/size in act_out. u >= 0 reads entry min(|u| / step, size-1);
-/// u < 0 uses the symmetry sigmoid(-u) = 1 - sigmoid(u). Indexing the magnitude (a floor of a
-/// non-negative number) keeps the bins symmetric about 0: a naive (int)(u size / range) of a
-/// signed u truncates towards zero and makes the bin at 0 twice as wide.
-struct SigmoidTable {
-  int size = 1024;     ///< a power of two
+/// How the hidden activation sigmoid(u) is made from u in act_in (docs/datapath.md):
+enum class SigmoidMethod {
+  /// `size` entries over |u| in [0, range): entry k is sigmoid at the bin centre
+  /// (k + 0.5) range / size; u reads entry min(|u| div step, size - 1).
+  kTable,
+  /// `size` + 1 entries at the bin edges k range / size; linear interpolation between the two
+  /// entries around |u|, the product rounded half up (AP_RND); |u| >= range reads the last.
+  kInterp,
+  /// PLAN (Amin, Curtis & Hayes-Gill 1997): four segments with power-of-two slopes, no table.
+  kPlan,
+};
+
+/// Every method computes |u| and uses sigmoid(-u) = 1 - sigmoid(u) for u < 0. Indexing the
+/// magnitude (a floor of a non-negative number) keeps the bins symmetric about 0: a naive
+/// (int)(u size / range) of a signed u truncates towards zero and makes the bin at 0 twice as
+/// wide.
+struct Sigmoid {
+  SigmoidMethod method = SigmoidMethod::kTable;
+  int size = 1024;     ///< table bins, a power of two (unused by kPlan)
   int range_log2 = 3;  ///< range = 2^range_log2 (8: sigmoid(8) = 0.99966)
+};
+
+/// Which integer bits are derived ("auto") instead of given: weights from their largest
+/// |value| (exact, no headroom needed: they are the stored values), data tensors from the
+/// largest |value| seen on calibration frames times 2^headroom_bits.
+struct AutoIntBits {
+  bool input = false, w1 = true, act_in = false, w2 = true, output = false;
+  int headroom_bits = 1;
+  bool needs_calibration() const { return input || act_in || output; }
 };
 
 struct Precision {
@@ -41,8 +64,12 @@ struct Precision {
   Format w2{true, 16, 0, Quant::kRndConv, Overflow::kSat};        ///< int bits: auto
   Format output{true, 16, 12, Quant::kRndConv, Overflow::kSat};   ///< Zernikes, nm
   int bias_width = 32;  ///< biases are stored at their accumulator's fraction, this wide
-  bool auto_weight_int_bits = true;  ///< w1/w2 integer bits from the largest |weight|
-  SigmoidTable sigmoid;
+  /// Accumulator widths; 0 = exact (every product bit kept). A narrower accumulator keeps its
+  /// integer bits (from the overflow proof) and drops fraction bits: each product is truncated
+  /// (AP_TRN, an arithmetic shift) to the accumulator's fraction before it is added.
+  int acc1_width = 0, acc2_width = 0;
+  AutoIntBits auto_int;
+  Sigmoid sigmoid;
 };
 
 /// Saturation counts of one run: how often each narrowing step clipped.
@@ -55,9 +82,10 @@ struct QuantizedNetwork {
   Precision precision;
   Format acc1, acc2;  ///< derived: exact accumulators, widths proven sufficient
   Format b1, b2;      ///< derived: the biases at their accumulator's fraction
+  int acc1_drop = 0, acc2_drop = 0;  ///< product bits truncated before accumulation
   RawMatrix w1, w2;   ///< raw integers (n_hidden x n_in, n_out x n_hidden)
   RawVector b1_raw, b2_raw;
-  RawVector sigmoid;  ///< table entries, act_out raw
+  RawVector sigmoid;  ///< table entries, act_out raw (size, size + 1 or none: see the method)
   /// Largest |accumulator| any input in range can reach (raw), per layer: the proof.
   std::int64_t acc1_bound = 0, acc2_bound = 0;
   int n_in() const { return static_cast<int>(w1.cols()); }
@@ -65,9 +93,24 @@ struct QuantizedNetwork {
   int n_out() const { return static_cast<int>(w2.rows()); }
 };
 
-/// Quantises a float network (its scaling folded first). Throws std::invalid_argument if the
-/// accumulators cannot be proven free of overflow within 62 bits for every input in range.
-QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p);
+/// Quantises a float network (its scaling folded first). `calibration` (slopes in arcsec,
+/// frames as columns) sets the integer bits of the data tensors marked auto; it may be null
+/// when none is. Throws std::invalid_argument for an impossible precision, a missing
+/// calibration, or accumulators that cannot be proven free of overflow within 62 bits for
+/// every input in range.
+QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
+                          const Eigen::MatrixXf* calibration = nullptr);
+
+/// The activation of the contract on one act_in raw value: act_out raw.
+std::int64_t sigmoid_raw(const QuantizedNetwork& q, std::int64_t u);
+
+/// Largest |sigmoid_raw(u) - sigmoid(u)| over every act_in value u (exhaustive up to 2^22
+/// values, a uniform stride beyond), in units of 1.
+double sigmoid_max_error(const QuantizedNetwork& q);
+
+std::string to_string(SigmoidMethod m);
+/// "table", "interp" or "plan"; throws std::invalid_argument otherwise.
+SigmoidMethod parse_sigmoid_method(const std::string& s);
 
 /// Slopes (arcsec) to input raws, counting saturations.
 RawMatrix quantize_inputs(const QuantizedNetwork& q, const Eigen::Ref<const Eigen::MatrixXf>& x,
@@ -79,7 +122,7 @@ void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int
 
 /// The same arithmetic for a batch (frames as columns), fast: the sums run as double GEMMs,
 /// exact because the accumulator bounds (< 2^53) are proven at quantisation, falling back to
-/// 64-bit integer products when they are not.
+/// 64-bit integer loops for a layer whose bound is larger or whose products are truncated.
 RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counters* c = nullptr);
 
 /// The memory layout of a layer's weights over `lanes` MAC lanes: output neuron j belongs to
