@@ -11,6 +11,7 @@
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/evaluate.h"
+#include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
@@ -170,6 +171,29 @@ int main(int argc, char** argv) {
   quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes of layer 1 (layer 2: min(L, 27))")
       ->capture_default_str();
 
+  carmen::host::QstudyOptions qs_opt;
+  long qs_frames = 0;
+  bool qs_quiet = false;
+  CLI::App* qstudy = app.add_subcommand(
+      "qstudy",
+      "quantisation-error study: WFE and Strehl of the quantised network against the float one "
+      "on paired frames, per tensor width and sigmoid option; the smallest passing formats");
+  qstudy->add_option("--config", qs_opt.config, "study YAML (configs/qstudy/default.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  qstudy->add_option("--weights", qs_opt.weights, "float weights (carmen train)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  qstudy
+      ->add_option("--out", qs_opt.out_dir,
+                   "output directory: quantisation.json, .md, .png, precision_*.yaml")
+      ->required();
+  CLI::Option* qs_frames_opt =
+      qstudy->add_option("--frames", qs_frames, "test frames per case (overrides the config)");
+  qstudy->add_option("--threads", qs_opt.threads, "worker threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  qstudy->add_flag("--quiet", qs_quiet, "no progress");
+
   std::string vec_net, vec_out, vec_config;
   long vec_frames = 1000;
   std::uint64_t vec_seed = 1;
@@ -236,6 +260,24 @@ int main(int argc, char** argv) {
                   m["images"].size(), quant_opt.out_dir.c_str(),
                   m["formats"]["acc1"].get<std::string>().c_str(),
                   m["formats"]["acc2"].get<std::string>().c_str());
+      return 0;
+    }
+    if (*qstudy) {
+      if (*qs_frames_opt) qs_opt.frames = qs_frames;
+      qs_opt.progress = !qs_quiet;
+      qs_opt.command = command_line(argc, argv);
+      const auto j = carmen::host::run_qstudy(qs_opt);
+      const std::string plot = std::string(CARMEN_SOURCE_DIR) + "/scripts/plot_quantisation.py";
+      const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + qs_opt.out_dir + "'" +
+                              (qs_quiet ? " >/dev/null" : " >&2");
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "carmen: warning: PNG plots not made (%s failed)\n", plot.c_str());
+      if (!qs_quiet)
+        for (const auto& [name, c] : j["choices"].items())
+          std::printf("carmen qstudy: %s: %s (worst WFE increase %.3f nm, +2 sigma)\n",
+                      c["criterion"].get<std::string>().c_str(),
+                      (qs_opt.out_dir + "/" + c["precision_file"].get<std::string>()).c_str(),
+                      c["worst_increase_upper_nm"].get<double>());
       return 0;
     }
     if (*vectors) {

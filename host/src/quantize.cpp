@@ -63,8 +63,12 @@ quant::Precision load_precision(const std::string& path) {
   p.output = format_key(s, "output", p.output, true, &a.output, false);
   a.headroom_bits = static_cast<int>(s.integer("headroom_bits", a.headroom_bits));
   if (a.headroom_bits < 0 || a.headroom_bits > 8) s.fail("headroom_bits", "must be in [0, 8]");
-  p.bias_width = static_cast<int>(s.integer_at_least("bias_width", p.bias_width, 2));
-  if (p.bias_width > 62) s.fail("bias_width", "must be <= 62");
+  if (s.has("bias_width") && s.string("bias_width", "") == "acc") {
+    p.bias_width = 0;
+  } else if (s.has("bias_width")) {
+    p.bias_width = static_cast<int>(s.integer_at_least("bias_width", p.bias_width, 2));
+    if (p.bias_width > 62) s.fail("bias_width", "expected 'acc' or a width in [2, 62] bits");
+  }
   auto accumulator = [&](const char* key) {
     if (!s.has(key) || s.string(key, "") == "exact") return 0;
     const long w = s.integer(key, 0);

@@ -111,6 +111,7 @@ SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uin
   SampleMatrix m;
   m.slopes.resize(simulator.nslopes(), total);
   m.zernikes.resize(simulator.nmodes(), total);
+  m.wfe_nm2.resize(total);
   const int nt = detail::resolve_threads(threads);
   std::vector<sim::Frame> frames(nt);
   detail::parallel_for(total, nt, [&](int t, long id) {
@@ -118,6 +119,7 @@ SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uin
                        static_cast<std::uint64_t>(id), frames[t]);
     m.slopes.col(id) = frames[t].slopes_arcsec.cast<float>();
     m.zernikes.col(id) = frames[t].zernikes_nm.cast<float>();
+    m.wfe_nm2(id) = frames[t].target_wfe_nm2;
   });
   return m;
 }

@@ -97,8 +97,8 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
     std::istringstream ls(line);
     std::vector<std::int64_t> in(216), want(27), got(27);
     std::string h;
-    for (auto& x : in) ls >> h, x = word(h, 16);
-    for (auto& x : want) ls >> h, x = word(h, 16);
+    for (auto& x : in) ls >> h, x = word(h, b.precision.input.width);
+    for (auto& x : want) ls >> h, x = word(h, b.precision.output.width);
     quant::reference_frame(b, in.data(), got.data());
     ASSERT_EQ(got, want) << "vector line " << frames;
     ++frames;

@@ -84,7 +84,10 @@ Layer make_layer(const RawMatrix& w, const Eigen::VectorXf& b_float, int full_fr
     Layer l;
     l.drop = drop;
     const int frac = full_frac - drop;
-    l.bias = Format{true, bias_width, bias_width - frac, Quant::kRndConv, Overflow::kSat};
+    // bias_width 0: as wide as the accumulator, which holds every bias as its bound counts
+    // them (quantised at 62 bits first; the bound then proves they fit).
+    const int bw = bias_width == 0 ? 62 : bias_width;
+    l.bias = Format{true, bw, bw - frac, Quant::kRndConv, Overflow::kSat};
     l.b = bias_raw(b_float, l.bias, name);
     const std::int64_t max_b = l.b.size() ? l.b.cwiseAbs().maxCoeff() : 0;
     l.bound = accumulator_bound(w, max_b, max_in, drop);
@@ -99,6 +102,7 @@ Layer make_layer(const RawMatrix& w, const Eigen::VectorXf& b_float, int full_fr
     if (width_budget == 0 || width <= width_budget) {
       const int w_acc = width_budget == 0 ? width : width_budget;
       l.acc = Format{true, w_acc, w_acc - frac, Quant::kTrn, Overflow::kWrap};
+      if (bias_width == 0) l.bias = Format{true, w_acc, w_acc - frac, Quant::kRndConv, Overflow::kSat};
       return l;
     }
   }
@@ -179,28 +183,13 @@ SigmoidMethod parse_sigmoid_method(const std::string& s) {
                               "' (expected table, interp or plan)");
 }
 
-QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
-                          const Eigen::MatrixXf* calibration) {
+Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::MatrixXf* calibration) {
   const recon::Mlp f = net.folded();
-  QuantizedNetwork q;
-  q.precision = p;
-  for (const Format* fm : {&p.input, &p.w1, &p.act_in, &p.act_out, &p.w2, &p.output}) fm->check();
-  const auto& st = p.sigmoid;
-  if (st.method != SigmoidMethod::kPlan) {
-    if (st.size < 2 || (st.size & (st.size - 1)) != 0)
-      throw std::invalid_argument("quantize: sigmoid.size must be a power of two >= 2");
-    if (st.range_log2 < -8 || st.range_log2 > 8)
-      throw std::invalid_argument("quantize: sigmoid.range_log2 must be in [-8, 8]");
-  }
-  if (p.act_out.is_signed || p.act_out.int_bits > 1)
-    throw std::invalid_argument("quantize: act_out must be unsigned with at most 1 integer bit");
-  for (int w : {p.acc1_width, p.acc2_width})
-    if (w != 0 && (w < 2 || w > 62))
-      throw std::invalid_argument("quantize: accumulator widths must be 0 (exact) or in [2, 62]");
+  Precision r = p;
   if (p.auto_int.headroom_bits < 0 || p.auto_int.headroom_bits > 8)
     throw std::invalid_argument("quantize: headroom_bits must be in [0, 8]");
-  if (p.auto_int.w1) q.precision.w1.int_bits = auto_int_bits(p.w1, f.w1.cwiseAbs().maxCoeff(), "w1");
-  if (p.auto_int.w2) q.precision.w2.int_bits = auto_int_bits(p.w2, f.w2.cwiseAbs().maxCoeff(), "w2");
+  if (p.auto_int.w1) r.w1.int_bits = auto_int_bits(p.w1, f.w1.cwiseAbs().maxCoeff(), "w1");
+  if (p.auto_int.w2) r.w2.int_bits = auto_int_bits(p.w2, f.w2.cwiseAbs().maxCoeff(), "w2");
   if (p.auto_int.needs_calibration()) {
     if (calibration == nullptr || calibration->cols() == 0)
       throw std::invalid_argument(
@@ -216,13 +205,45 @@ QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
     const Eigen::MatrixXf h = u.unaryExpr([](float v) { return 1.0f / (1.0f + std::exp(-v)); });
     const Eigen::MatrixXf z = (f.w2 * h).colwise() + f.b2;
     if (p.auto_int.input)
-      q.precision.input.int_bits =
+      r.input.int_bits =
           auto_int_bits(p.input, headroom * calibration->cwiseAbs().maxCoeff(), "input");
-    if (p.auto_int.act_in)
-      q.precision.act_in.int_bits = auto_int_bits(p.act_in, headroom * u.cwiseAbs().maxCoeff(), "act_in");
+    if (p.auto_int.act_in) {
+      // Saturating act_in beyond what the activation distinguishes changes nothing: the table
+      // reads its last entry from 2^range_log2 on (the interpolated one from there, so one more
+      // bit keeps its last interval exact), PLAN is 1 from 5 on. More integer bits than that
+      // would only cost fraction bits.
+      const bool saturating = p.act_in.overflow == Overflow::kSat || p.act_in.overflow == Overflow::kSatSym;
+      const int needed = p.sigmoid.method == SigmoidMethod::kPlan    ? 4
+                         : p.sigmoid.method == SigmoidMethod::kInterp ? p.sigmoid.range_log2 + 2
+                                                                       : p.sigmoid.range_log2 + 1;
+      r.act_in.int_bits = auto_int_bits(p.act_in, headroom * u.cwiseAbs().maxCoeff(), "act_in");
+      if (saturating) r.act_in.int_bits = std::min(r.act_in.int_bits, needed);
+    }
     if (p.auto_int.output)
-      q.precision.output.int_bits = auto_int_bits(p.output, headroom * z.cwiseAbs().maxCoeff(), "output");
+      r.output.int_bits = auto_int_bits(p.output, headroom * z.cwiseAbs().maxCoeff(), "output");
   }
+  r.auto_int = AutoIntBits{false, false, false, false, false, p.auto_int.headroom_bits};
+  return r;
+}
+
+QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
+                          const Eigen::MatrixXf* calibration) {
+  const recon::Mlp f = net.folded();
+  QuantizedNetwork q;
+  for (const Format* fm : {&p.input, &p.w1, &p.act_in, &p.act_out, &p.w2, &p.output}) fm->check();
+  const auto& st = p.sigmoid;
+  if (st.method != SigmoidMethod::kPlan) {
+    if (st.size < 2 || (st.size & (st.size - 1)) != 0)
+      throw std::invalid_argument("quantize: sigmoid.size must be a power of two >= 2");
+    if (st.range_log2 < -8 || st.range_log2 > 8)
+      throw std::invalid_argument("quantize: sigmoid.range_log2 must be in [-8, 8]");
+  }
+  if (p.act_out.is_signed || p.act_out.int_bits > 1)
+    throw std::invalid_argument("quantize: act_out must be unsigned with at most 1 integer bit");
+  for (int w : {p.acc1_width, p.acc2_width})
+    if (w != 0 && (w < 2 || w > 62))
+      throw std::invalid_argument("quantize: accumulator widths must be 0 (exact) or in [2, 62]");
+  q.precision = resolve(net, p, calibration);
   const Precision& pp = q.precision;
   if (st.method == SigmoidMethod::kPlan) {
     if (pp.act_in.frac_bits() < 3)

@@ -124,6 +124,11 @@ Map2D ZernikeBasis::synthesize(const Eigen::Ref<const Eigen::VectorXd>& coeffs) 
   return scatter(modes_ * coeffs);
 }
 
+Eigen::MatrixXd ZernikeBasis::gram() const {
+  const Eigen::MatrixXd centred = modes_.rowwise() - modes_.colwise().mean();
+  return centred.transpose() * centred / static_cast<double>(npix());
+}
+
 Map2D ZernikeBasis::residual(const Map2D& phase,
                              const Eigen::Ref<const Eigen::VectorXd>& coeffs) const {
   check_coeffs(coeffs.size());

@@ -241,6 +241,29 @@ TEST(ZernikeBasis, ResidualOfRandomMapIsMeanFreeAndOrthogonalToModes) {
   EXPECT_EQ((p.pupil.mask() == 0.0).select(res, 0.0).cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(ZernikeBasis, GramGivesTheResidualVarianceOfAnyEstimateWithoutAMap) {
+  const DefaultPupil p;
+  Rng rng(8, 3);
+  Map2D phase(p.pupil.n(), p.pupil.n());
+  for (Eigen::Index i = 0; i < phase.size(); ++i) phase.data()[i] = 300.0 + 80.0 * rng.normal();
+  phase += p.basis.synthesize(random_coeffs(p.basis.nmode(), 200.0, 5));
+  const Eigen::VectorXd t = p.basis.fit(phase);
+  const Eigen::MatrixXd g = p.basis.gram();
+  auto pupil_var = [&](const Map2D& m) {
+    const Eigen::VectorXd v = p.basis.gather(m);
+    return (v.array() - v.mean()).square().mean();
+  };
+  const double fit_var = pupil_var(phase) - t.dot(g * t);
+  EXPECT_NEAR(fit_var, pupil_var(p.basis.residual(phase, t)), 1e-9 * pupil_var(phase));
+  for (std::uint64_t s = 6; s < 9; ++s) {
+    const Eigen::VectorXd c = t + random_coeffs(p.basis.nmode(), 10.0, s);
+    const Eigen::VectorXd d = t - c;
+    // Rounding of sums of ~3000 samples of variance ~1e5: 1e-9 relative.
+    EXPECT_NEAR(pupil_var(phase - p.basis.synthesize(c)), fit_var + d.dot(g * d),
+                1e-9 * pupil_var(phase));
+  }
+}
+
 TEST(ZernikeBasis, ResidualOfModeSumIsZero) {
   const DefaultPupil p;
   const Eigen::VectorXd c = random_coeffs(p.basis.nmode(), 150.0, 4);

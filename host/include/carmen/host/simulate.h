@@ -40,6 +40,7 @@ sim::MoaoSimulator make_simulator(const Scenario& sc);
 /// Frame k is case k / frames_per_case, the same as in a dataset of that scenario and seed.
 struct SampleMatrix {
   Eigen::MatrixXf slopes, zernikes;
+  Eigen::VectorXd wfe_nm2;  ///< per frame: piston-removed variance of the target OPD, nm^2
 };
 SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
                               int threads);

@@ -49,7 +49,9 @@ struct Sigmoid {
 
 /// Which integer bits are derived ("auto") instead of given: weights from their largest
 /// |value| (exact, no headroom needed: they are the stored values), data tensors from the
-/// largest |value| seen on calibration frames times 2^headroom_bits.
+/// largest |value| seen on calibration frames times 2^headroom_bits; a saturating act_in never
+/// gets more integer bits than the sigmoid distinguishes (2^range_log2 for the table, twice that
+/// for the interpolated table, 8 for PLAN), beyond which saturation changes no output.
 struct AutoIntBits {
   bool input = false, w1 = true, act_in = false, w2 = true, output = false;
   int headroom_bits = 1;
@@ -63,7 +65,9 @@ struct Precision {
   Format act_out{false, 16, 0, Quant::kRndConv, Overflow::kSat};  ///< sigmoid output
   Format w2{true, 16, 0, Quant::kRndConv, Overflow::kSat};        ///< int bits: auto
   Format output{true, 16, 12, Quant::kRndConv, Overflow::kSat};   ///< Zernikes, nm
-  int bias_width = 32;  ///< biases are stored at their accumulator's fraction, this wide
+  /// Biases are stored at their accumulator's fraction, this wide; 0: as wide as the
+  /// accumulator (always enough: the overflow proof counts the biases).
+  int bias_width = 0;
   /// Accumulator widths; 0 = exact (every product bit kept). A narrower accumulator keeps its
   /// integer bits (from the overflow proof) and drops fraction bits: each product is truncated
   /// (AP_TRN, an arithmetic shift) to the accumulator's fraction before it is added.
@@ -100,6 +104,10 @@ struct QuantizedNetwork {
 /// every input in range.
 QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
                           const Eigen::MatrixXf* calibration = nullptr);
+
+/// The precision with every 'auto' integer width resolved (weights from the folded network,
+/// data tensors from the calibration frames), as quantize() resolves it.
+Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::MatrixXf* calibration);
 
 /// The activation of the contract on one act_in raw value: act_out raw.
 std::int64_t sigmoid_raw(const QuantizedNetwork& q, std::int64_t u);

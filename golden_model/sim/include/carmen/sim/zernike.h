@@ -73,6 +73,12 @@ class ZernikeBasis {
   /// Z_{jmin + k}. These are the raw modes, not mean-removed.
   const Eigen::MatrixXd& modes() const { return modes_; }
 
+  /// nmode x nmode: G_kl = pupil mean of (Z_k - <Z_k>)(Z_l - <Z_l>), so that the pupil
+  /// variance of sum_k c_k Z_k is c^T G c. As fit() leaves a residual orthogonal to piston and
+  /// every mode, the variance of (phase - sum c_k Z_k) is that of the fit's residual plus
+  /// d^T G d with d = fit(phase) - c: a residual WFE needs no map.
+  Eigen::MatrixXd gram() const;
+
   /// Samples of an n x n map that lie inside the mask, in row-major order (any unit).
   /// Throws std::invalid_argument if the map is not n x n.
   Eigen::VectorXd gather(const Map2D& map) const;
