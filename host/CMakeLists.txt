@@ -58,7 +58,8 @@ target_link_libraries(bench_sim PRIVATE carmen::host benchmark::benchmark carmen
 target_compile_definitions(bench_sim PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 
 add_executable(bench_recon bench/bench_recon.cpp)
-target_link_libraries(bench_recon PRIVATE carmen::quant benchmark::benchmark carmen::warnings)
+target_link_libraries(bench_recon PRIVATE carmen::host benchmark::benchmark carmen::warnings)
+target_compile_definitions(bench_recon PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 
 add_executable(bench_train bench/bench_train.cpp)
 target_link_libraries(bench_train PRIVATE carmen::recon carmen::warnings)

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "carmen/host/quantize.h"
 #include "carmen/quant/network.h"
 #include "carmen/recon/linear.h"
 #include "carmen/recon/mlp.h"
@@ -51,23 +52,27 @@ void BM_LinearBatched(benchmark::State& state) {
 }
 BENCHMARK(BM_LinearBatched)->Unit(benchmark::kMicrosecond);
 
-/// A CARMEN-shaped network quantised with the default formats (slopes ~0.2 arcsec: input
-/// scale 5; outputs ~180 nm).
-quant::QuantizedNetwork quantized_network() {
+/// A CARMEN-shaped network (slopes ~0.2 arcsec: input scale 5; outputs ~180 nm) quantised with
+/// configs/precision/default.yaml (0: the shipped default; products truncated in layer 2) or the
+/// built-in 16-bit formats with exact accumulators (1).
+quant::QuantizedNetwork quantized_network(int which = 0) {
   recon::Mlp net(216, 216, 27, 1);
   net.scaling.in_scale.setConstant(5.0f);
   net.scaling.out_scale = 1.0f / 180.0f;
-  return quant::quantize(net, quant::Precision{});
+  return quant::quantize(net, which == 0 ? host::load_precision(CARMEN_CONFIG_DIR
+                                                                "/precision/default.yaml")
+                                         : quant::Precision{});
 }
 
 void BM_IntegerReferenceBatched(benchmark::State& state) {
-  // The bit-accurate integer reference, default formats (target >= 100,000 frames/s).
-  const quant::QuantizedNetwork q = quantized_network();
+  // The bit-accurate integer reference (target >= 100,000 frames/s for the default formats).
+  const quant::QuantizedNetwork q = quantized_network(static_cast<int>(state.range(0)));
   const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 1024));
   for (auto _ : state) benchmark::DoNotOptimize(quant::reference_batch(q, in).data());
   state.SetItemsProcessed(state.iterations() * 1024);
+  state.SetLabel(state.range(0) == 0 ? "default.yaml" : "16-bit exact");
 }
-BENCHMARK(BM_IntegerReferenceBatched)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IntegerReferenceBatched)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_IntegerReferenceScalar(benchmark::State& state) {
   const quant::QuantizedNetwork q = quantized_network();

@@ -151,13 +151,18 @@ RawMatrix layer_sums(const RawMatrix& w, const RawVector& b, const RawMatrix& x,
     const Eigen::MatrixXd a = w.cast<double>() * x.cast<double>();
     return (a.cast<std::int64_t>().colwise() + b);
   }
+  const RawMatrix wt = w.transpose();  // neuron j's weights contiguous: the loop vectorises
+  const Eigen::Index n = w.cols();
   RawMatrix acc(w.rows(), x.cols());
-  for (Eigen::Index k = 0; k < x.cols(); ++k)
+  for (Eigen::Index k = 0; k < x.cols(); ++k) {
+    const std::int64_t* xk = x.col(k).data();
     for (Eigen::Index j = 0; j < w.rows(); ++j) {
-      std::int64_t s = b(j);
-      for (Eigen::Index i = 0; i < w.cols(); ++i) s += (w(j, i) * x(i, k)) >> drop;
-      acc(j, k) = s;
+      const std::int64_t* wj = wt.col(j).data();
+      std::int64_t s = 0;
+      for (Eigen::Index i = 0; i < n; ++i) s += (wj[i] * xk[i]) >> drop;
+      acc(j, k) = s + b(j);
     }
+  }
   return acc;
 }
 
