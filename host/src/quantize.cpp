@@ -248,6 +248,11 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   return manifest;
 }
 
+namespace {
+void read_images(const nlohmann::json& m, const fs::path& dir, const std::string& mpath,
+                 quant::QuantizedNetwork& q);
+}  // namespace
+
 quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
   const fs::path dir(dir_name);
   nlohmann::json m;
@@ -290,9 +295,26 @@ quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
   } catch (const std::exception& e) {
     throw ConfigError(mpath + ": " + e.what());
   }
+  try {
+    read_images(m, dir, mpath, q);
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(mpath + ": " + e.what());
+  }
+  return q;
+}
+
+namespace {
+
+/// The images a manifest lists, each checked (checksum, width, depth, agreement of the four
+/// formats), into q's weights, biases and sigmoid table.
+void read_images(const nlohmann::json& m, const fs::path& dir, const std::string& mpath,
+                 quant::QuantizedNetwork& q) {
   const int n_in = m.at("architecture").at("inputs"), n_hid = m.at("architecture").at("hidden");
   const int n_out = m.at("architecture").at("outputs");
   const int lanes1 = m.at("lanes").at("layer1"), lanes2 = m.at("lanes").at("layer2");
+  if (n_in < 1 || n_hid < 1 || n_out < 1 || lanes1 < 1 || lanes1 > n_hid || lanes2 < 1 ||
+      lanes2 > n_out)
+    throw ConfigError(mpath + ": architecture or lanes out of range");
   std::map<std::string, quant::RawVector> data;
   for (const auto& img : m.at("images")) {
     const std::string name = img.at("name");
@@ -317,20 +339,27 @@ quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
     data[name] =
         Eigen::Map<const quant::RawVector>(first.data(), static_cast<Eigen::Index>(first.size()));
   }
+  auto image = [&](const std::string& name, Eigen::Index depth) -> const quant::RawVector& {
+    const auto it = data.find(name);
+    if (it == data.end()) throw ConfigError(mpath + ": images: no " + name);
+    if (it->second.size() != depth)
+      throw ConfigError(mpath + ": images: " + name + " has " + std::to_string(it->second.size()) +
+                        " words, the architecture needs " + std::to_string(depth));
+    return it->second;
+  };
   auto unbank = [&](const std::string& stem, int lanes, int rows, int cols) {
     quant::RawMatrix w(rows, cols);
+    const Eigen::Index depth = static_cast<Eigen::Index>((rows + lanes - 1) / lanes) * cols;
     for (int j = 0; j < rows; ++j) {
-      const auto it = data.find(stem + std::to_string(j % lanes));
-      if (it == data.end())
-        throw ConfigError(mpath + ": images: no " + stem + std::to_string(j % lanes));
-      for (int i = 0; i < cols; ++i) w(j, i) = it->second((j / lanes) * cols + i);
+      const quant::RawVector& bank = image(stem + std::to_string(j % lanes), depth);
+      for (int i = 0; i < cols; ++i) w(j, i) = bank((j / lanes) * cols + i);
     }
     return w;
   };
   q.w1 = unbank("w1_lane", lanes1, n_hid, n_in);
   q.w2 = unbank("w2_lane", lanes2, n_out, n_hid);
-  q.b1_raw = data.at("b1");
-  q.b2_raw = data.at("b2");
+  q.b1_raw = image("b1", n_hid);
+  q.b2_raw = image("b2", n_out);
   const std::size_t entries = m.at("sigmoid").at("entries");
   if (entries > 0) {
     const auto it = data.find("sigmoid");
@@ -339,8 +368,9 @@ quant::QuantizedNetwork load_quantized(const std::string& dir_name) {
                         " entries is missing or of another size");
     q.sigmoid = it->second;
   }
-  return q;
 }
+
+}  // namespace
 
 VectorsSummary write_vectors(const std::string& net_dir, const Scenario& sc, long frames,
                              std::uint64_t seed, const std::string& out,

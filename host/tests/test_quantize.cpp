@@ -185,6 +185,37 @@ TEST_F(QuantizeRun, AutoDataRangesNeedCalibrationFramesAndWriteNothingWithout) {
   EXPECT_FALSE(fs::exists(opt.out_dir));
 }
 
+TEST_F(QuantizeRun, MalformedManifestIsRefusedNamingTheManifest) {
+  const QuantizeOptions opt = options(2);
+  run_quantize(opt);
+  const fs::path mf = dir_ / "q" / "manifest.json";
+  nlohmann::json m;
+  std::ifstream(mf) >> m;
+  auto refused = [&](const nlohmann::json& bad, const std::string& what) {
+    std::ofstream(mf) << bad.dump();
+    try {
+      load_quantized(opt.out_dir);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+    }
+  };
+  nlohmann::json bad = m;
+  bad["version"] = 2;
+  refused(bad, "version");
+  bad = m;
+  bad.erase("lanes");
+  refused(bad, "no lanes");
+  bad = m;
+  bad["architecture"]["inputs"] = 300;  // the banks are too small for it
+  refused(bad, "inputs");
+  bad = m;
+  bad["images"].erase(bad["images"].size() - 1);  // b2 gone
+  refused(bad, "missing image");
+  std::ofstream(mf) << "{ not json";
+  EXPECT_THROW(load_quantized(opt.out_dir), ConfigError);
+}
+
 TEST_F(QuantizeRun, PlanSigmoidNeedsNoTableAndLoadsBack) {
   const fs::path p = dir_ / "p.yaml";
   std::ofstream(p) << "sigmoid: {method: plan}\nacc1: 30\n";
