@@ -15,6 +15,19 @@ import matplotlib.pyplot as plt  # noqa: E402
 TENSORS = ["input", "w1", "act_in", "act_out", "w2", "output"]
 
 
+def finish(fig, ax, xlabel, title, path):
+    """Log WFE axis, labels, grid and legend; writes the PNG."""
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("worst WFE increase over the cases, +2 sigma (nm)")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main(out_dir):
     with open(os.path.join(out_dir, "quantisation.json")) as f:
         study = json.load(f)
@@ -32,15 +45,9 @@ def main(out_dir):
     ax.axhline(absolute, color="k", ls="--", lw=0.8, label=f"{absolute:g} nm")
     ax.axhline(relative_nm, color="k", ls=":", lw=0.8,
                label=f"{100 * study['thresholds']['relative']:g}% of the smallest float WFE")
-    ax.set_yscale("log")
-    ax.set_xlabel("bits (the other tensors at the 20-bit base)")
-    ax.set_ylabel("worst WFE increase over atm1-3, +2 sigma (nm)")
-    ax.set_title("CARMEN quantisation: WFE increase against width")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "quantisation_bits.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "bits (the other tensors at the 20-bit base)",
+           "CARMEN quantisation: WFE increase against width",
+           os.path.join(out_dir, "quantisation_bits.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for method, marker in (("table", "o-"), ("interp", "s-")):
@@ -55,15 +62,8 @@ def main(out_dir):
                    label="PLAN (no table)")
     ax.axhline(absolute, color="k", ls="--", lw=0.8, label=f"{absolute:g} nm")
     ax.set_xscale("log", base=2)
-    ax.set_yscale("log")
-    ax.set_xlabel("table bins")
-    ax.set_ylabel("worst WFE increase over atm1-3, +2 sigma (nm)")
-    ax.set_title("CARMEN quantisation: sigmoid options")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "quantisation_sigmoid.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "table bins", "CARMEN quantisation: sigmoid options",
+           os.path.join(out_dir, "quantisation_sigmoid.png"))
 
 
 if __name__ == "__main__":
