@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
       ->add_option("--calibration", quant_opt.calibration,
                    "dataset (carmen simulate) whose ranges set 'auto' input/act_in/output bits")
       ->check(CLI::ExistingFile);
-  quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes of layer 1 (layer 2: min(L, 27))")
+  quantize->add_option("--lanes", quant_opt.lanes, "MAC lanes, shared by both layers (layer 1 split by output neuron, layer 2 by input)")
       ->capture_default_str();
 
   carmen::host::QstudyOptions qs_opt;

@@ -105,12 +105,11 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(opt.precision + ": " + e.what());
   }
-  const int lanes1 = opt.lanes;
-  const int lanes2 = std::min(opt.lanes, q.n_out());
-  if (lanes1 < 1 || lanes1 > q.n_hidden())
+  const int lanes = opt.lanes;
+  if (lanes < 1 || lanes > q.n_hidden())
     throw ConfigError("--lanes must be in [1, " + std::to_string(q.n_hidden()) + "]");
-  const std::vector<quant::RawVector> banks1 = quant::weight_banks(q.w1, lanes1);
-  const std::vector<quant::RawVector> banks2 = quant::weight_banks(q.w2, lanes2);
+  const std::vector<quant::RawVector> banks1 = quant::weight_banks(q.w1, lanes);
+  const std::vector<quant::RawVector> banks2 = quant::input_banks(q.w2, lanes);
 
   // Everything computed: now write (into a fresh directory).
   const fs::path dir(opt.out_dir);
@@ -138,18 +137,20 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
                       {"depth", v.size()},
                       {"files", files}});
   };
-  for (int l = 0; l < lanes1; ++l)
+  for (int l = 0; l < lanes; ++l)
     emit("w1_lane" + std::to_string(l), banks1[static_cast<std::size_t>(l)], q.precision.w1,
-         "layer-1 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes1));
+         "layer-1 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes) +
+             ", by output neuron");
   emit("b1", q.b1_raw, q.b1, "layer-1 biases at the accumulator fraction");
   if (q.sigmoid.size() > 0)
     emit("sigmoid", q.sigmoid, q.precision.act_out,
          q.precision.sigmoid.method == quant::SigmoidMethod::kTable
              ? "sigmoid table, bin centres over |u| in [0, 2^range_log2)"
              : "sigmoid table, bin edges over |u| in [0, 2^range_log2]");
-  for (int l = 0; l < lanes2; ++l)
+  for (int l = 0; l < lanes; ++l)
     emit("w2_lane" + std::to_string(l), banks2[static_cast<std::size_t>(l)], q.precision.w2,
-         "layer-2 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes2));
+         "layer-2 weights, lane " + std::to_string(l) + " of " + std::to_string(lanes) +
+             ", by input");
   emit("b2", q.b2_raw, q.b2, "layer-2 biases at the accumulator fraction");
 
   const std::string header_name = "carmen_weights.h";
@@ -161,8 +162,7 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
       << "   row-major [neuron][input]. Valid C and C++ (C++14 and later). */\n"
       << "#ifndef CARMEN_WEIGHTS_H_\n#define CARMEN_WEIGHTS_H_\n\n#include <stdint.h>\n\n";
     h << "enum {\n  CARMEN_INPUTS = " << q.n_in() << ",\n  CARMEN_HIDDEN = " << q.n_hidden()
-      << ",\n  CARMEN_OUTPUTS = " << q.n_out() << ",\n  CARMEN_LANES1 = " << lanes1
-      << ",\n  CARMEN_LANES2 = " << lanes2
+      << ",\n  CARMEN_OUTPUTS = " << q.n_out() << ",\n  CARMEN_LANES = " << lanes
       << ",\n  CARMEN_SIGMOID_METHOD = " << static_cast<int>(q.precision.sigmoid.method)
       << ",  /* 0 table, 1 interpolated table, 2 PLAN */"
       << "\n  CARMEN_SIGMOID_SIZE = " << q.precision.sigmoid.size
@@ -230,9 +230,11 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
                          {"symmetric", true},
                          {"max_error", quant::sigmoid_max_error(q)}};
   manifest["scaling"] = "folded into w1, b1, w2, b2: slopes in arcsec in, Zernikes in nm out";
-  manifest["lanes"] = {{"layer1", lanes1}, {"layer2", lanes2}};
-  manifest["bank_layout"] =
-      "neuron j on lane j mod L as its (j div L)-th neuron; bank[k n_in + i] = W[k L + l][i]";
+  manifest["lanes"] = lanes;
+  manifest["bank_layout"] = {
+      {"w1", "by output: neuron j on lane j mod L; bank_l[k n_in + i] = W1[k L + l][i]"},
+      {"w2", "by input: input j on lane j mod L; bank_l[m G + k] = W2[m][k L + l], "
+             "G = ceil(n_hidden / L)"}};
   manifest["images"] = images;
   manifest["header"] = {{"file", header_name},
                         {"sha256", quant::sha256_file((dir / header_name).string())}};
@@ -311,9 +313,8 @@ void read_images(const nlohmann::json& m, const fs::path& dir, const std::string
                  quant::QuantizedNetwork& q) {
   const int n_in = m.at("architecture").at("inputs"), n_hid = m.at("architecture").at("hidden");
   const int n_out = m.at("architecture").at("outputs");
-  const int lanes1 = m.at("lanes").at("layer1"), lanes2 = m.at("lanes").at("layer2");
-  if (n_in < 1 || n_hid < 1 || n_out < 1 || lanes1 < 1 || lanes1 > n_hid || lanes2 < 1 ||
-      lanes2 > n_out)
+  const int lanes = m.at("lanes");
+  if (n_in < 1 || n_hid < 1 || n_out < 1 || lanes < 1 || lanes > n_hid)
     throw ConfigError(mpath + ": architecture or lanes out of range");
   std::map<std::string, quant::RawVector> data;
   for (const auto& img : m.at("images")) {
@@ -347,17 +348,19 @@ void read_images(const nlohmann::json& m, const fs::path& dir, const std::string
                         " words, the architecture needs " + std::to_string(depth));
     return it->second;
   };
-  auto unbank = [&](const std::string& stem, int lanes, int rows, int cols) {
-    quant::RawMatrix w(rows, cols);
-    const Eigen::Index depth = static_cast<Eigen::Index>((rows + lanes - 1) / lanes) * cols;
-    for (int j = 0; j < rows; ++j) {
-      const quant::RawVector& bank = image(stem + std::to_string(j % lanes), depth);
-      for (int i = 0; i < cols; ++i) w(j, i) = bank((j / lanes) * cols + i);
-    }
-    return w;
-  };
-  q.w1 = unbank("w1_lane", lanes1, n_hid, n_in);
-  q.w2 = unbank("w2_lane", lanes2, n_out, n_hid);
+  // The inverses of quant::weight_banks (layer 1: hidden neurons over the lanes) and
+  // quant::input_banks (layer 2: hidden inputs over the lanes): G groups either way.
+  const Eigen::Index groups = (n_hid + lanes - 1) / lanes;
+  q.w1.resize(n_hid, n_in);
+  for (int j = 0; j < n_hid; ++j) {
+    const quant::RawVector& bank = image("w1_lane" + std::to_string(j % lanes), groups * n_in);
+    for (int i = 0; i < n_in; ++i) q.w1(j, i) = bank((j / lanes) * n_in + i);
+  }
+  q.w2.resize(n_out, n_hid);
+  for (int j = 0; j < n_hid; ++j) {
+    const quant::RawVector& bank = image("w2_lane" + std::to_string(j % lanes), groups * n_out);
+    for (int o = 0; o < n_out; ++o) q.w2(o, j) = bank(o * groups + j / lanes);
+  }
   q.b1_raw = image("b1", n_hid);
   q.b2_raw = image("b2", n_out);
   const std::size_t entries = m.at("sigmoid").at("entries");

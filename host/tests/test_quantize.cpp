@@ -43,7 +43,7 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
   const nlohmann::json m = run_quantize(opt);
   ASSERT_TRUE(fs::exists(dir_ / "q" / "manifest.json"));
   EXPECT_EQ(quant::sha256_file((dir_ / "q" / "carmen_weights.h").string()), m["header"]["sha256"]);
-  EXPECT_EQ(m["lanes"]["layer1"], 4);
+  EXPECT_EQ(m["lanes"], 4);
   // Layer 1: 4 banks, layer 2: 4 banks, plus b1, b2 and the sigmoid table.
   ASSERT_EQ(m["images"].size(), 11u);
   const quant::QuantizedNetwork q =

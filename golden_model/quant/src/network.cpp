@@ -384,6 +384,19 @@ std::vector<RawVector> weight_banks(const RawMatrix& w, int lanes) {
   return banks;
 }
 
+std::vector<RawVector> input_banks(const RawMatrix& w, int lanes) {
+  if (lanes < 1 || lanes > w.cols())
+    throw std::invalid_argument("input banks: lanes must be in [1, " + std::to_string(w.cols()) +
+                                "], got " + std::to_string(lanes));
+  const Eigen::Index groups = (w.cols() + lanes - 1) / lanes;
+  std::vector<RawVector> banks(static_cast<std::size_t>(lanes),
+                               RawVector::Zero(groups * w.rows()));
+  for (Eigen::Index m = 0; m < w.rows(); ++m)
+    for (Eigen::Index i = 0; i < w.cols(); ++i)
+      banks[static_cast<std::size_t>(i % lanes)](m * groups + i / lanes) = w(m, i);
+  return banks;
+}
+
 Eigen::MatrixXd output_nm(const QuantizedNetwork& q, const RawMatrix& out) {
   return out.cast<double>() * q.precision.output.lsb();
 }

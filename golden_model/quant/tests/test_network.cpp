@@ -154,6 +154,18 @@ TEST(IntegerReference, WeightBanksFollowTheLaneLayout) {
   EXPECT_EQ(banks[1](3 + 0), 30);
   EXPECT_EQ(banks[1](6 + 2), 0);
   EXPECT_THROW(weight_banks(w, 6), std::invalid_argument);
+  // Split by input: 3 inputs over 2 lanes, G = 2 groups; lane 0 holds inputs 0, 2, lane 1
+  // input 1 and one padding input, output after output.
+  const std::vector<RawVector> in = input_banks(w, 2);
+  ASSERT_EQ(in.size(), 2u);
+  ASSERT_EQ(in[0].size(), 10);
+  EXPECT_EQ(in[0](0), 0);           // W[0][0]
+  EXPECT_EQ(in[0](1), 2);           // W[0][2]
+  EXPECT_EQ(in[1](0), 1);           // W[0][1]
+  EXPECT_EQ(in[1](1), 0);           // padding
+  EXPECT_EQ(in[0](2 * 4 + 1), 42);  // W[4][2]
+  EXPECT_EQ(in[1](2 * 3), 31);      // W[3][1]
+  EXPECT_THROW(input_banks(w, 4), std::invalid_argument);
 }
 
 TEST(IntegerReference, SigmoidTableErrorIsWithinItsBound) {

@@ -18,7 +18,7 @@ struct QuantizeOptions {
   std::string precision;  ///< precision YAML
   std::string calibration;  ///< dataset whose slopes set 'auto' data-tensor ranges (optional)
   std::string out_dir;
-  int lanes = 1;        ///< MAC lanes of layer 1; layer 2 uses min(lanes, outputs)
+  int lanes = 1;        ///< MAC lanes, shared by both layers (docs/datapath.md)
   std::string command;  ///< for provenance
 };
 

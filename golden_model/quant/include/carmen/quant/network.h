@@ -139,6 +139,12 @@ RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counte
 /// past n_out (when L does not divide it) are zero padding.
 std::vector<RawVector> weight_banks(const RawMatrix& w, int lanes);
 
+/// The layout of a layer whose lanes split the inputs instead (layer 2: lane l holds inputs
+/// i = k L + l and each output is the sum of the lanes' partial sums): lane l's bank holds,
+/// output after output, its ceil(n_in / L) weights, bank_l[m G + k] = W[m][k L + l] with
+/// G = ceil(n_in / L); inputs past n_in are zero padding.
+std::vector<RawVector> input_banks(const RawMatrix& w, int lanes);
+
 /// Raw outputs to nm.
 Eigen::MatrixXd output_nm(const QuantizedNetwork& q, const RawMatrix& out);
 
