@@ -57,4 +57,5 @@ enable_testing()
 include(GoogleTest)
 
 add_subdirectory(golden_model)
+add_subdirectory(hls)
 add_subdirectory(host)
