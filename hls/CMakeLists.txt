@@ -22,3 +22,9 @@ endforeach()
 add_executable(bench_hls_ap_fixed bench/bench_ap_fixed.cpp)
 target_link_libraries(bench_hls_ap_fixed PRIVATE carmen::hls benchmark::benchmark
   carmen::warnings carmen::codegen)
+
+# The cycle model, as C++14 (what the kernel is compiled as).
+carmen_add_gtest(test_hls_latency SOURCES tests/test_latency.cpp LIBS carmen::hls)
+set_target_properties(test_hls_latency PROPERTIES
+  CXX_STANDARD 14 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(test_hls_latency PRIVATE -Werror)

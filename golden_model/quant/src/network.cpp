@@ -322,7 +322,7 @@ RawMatrix quantize_inputs(const QuantizedNetwork& q, const Eigen::Ref<const Eige
 }
 
 void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int64_t* out,
-                     Counters* c) {
+                     Counters* c, std::int64_t* hidden) {
   const Precision& p = q.precision;
   std::vector<std::int64_t> h(static_cast<std::size_t>(q.n_hidden()));
   for (int j = 0; j < q.n_hidden(); ++j) {
@@ -332,6 +332,7 @@ void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int
     const std::int64_t u = convert(acc, q.acc1.frac_bits(), p.act_in, &ovf);
     if (c != nullptr && ovf) ++c->act_in;
     h[static_cast<std::size_t>(j)] = sigmoid_raw(q, u);
+    if (hidden != nullptr) hidden[j] = h[static_cast<std::size_t>(j)];
   }
   for (int m = 0; m < q.n_out(); ++m) {
     std::int64_t acc = q.b2_raw(m);

@@ -124,9 +124,10 @@ SigmoidMethod parse_sigmoid_method(const std::string& s);
 RawMatrix quantize_inputs(const QuantizedNetwork& q, const Eigen::Ref<const Eigen::MatrixXf>& x,
                           Counters* c = nullptr);
 
-/// The oracle: one frame, plain loops over 64-bit integers.
+/// The oracle: one frame, plain loops over 64-bit integers. `hidden`, if given, receives the
+/// n_hidden activations (act_out raw), for benches that report the first differing neuron.
 void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int64_t* out,
-                     Counters* c = nullptr);
+                     Counters* c = nullptr, std::int64_t* hidden = nullptr);
 
 /// The same arithmetic for a batch (frames as columns), fast: the sums run as double GEMMs,
 /// exact because the accumulator bounds (< 2^53) are proven at quantisation, falling back to

@@ -1,0 +1,52 @@
+# testbench/hls: the HLS kernel in C simulation against the golden integer reference.
+# At build time a CARMEN-shaped network is written (make_test_net) and quantised by the carmen
+# executable for each configuration below; each configuration's bench is this directory's test
+# source compiled against that configuration's generated carmen_net.h (C++14, -Werror: what an
+# HLS flow compiles).
+
+add_executable(carmen_make_test_net make_test_net.cpp)
+target_link_libraries(carmen_make_test_net PRIVATE carmen::host carmen::warnings)
+
+set(net_json ${CMAKE_CURRENT_BINARY_DIR}/test_net.json)
+add_custom_command(OUTPUT ${net_json}
+  COMMAND carmen_make_test_net ${net_json} 7
+  DEPENDS carmen_make_test_net
+  COMMENT "Writing the bench's CARMEN-shaped network")
+
+# carmen_hls_csim(<name> <precision file> <lanes>)
+function(carmen_hls_csim name precision lanes)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/net_${name})
+  add_custom_command(OUTPUT ${dir}/carmen_net.h ${dir}/manifest.json
+    COMMAND carmen quantize --weights ${net_json} --precision ${precision} --lanes ${lanes}
+            --out ${dir} > /dev/null
+    DEPENDS carmen ${net_json} ${precision}
+    COMMENT "Quantising the bench network: ${name}")
+  add_custom_target(carmen_net_${name} DEPENDS ${dir}/carmen_net.h)
+  set(target test_hls_csim_${name})
+  carmen_add_gtest(${target} SOURCES test_hls_csim.cpp LIBS carmen::hls carmen::host)
+  add_dependencies(${target} carmen_net_${name})
+  target_include_directories(${target} PRIVATE ${dir})
+  target_compile_definitions(${target} PRIVATE CARMEN_NET_DIR="${dir}")
+  target_compile_options(${target} PRIVATE -Werror)
+endfunction()
+
+carmen_hls_csim(default_l8 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 8)
+carmen_hls_csim(default_l27 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 27)
+carmen_hls_csim(interp16_l12 ${CMAKE_CURRENT_SOURCE_DIR}/interp16.yaml 12)
+carmen_hls_csim(plan_narrow_l216 ${CMAKE_CURRENT_SOURCE_DIR}/plan_narrow.yaml 216)
+
+# The kernel as an HLS flow compiles it: C++14, hls/'s headers and one generated configuration.
+carmen_add_gtest(test_hls_kernel_cxx14
+  SOURCES test_hls_kernel_cxx14.cpp ${PROJECT_SOURCE_DIR}/hls/src/carmen_top.cpp LIBS carmen::hls)
+add_dependencies(test_hls_kernel_cxx14 carmen_net_default_l8)
+target_include_directories(test_hls_kernel_cxx14 PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/net_default_l8)
+set_target_properties(test_hls_kernel_cxx14 PROPERTIES
+  CXX_STANDARD 14 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+target_compile_options(test_hls_kernel_cxx14 PRIVATE -Werror)
+
+# Benchmark (not a test): C-simulation frames per second of the top, default formats, 8 lanes.
+add_executable(bench_hls_csim bench_hls_csim.cpp)
+add_dependencies(bench_hls_csim carmen_net_default_l8)
+target_include_directories(bench_hls_csim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/net_default_l8)
+target_link_libraries(bench_hls_csim PRIVATE carmen::hls benchmark::benchmark carmen::warnings
+  carmen::codegen)
