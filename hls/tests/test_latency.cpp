@@ -15,7 +15,7 @@ int last_step_cycle(Shape s, PipelineDepths d) {
   const int g = (s.n_hidden + s.lanes - 1) / s.lanes;
   int cycle = 0;
   for (int k = 0; k < g; ++k)
-    for (int i = 0; i < s.n_in; ++i) ++cycle;  // layer-1 step (k, i) issues at `cycle`
+    for (int i = 0; i < s.n_in; ++i) ++cycle;   // layer-1 step (k, i) issues at `cycle`
   const int h_written = cycle + d.mac + d.act;  // the last group's h is readable from here
   for (int m = 0; m < s.n_out; ++m)
     for (int k = 0; k < g; ++k) {

@@ -123,10 +123,10 @@ namespace {
 struct CaseData {
   std::string name;
   Eigen::MatrixXf slopes;
-  Eigen::MatrixXd truth;   ///< nm, modes 2..28
-  Eigen::VectorXd fit_nm2; ///< per frame: what no modal estimate can correct (fitting error)
-  Eigen::MatrixXd zf;      ///< the float network's estimates, nm
-  Eigen::VectorXd e2f;     ///< per frame: the float network's residual variance, nm^2
+  Eigen::MatrixXd truth;    ///< nm, modes 2..28
+  Eigen::VectorXd fit_nm2;  ///< per frame: what no modal estimate can correct (fitting error)
+  Eigen::MatrixXd zf;       ///< the float network's estimates, nm
+  Eigen::VectorXd e2f;      ///< per frame: the float network's residual variance, nm^2
   double wfe_float_nm = 0.0;
   double strehl_float = 0.0;  ///< Marechal, per frame, averaged
   double wavelength_nm = 1650.0;
@@ -235,8 +235,8 @@ class Study {
       const CaseData& c = cases_[static_cast<std::size_t>(ic)];
       CaseMetrics& m = pt.cases[static_cast<std::size_t>(ic)];
       quant::Counters cnt;
-      const Eigen::MatrixXd zq =
-          quant::output_nm(q, quant::reference_batch(q, quant::quantize_inputs(q, c.slopes, &cnt), &cnt));
+      const Eigen::MatrixXd zq = quant::output_nm(
+          q, quant::reference_batch(q, quant::quantize_inputs(q, c.slopes, &cnt), &cnt));
       Eigen::VectorXd e2q;
       m.wfe_nm = pupil_e2(gram_, c.fit_nm2, c.truth - zq, e2q);
       m.delta_nm = m.wfe_nm - c.wfe_float_nm;
@@ -294,9 +294,8 @@ class Study {
         sim::Map2D total = sim::Map2D::Zero(imager.size(), imager.size());
         for (int t = 0; t < threads_; ++t)
           if (sums[t][e].size() > 0) total += sums[t][e];
-        out[ic].push_back(sim::measure_psf(total / static_cast<double>(n),
-                                           imager.pixel_scale_arcsec())
-                              .strehl);
+        out[ic].push_back(
+            sim::measure_psf(total / static_cast<double>(n), imager.pixel_scale_arcsec()).strehl);
       }
     }
     return out;
@@ -364,7 +363,7 @@ nlohmann::json point_json(const Point& p, const std::vector<CaseData>& cases) {
     j["infeasible"] = p.infeasible;
     return j;
   }
-  j["formats"] = {{"input", p.precision.input.name()}, {"w1", p.precision.w1.name()},
+  j["formats"] = {{"input", p.precision.input.name()},   {"w1", p.precision.w1.name()},
                   {"act_in", p.precision.act_in.name()}, {"act_out", p.precision.act_out.name()},
                   {"w2", p.precision.w2.name()},         {"output", p.precision.output.name()}};
   j["accumulators"] = {p.acc1, p.acc2};
@@ -380,9 +379,10 @@ nlohmann::json point_json(const Point& p, const std::vector<CaseData>& cases) {
         {"increase_nm", m.delta_nm},
         {"increase_err_nm", m.delta_err_nm},
         {"strehl_marechal", m.strehl},
-        {"mode_error_rms_nm", std::vector<double>(m.mode_rms_nm.data(),
-                                                  m.mode_rms_nm.data() + m.mode_rms_nm.size())},
-        {"saturation", {{"input", m.sat_input}, {"act_in", m.sat_act_in}, {"output", m.sat_output}}}};
+        {"mode_error_rms_nm",
+         std::vector<double>(m.mode_rms_nm.data(), m.mode_rms_nm.data() + m.mode_rms_nm.size())},
+        {"saturation",
+         {{"input", m.sat_input}, {"act_in", m.sat_act_in}, {"output", m.sat_output}}}};
   }
   return j;
 }
@@ -428,10 +428,10 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
   // 2. For each threshold, the formats combined. Every "knob" (a tensor's width, the sigmoid)
   //    starts at its smallest option that passes alone; errors of several tensors add up (and
   //    interact: the sigmoid table cannot be finer than act_in's LSB), so while the combination
-  //    fails, every knob is tried one option up and the best combination kept. Sigmoid options in order
-  //    of hardware cost: PLAN (no table), tables by size, interpolated tables by size (they also
-  //    need a multiplier), keeping only those better than every cheaper one. Then the narrowest
-  //    passing accumulators at those formats.
+  //    fails, every knob is tried one option up and the best combination kept. Sigmoid options in
+  //    order of hardware cost: PLAN (no table), tables by size, interpolated tables by size (they
+  //    also need a multiplier), keeping only those better than every cheaper one. Then the
+  //    narrowest passing accumulators at those formats.
   struct Knob {
     std::string name;
     std::vector<const Point*> options;
@@ -448,13 +448,16 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
     Knob k{"sigmoid", {}, 0};
     auto rank = [](const Point& x) {
       const auto m = x.precision.sigmoid.method;
-      return std::make_pair(m == quant::SigmoidMethod::kPlan ? 0 : m == quant::SigmoidMethod::kTable ? 1 : 2,
+      return std::make_pair(m == quant::SigmoidMethod::kPlan    ? 0
+                            : m == quant::SigmoidMethod::kTable ? 1
+                                                                : 2,
                             x.precision.sigmoid.size);
     };
     std::vector<const Point*> all;
     for (const Point& pt : single)
       if (pt.sweep == "sigmoid" && pt.infeasible.empty()) all.push_back(&pt);
-    std::sort(all.begin(), all.end(), [&](const Point* x, const Point* y) { return rank(*x) < rank(*y); });
+    std::sort(all.begin(), all.end(),
+              [&](const Point* x, const Point* y) { return rank(*x) < rank(*y); });
     for (const Point* pt : all)
       if (k.options.empty() || pt->worst_upper_nm < k.options.back()->worst_upper_nm)
         k.options.push_back(pt);
@@ -467,10 +470,20 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
     Point final_point;
     std::vector<std::string> notes;
   };
-  std::vector<Choice> choices = {{"relative", "at most " + fmt(100 * cfg.relative, 2) + "% WFE increase",
-                                  cfg.relative, 0.0, {}, {}, {}},
-                                 {"absolute", "at most " + fmt(cfg.absolute_nm, 2) + " nm WFE increase",
-                                  0.0, cfg.absolute_nm, {}, {}, {}}};
+  std::vector<Choice> choices = {{"relative",
+                                  "at most " + fmt(100 * cfg.relative, 2) + "% WFE increase",
+                                  cfg.relative,
+                                  0.0,
+                                  {},
+                                  {},
+                                  {}},
+                                 {"absolute",
+                                  "at most " + fmt(cfg.absolute_nm, 2) + " nm WFE increase",
+                                  0.0,
+                                  cfg.absolute_nm,
+                                  {},
+                                  {},
+                                  {}}};
   for (Choice& ch : choices) {
     std::vector<Knob> ks = knobs;
     for (Knob& k : ks) {
@@ -498,7 +511,8 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
       for (Knob& k : ks) {
         if (k.at + 1 >= k.options.size()) continue;
         ++k.at;
-        Point pt = run("search_" + ch.name, k.name + " " + k.options[k.at]->label, step, apply(cfg.base));
+        Point pt =
+            run("search_" + ch.name, k.name + " " + k.options[k.at]->label, step, apply(cfg.base));
         --k.at;
         if (best == nullptr || pt.worst_upper_nm < best_point.worst_upper_nm) {
           best = &k;
@@ -526,8 +540,8 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
         quant::Precision pa = p;
         pa.acc1_width = layer == 1 ? w : acc1;
         pa.acc2_width = layer == 2 ? w : 0;
-        const Point pt = run("acc" + std::to_string(layer) + "_" + ch.name,
-                             std::to_string(w) + " bits", w, pa);
+        const Point pt =
+            run("acc" + std::to_string(layer) + "_" + ch.name, std::to_string(w) + " bits", w, pa);
         if (passes(pt, ch.rel, ch.abs_nm)) {
           (layer == 1 ? acc1 : acc2) = w;
           break;
@@ -592,37 +606,42 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
      << " paired test frames per case; the float network and every quantised version see the "
         "same frames, so the WFE increase is measured far more precisely than the WFE. An "
         "increase is quoted as its value + 2 Monte-Carlo sigma, worst case over "
-     << cases.size() << " atmospheres. 'auto' integer bits come from "
-     << st.calibration_frames() << " calibration frames (other seeds) with "
-     << cfg.base.auto_int.headroom_bits << " bit(s) of headroom; weights from their own "
+     << cases.size() << " atmospheres. 'auto' integer bits come from " << st.calibration_frames()
+     << " calibration frames (other seeds) with " << cfg.base.auto_int.headroom_bits
+     << " bit(s) of headroom; weights from their own "
         "maximum.\n\n";
-  md << "## Float network\n\n| case | WFE (nm) | Strehl (Maréchal) | Strehl (PSF) |\n|---|---|---|---|\n";
+  md << "## Float network\n\n| case | WFE (nm) | Strehl (Maréchal) | Strehl (PSF) "
+        "|\n|---|---|---|---|\n";
   for (std::size_t ic = 0; ic < cases.size(); ++ic)
     md << "| " << cases[ic].name << " | " << fmt(cases[ic].wfe_float_nm, 2) << " | "
        << fmt(cases[ic].strehl_float, 4) << " | "
        << (strehl[ic].empty() ? "-" : fmt(strehl[ic][0], 4)) << " |\n";
   md << "\n## One tensor at a time\n\nThe others at the base: ";
   for (const char* t : kTensors) md << t << " `" << tensor(base.precision, t).name() << "`, ";
-  md << "sigmoid " << sigmoid_label(base.precision.sigmoid) << ", exact accumulators. A saturated "
+  md << "sigmoid " << sigmoid_label(base.precision.sigmoid)
+     << ", exact accumulators. A saturated "
         "act_in (beyond the sigmoid's range) changes no output.\n\n"
      << "| tensor | width | format | worst WFE increase (nm) | relative (%) | saturated |\n"
      << "|---|---|---|---|---|---|\n";
   for (const Point& p : single) {
     if (p.sweep == "sigmoid" || p.sweep == "base") continue;
     if (!p.infeasible.empty()) {
-      md << "| " << p.sweep << " | " << p.value << " | infeasible: " << p.infeasible << " | | | |\n";
+      md << "| " << p.sweep << " | " << p.value << " | infeasible: " << p.infeasible
+         << " | | | |\n";
       continue;
     }
     double sat = 0.0;
     for (const CaseMetrics& m : p.cases)
-      sat = std::max(sat, p.sweep == "input" ? m.sat_input
+      sat = std::max(sat, p.sweep == "input"    ? m.sat_input
                           : p.sweep == "act_in" ? m.sat_act_in
-                          : p.sweep == "output" ? m.sat_output : 0.0);
-    md << "| " << p.sweep << " | " << p.value << " | `" << tensor(p.precision, p.sweep).name() << "` | "
-       << fmt(p.worst_upper_nm, 3) << " | " << fmt(100 * p.worst_upper_rel, 3) << " | "
+                          : p.sweep == "output" ? m.sat_output
+                                                : 0.0);
+    md << "| " << p.sweep << " | " << p.value << " | `" << tensor(p.precision, p.sweep).name()
+       << "` | " << fmt(p.worst_upper_nm, 3) << " | " << fmt(100 * p.worst_upper_rel, 3) << " | "
        << fmt(100 * sat, 4) << "% |\n";
   }
-  md << "\n## Sigmoid\n\n| method | entries | max error | worst WFE increase (nm) | relative (%) |\n"
+  md << "\n## Sigmoid\n\n| method | entries | max error | worst WFE increase (nm) | relative (%) "
+        "|\n"
      << "|---|---|---|---|---|\n";
   for (const Point& p : single)
     if (p.sweep == "sigmoid" && p.infeasible.empty())
@@ -652,8 +671,7 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
       md << "| " << cases[ic].name << " | " << fmt(cases[ic].wfe_float_nm, 2) << " | "
          << fmt(m.wfe_nm, 2) << " | " << fmt(m.delta_nm, 3) << " ± " << fmt(m.delta_err_nm, 3)
          << " | "
-         << (strehl[ic].empty() ? "-"
-                                : fmt(strehl[ic][0], 4) + " / " + fmt(strehl[ic][k + 1], 4))
+         << (strehl[ic].empty() ? "-" : fmt(strehl[ic][0], 4) + " / " + fmt(strehl[ic][k + 1], 4))
          << " | " << fmt(100 * m.sat_input, 4) << "% / " << fmt(100 * m.sat_act_in, 4) << "% / "
          << fmt(100 * m.sat_output, 4) << "% |\n";
     }
@@ -674,12 +692,12 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
   fs::create_directories(dir);
   for (std::size_t k = 0; k < choices.size(); ++k)
     detail::write_file_atomically(
-        dir / fname[k],
-        precision_yaml(choices[k].precision,
-                       {"Chosen by the quantisation study: smallest formats with " +
-                            choices[k].criterion + " on every case (+2 sigma),",
-                        "measured by: " + opt.command,
-                        "source revision " CARMEN_SOURCE_REVISION " (docs/results/quantisation.md)"}));
+        dir / fname[k], precision_yaml(choices[k].precision,
+                                       {"Chosen by the quantisation study: smallest formats with " +
+                                            choices[k].criterion + " on every case (+2 sigma),",
+                                        "measured by: " + opt.command,
+                                        "source revision " CARMEN_SOURCE_REVISION
+                                        " (docs/results/quantisation.md)"}));
   detail::write_file_atomically(dir / "quantisation.json", j.dump(1) + "\n");
   detail::write_file_atomically(dir / "quantisation.md", md.str());
   return j;

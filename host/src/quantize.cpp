@@ -58,18 +58,19 @@ std::string hls_header(const quant::QuantizedNetwork& q, int lanes, const std::s
     << "\n// The quantised CARMEN as the configuration of carmen_hls::carmen_mlp (C++14).\n"
     << "#ifndef CARMEN_NET_H_\n#define CARMEN_NET_H_\n\n#include <stdint.h>\n\n"
     << "#include \"carmen_hls/types.h\"\n\n"
-    << "struct carmen_net {\n  enum {\n    n_in = " << q.n_in() << ",\n    n_hidden = "
-    << q.n_hidden() << ",\n    n_out = " << q.n_out() << ",\n    lanes = " << lanes
-    << ",\n    acc1_drop = " << q.acc1_drop << ",\n    acc2_drop = " << q.acc2_drop
+    << "struct carmen_net {\n  enum {\n    n_in = " << q.n_in()
+    << ",\n    n_hidden = " << q.n_hidden() << ",\n    n_out = " << q.n_out()
+    << ",\n    lanes = " << lanes << ",\n    acc1_drop = " << q.acc1_drop
+    << ",\n    acc2_drop = " << q.acc2_drop
     << ",\n    sigmoid_method = " << static_cast<int>(p.sigmoid.method)
     << ",  // 0 table, 1 interpolated table, 2 PLAN\n    sigmoid_size = " << p.sigmoid.size
     << ",\n    sigmoid_entries = " << std::max<Eigen::Index>(q.sigmoid.size(), 1)
     << ",  // PLAN: one unused entry (no zero-length arrays)\n    sigmoid_range_log2 = "
     << p.sigmoid.range_log2 << "\n  };\n";
   const std::vector<std::pair<const char*, quant::Format>> types = {
-      {"input_t", p.input}, {"w1_t", p.w1},         {"b1_t", q.b1},         {"acc1_t", q.acc1},
-      {"act_in_t", p.act_in}, {"act_out_t", p.act_out}, {"w2_t", p.w2},       {"b2_t", q.b2},
-      {"acc2_t", q.acc2},   {"output_t", p.output}};
+      {"input_t", p.input},   {"w1_t", p.w1},           {"b1_t", q.b1}, {"acc1_t", q.acc1},
+      {"act_in_t", p.act_in}, {"act_out_t", p.act_out}, {"w2_t", p.w2}, {"b2_t", q.b2},
+      {"acc2_t", q.acc2},     {"output_t", p.output}};
   for (const auto& [name, f] : types) h << "  typedef " << f.name() << " " << name << ";\n";
   h << "  // The ROMs hold raw bits (two's complement for signed formats); the kernel reads them\n"
        "  // into the formats above with range().\n";
@@ -81,8 +82,8 @@ std::string hls_header(const quant::QuantizedNetwork& q, int lanes, const std::s
         << "_raw_t;\n";
   h << "};\n\n";
   auto array = [&](const char* type, const char* name, const quant::RawMatrix& m) {
-    h << "static const carmen_net::" << type << " " << name << "[" << m.rows() << "]["
-      << m.cols() << "] = {\n";
+    h << "static const carmen_net::" << type << " " << name << "[" << m.rows() << "][" << m.cols()
+      << "] = {\n";
     for (Eigen::Index j = 0; j < m.rows(); ++j) {
       h << "    {";
       for (Eigen::Index i = 0; i < m.cols(); ++i) h << (i ? ", " : "") << m(j, i);
@@ -301,8 +302,9 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   manifest["lanes"] = lanes;
   manifest["bank_layout"] = {
       {"w1", "by output: neuron j on lane j mod L; bank_l[k n_in + i] = W1[k L + l][i]"},
-      {"w2", "by input: input j on lane j mod L; bank_l[m G + k] = W2[m][k L + l], "
-             "G = ceil(n_hidden / L)"}};
+      {"w2",
+       "by input: input j on lane j mod L; bank_l[m G + k] = W2[m][k L + l], "
+       "G = ceil(n_hidden / L)"}};
   manifest["images"] = images;
   manifest["header"] = {{"file", header_name},
                         {"sha256", quant::sha256_file((dir / header_name).string())}};

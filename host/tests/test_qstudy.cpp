@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 class ShortStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("carmen_test_qstudy_" + std::to_string(getpid())));
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("carmen_test_qstudy_" + std::to_string(getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     const std::string configs = CARMEN_CONFIG_DIR;
@@ -28,14 +29,16 @@ class ShortStudy : public ::testing::Test {
         << "name: small_training\nseed: 5\ntelescope: " << configs << "/telescope/wht.yaml\n"
         << "atmosphere: {r0_m: 0.12, L0_m: 30, single_layer_sweep: {altitude_start_m: 0, "
            "altitude_stop_m: 15500, count: 16}}\n";
-    const SampleMatrix s = simulate_samples(load_scenario((*dir_ / "train.yaml").string()), 100, 5, 0);
+    const SampleMatrix s =
+        simulate_samples(load_scenario((*dir_ / "train.yaml").string()), 100, 5, 0);
     recon::Mlp net(216, 216, 27, 1);
     recon::TrainConfig tc;
     tc.max_epochs = 20;
     recon::train(net, s.slopes, s.zernikes, tc);
     save_mlp((*dir_ / "carmen.json").string(), net, {});
     std::ofstream(*dir_ / "study.yaml")
-        << "name: short\ncases: [" << configs << "/sim/atm1.yaml, " << configs << "/sim/atm3.yaml]\n"
+        << "name: short\ncases: [" << configs << "/sim/atm1.yaml, " << configs
+        << "/sim/atm3.yaml]\n"
         << "frames: 400\ncalibration_frames: 100\npsf_frames: 40\nseed: 9\n"
         << "base: " << configs << "/precision/study_base.yaml\n"
         << "widths: {input: [5, 8, 12], w2: [5, 9, 13]}\n"
@@ -107,14 +110,15 @@ TEST_F(ShortStudy, ChosenFormatsPassTheirThresholdAndTheirFilesQuantiseTheSame) 
     ASSERT_TRUE(c["passes"].get<bool>()) << name << ": " << c["notes"].dump();
     const double limit = std::string(name) == "absolute" ? 0.5 : 0.01;
     EXPECT_LE(c[std::string(name) == "absolute" ? "worst_increase_upper_nm"
-                                                 : "worst_increase_upper_relative"]
+                                                : "worst_increase_upper_relative"]
                   .get<double>(),
               limit);
     EXPECT_GT(c["cases"]["atm1"]["strehl_psf"].get<double>(), 0.0);
     // The written precision file gives the same formats when the network is quantised with it.
     const quant::Precision p =
         load_precision((*dir_ / "out" / c["precision_file"].get<std::string>()).string());
-    const quant::QuantizedNetwork q = quant::quantize(load_mlp((*dir_ / "carmen.json").string()), p);
+    const quant::QuantizedNetwork q =
+        quant::quantize(load_mlp((*dir_ / "carmen.json").string()), p);
     EXPECT_EQ(q.precision.input.name(), c["formats"]["input"]);
     EXPECT_EQ(q.precision.w2.name(), c["formats"]["w2"]);
     EXPECT_EQ(q.acc1.width, c["accumulators"][0]);
@@ -124,7 +128,8 @@ TEST_F(ShortStudy, ChosenFormatsPassTheirThresholdAndTheirFilesQuantiseTheSame) 
 }
 
 TEST(QstudyConfig, BadStudyFilesNameTheFileAndKey) {
-  const fs::path dir = fs::temp_directory_path() / ("carmen_test_qstudy_bad_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("carmen_test_qstudy_bad_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string configs = CARMEN_CONFIG_DIR;
   const std::string cases = "cases: [" + configs + "/sim/atm1.yaml]\n";

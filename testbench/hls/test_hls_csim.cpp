@@ -68,8 +68,10 @@ TEST_F(HlsCsim, LayersAreBitExactWithTheIntegerReference) {
     for (int i = 0; i < Cfg::n_in; ++i) x[i] = carmen_hls::from_raw<input_t>(in(i, k));
     Cfg::act_out_t h[Cfg::n_hidden];
     Cfg::output_t z[Cfg::n_out];
-    carmen_hls::dense_sigmoid<Cfg>(x, carmen_net_w1, carmen_net_b1, carmen_net_sigmoid, h);
-    carmen_hls::dense_output<Cfg>(h, carmen_net_w2, carmen_net_b2, z);
+    carmen_hls::dense_sigmoid<Cfg::input_t, Cfg::act_out_t, Cfg>(x, carmen_net_w1, carmen_net_b1,
+                                                                 carmen_net_sigmoid, h);
+    carmen_hls::dense_output<Cfg::act_out_t, Cfg::output_t, Cfg>(h, carmen_net_w2, carmen_net_b2,
+                                                                 z);
     quant::Counters fc;
     quant::reference_frame(q_, in.col(k).data(), want_z.data(), &fc, want_h.data());
     act_saturations += fc.act_in;

@@ -24,8 +24,9 @@ TEST(HlsKernelCxx14, TheSynthesisTopStreamsOneFrameAsTheLayersComputeIt) {
   carmen_top(in, out);
   Cfg::act_out_t h[Cfg::n_hidden];
   Cfg::output_t z[Cfg::n_out];
-  carmen_hls::dense_sigmoid<Cfg>(x, carmen_net_w1, carmen_net_b1, carmen_net_sigmoid, h);
-  carmen_hls::dense_output<Cfg>(h, carmen_net_w2, carmen_net_b2, z);
+  carmen_hls::dense_sigmoid<Cfg::input_t, Cfg::act_out_t, Cfg>(x, carmen_net_w1, carmen_net_b1,
+                                                               carmen_net_sigmoid, h);
+  carmen_hls::dense_output<Cfg::act_out_t, Cfg::output_t, Cfg>(h, carmen_net_w2, carmen_net_b2, z);
   for (int m = 0; m < Cfg::n_out; ++m) {
     ASSERT_FALSE(out.empty());
     const carmen_hls::axis_beat<Cfg::output_t> beat = out.read();

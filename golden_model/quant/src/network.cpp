@@ -102,12 +102,14 @@ Layer make_layer(const RawMatrix& w, const Eigen::VectorXf& b_float, int full_fr
     if (width_budget == 0 || width <= width_budget) {
       const int w_acc = width_budget == 0 ? width : width_budget;
       l.acc = Format{true, w_acc, w_acc - frac, Quant::kTrn, Overflow::kWrap};
-      if (bias_width == 0) l.bias = Format{true, w_acc, w_acc - frac, Quant::kRndConv, Overflow::kSat};
+      if (bias_width == 0)
+        l.bias = Format{true, w_acc, w_acc - frac, Quant::kRndConv, Overflow::kSat};
       return l;
     }
   }
   throw std::invalid_argument("quantize: no " + layer + " accumulator of " +
-                              std::to_string(width_budget) + " bits can be proven free of overflow");
+                              std::to_string(width_budget) +
+                              " bits can be proven free of overflow");
 }
 
 /// sigmoid(x) = 1 / (1 + e^-x).
@@ -217,10 +219,11 @@ Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::Matrix
       // reads its last entry from 2^range_log2 on (the interpolated one from there, so one more
       // bit keeps its last interval exact), PLAN is 1 from 5 on. More integer bits than that
       // would only cost fraction bits.
-      const bool saturating = p.act_in.overflow == Overflow::kSat || p.act_in.overflow == Overflow::kSatSym;
-      const int needed = p.sigmoid.method == SigmoidMethod::kPlan    ? 4
+      const bool saturating =
+          p.act_in.overflow == Overflow::kSat || p.act_in.overflow == Overflow::kSatSym;
+      const int needed = p.sigmoid.method == SigmoidMethod::kPlan     ? 4
                          : p.sigmoid.method == SigmoidMethod::kInterp ? p.sigmoid.range_log2 + 2
-                                                                       : p.sigmoid.range_log2 + 1;
+                                                                      : p.sigmoid.range_log2 + 1;
       r.act_in.int_bits = auto_int_bits(p.act_in, headroom * u.cwiseAbs().maxCoeff(), "act_in");
       if (saturating) r.act_in.int_bits = std::min(r.act_in.int_bits, needed);
     }
@@ -256,9 +259,8 @@ QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
           "quantize: the PLAN sigmoid needs act_in with at least 3 fractional bits (its "
           "breakpoint 2.375)");
   } else if (pp.act_in.frac_bits() < (bits_for(st.size) - 1) - st.range_log2) {
-    throw std::invalid_argument(
-        "quantize: act_in " + pp.act_in.name() +
-        " has fewer fractional bits than the sigmoid table's step needs");
+    throw std::invalid_argument("quantize: act_in " + pp.act_in.name() +
+                                " has fewer fractional bits than the sigmoid table's step needs");
   }
   q.w1 = to_raw(f.w1, pp.w1);
   q.w2 = to_raw(f.w2, pp.w2);
@@ -281,7 +283,8 @@ QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
   const double step = std::ldexp(1.0, st.range_log2) / st.size;
   if (st.method == SigmoidMethod::kTable) {
     q.sigmoid.resize(st.size);
-    for (int k = 0; k < st.size; ++k) q.sigmoid(k) = from_double(logistic((k + 0.5) * step), pp.act_out);
+    for (int k = 0; k < st.size; ++k)
+      q.sigmoid(k) = from_double(logistic((k + 0.5) * step), pp.act_out);
   } else if (st.method == SigmoidMethod::kInterp) {
     q.sigmoid.resize(st.size + 1);
     for (int k = 0; k <= st.size; ++k) q.sigmoid(k) = from_double(logistic(k * step), pp.act_out);
@@ -390,8 +393,7 @@ std::vector<RawVector> input_banks(const RawMatrix& w, int lanes) {
     throw std::invalid_argument("input banks: lanes must be in [1, " + std::to_string(w.cols()) +
                                 "], got " + std::to_string(lanes));
   const Eigen::Index groups = (w.cols() + lanes - 1) / lanes;
-  std::vector<RawVector> banks(static_cast<std::size_t>(lanes),
-                               RawVector::Zero(groups * w.rows()));
+  std::vector<RawVector> banks(static_cast<std::size_t>(lanes), RawVector::Zero(groups * w.rows()));
   for (Eigen::Index m = 0; m < w.rows(); ++m)
     for (Eigen::Index i = 0; i < w.cols(); ++i)
       banks[static_cast<std::size_t>(i % lanes)](m * groups + i / lanes) = w(m, i);

@@ -43,8 +43,12 @@ Precision with(std::function<void(Precision&)> edit) {
 
 const PrecisionCase kPrecisions[] = {
     {"default", Precision{}},
-    {"interp", with([](Precision& p) { p.sigmoid = {SigmoidMethod::kInterp, 256, 3}; })},
-    {"plan", with([](Precision& p) { p.sigmoid = {SigmoidMethod::kPlan, 2, 3}; })},
+    {"interp", with([](Precision& p) {
+       p.sigmoid = {SigmoidMethod::kInterp, 256, 3};
+     })},
+    {"plan", with([](Precision& p) {
+       p.sigmoid = {SigmoidMethod::kPlan, 2, 3};
+     })},
     {"narrow", with([](Precision& p) {
        p.input = Format{true, 10, 3, Quant::kRnd, Overflow::kSat};
        p.w1.width = p.w2.width = 9;
@@ -199,7 +203,8 @@ double method_error(const QuantizedNetwork& q) {
     if (u < 0) {
       EXPECT_EQ(h, one - sigmoid_raw(q, -u)) << "u raw " << u;
     }
-    worst = std::max(worst, std::fabs(to_double(h, q.precision.act_out) - logistic(to_double(u, a))));
+    worst =
+        std::max(worst, std::fabs(to_double(h, q.precision.act_out) - logistic(to_double(u, a))));
   }
   EXPECT_DOUBLE_EQ(worst, sigmoid_max_error(q));
   return worst;
@@ -215,8 +220,7 @@ TEST(Sigmoid, InterpolatedTableErrorIsWithinItsBound) {
     const QuantizedNetwork q = quantize(test_network(7), p);
     ASSERT_EQ(q.sigmoid.size(), size + 1);
     const double step = 8.0 / size, lsb = q.precision.act_out.lsb();
-    const double bound =
-        std::max(step * step / (6.0 * std::sqrt(3.0)) / 8.0, logistic(-8.0)) + lsb;
+    const double bound = std::max(step * step / (6.0 * std::sqrt(3.0)) / 8.0, logistic(-8.0)) + lsb;
     const double e = method_error(q);
     EXPECT_LE(e, bound) << size << " entries";
     EXPECT_GT(e, 0.25 * bound) << size << " entries: the bound should be nearly tight";
@@ -293,7 +297,8 @@ TEST(Quantize, NarrowAccumulatorDropsProductBitsAndStaysProvenFree) {
   for (int j = 0; j < 216; j += 43) {
     std::int64_t acc = q.b1_raw(j);
     for (int i = 0; i < 216; ++i) {
-      const std::int64_t x = q.w1(j, i) < 0 ? q.precision.input.raw_min() : q.precision.input.raw_max();
+      const std::int64_t x =
+          q.w1(j, i) < 0 ? q.precision.input.raw_min() : q.precision.input.raw_max();
       acc += (q.w1(j, i) * x) >> q.acc1_drop;
     }
     EXPECT_LE(std::abs(acc), q.acc1_bound) << "neuron " << j;

@@ -56,7 +56,7 @@ struct magnitude {
 template <class Cfg>
 typename Cfg::act_out_t sigmoid(typename Cfg::act_in_t u,
                                 const typename Cfg::act_out_raw_t table[Cfg::sigmoid_entries]) {
-CARMEN_HLS_PRAGMA(HLS INLINE)
+  CARMEN_HLS_PRAGMA(HLS INLINE)
   typedef typename Cfg::act_in_t act_in_t;
   typedef typename Cfg::act_out_t act_out_t;
   typedef typename magnitude<act_in_t>::type mag_t;
@@ -94,7 +94,8 @@ CARMEN_HLS_PRAGMA(HLS INLINE)
       const act_out_t t0 = from_raw<act_out_t>(table[int(idx)]);
       const act_out_t t1 = from_raw<act_out_t>(table[int(idx) + 1]);
       ap_ufixed<(shift > 0 ? shift : 1), 0> f = 0;
-      if (shift > 0) f.range(shift > 0 ? shift - 1 : 0, 0) = raw.range(shift > 0 ? shift - 1 : 0, 0);
+      if (shift > 0)
+        f.range(shift > 0 ? shift - 1 : 0, 0) = raw.range(shift > 0 ? shift - 1 : 0, 0);
       const ap_ufixed<act_out_t::width, act_out_t::iwidth, AP_RND, AP_SAT> step = (t1 - t0) * f;
       h = t0 + step;
     }
@@ -106,32 +107,35 @@ CARMEN_HLS_PRAGMA(HLS INLINE)
 /// Layer 1, output-stationary: group k of `lanes` neurons accumulates over every input, each
 /// lane one neuron (k lanes + l), then narrows and activates into h. h is stored in input order
 /// of layer 2, whose lane l reads h[k lanes + l].
-template <class Cfg>
-void dense_sigmoid(const typename Cfg::input_t x[Cfg::n_in],
+/// \tparam data_T  input type (the slopes' format)
+/// \tparam res_T   result type (the activation output's format)
+/// \tparam Cfg     configuration: sizes, lanes, the accumulator and weight formats
+template <class data_T, class res_T, class Cfg>
+void dense_sigmoid(const data_T x[Cfg::n_in],
                    const typename Cfg::w1_raw_t w[Cfg::n_hidden][Cfg::n_in],
                    const typename Cfg::b1_raw_t b[Cfg::n_hidden],
                    const typename Cfg::act_out_raw_t table[Cfg::sigmoid_entries],
-                   typename Cfg::act_out_t h[Cfg::n_hidden]) {
-CARMEN_HLS_PRAGMA(HLS INLINE off)
-  typedef typename product<typename Cfg::w1_t, typename Cfg::input_t, Cfg::acc1_drop>::type prod_t;
+                   res_T h[Cfg::n_hidden]) {
+  CARMEN_HLS_PRAGMA(HLS INLINE off)
+  typedef typename product<typename Cfg::w1_t, data_T, Cfg::acc1_drop>::type prod_t;
   const int groups = ceil_div(Cfg::n_hidden, Cfg::lanes);
-CARMEN_HLS_LOOP(layer1_group)
+  CARMEN_HLS_LOOP(layer1_group)
   for (int k = 0; k < groups; ++k) {
     typename Cfg::acc1_t acc[Cfg::lanes];
-CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = acc complete)
-  CARMEN_HLS_LOOP(layer1_init)
+    CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = acc complete)
+    CARMEN_HLS_LOOP(layer1_init)
     for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+      CARMEN_HLS_PRAGMA(HLS UNROLL)
       const int j = k * Cfg::lanes + l;
       acc[l] = 0;
       if (j < Cfg::n_hidden) acc[l] = from_raw<typename Cfg::b1_t>(b[j]);
     }
-  CARMEN_HLS_LOOP(layer1_input)
+    CARMEN_HLS_LOOP(layer1_input)
     for (int i = 0; i < Cfg::n_in; ++i) {
-CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
-    CARMEN_HLS_LOOP(layer1_lane)
+      CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
+      CARMEN_HLS_LOOP(layer1_lane)
       for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+        CARMEN_HLS_PRAGMA(HLS UNROLL)
         const int j = k * Cfg::lanes + l;  // lane l's neuron in group k
         if (j < Cfg::n_hidden) {
           const prod_t p = from_raw<typename Cfg::w1_t>(w[j][i]) * x[i];
@@ -139,9 +143,9 @@ CARMEN_HLS_PRAGMA(HLS UNROLL)
         }
       }
     }
-  CARMEN_HLS_LOOP(layer1_activate)
+    CARMEN_HLS_LOOP(layer1_activate)
     for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+      CARMEN_HLS_PRAGMA(HLS UNROLL)
       const int j = k * Cfg::lanes + l;
       if (j < Cfg::n_hidden) h[j] = sigmoid<Cfg>(typename Cfg::act_in_t(acc[l]), table);
     }
@@ -151,28 +155,31 @@ CARMEN_HLS_PRAGMA(HLS UNROLL)
 /// Layer 2, input-split: for each output, lane l accumulates the hidden inputs k lanes + l over
 /// the groups; the partial sums and the bias are then added (exact: the accumulator proof
 /// bounds every partial sum) and narrowed to the output format.
-template <class Cfg>
-void dense_output(const typename Cfg::act_out_t h[Cfg::n_hidden],
+/// \tparam data_T  input type (the activation output's format)
+/// \tparam res_T   result type (the Zernikes' format)
+/// \tparam Cfg     configuration: sizes, lanes, the accumulator and weight formats
+template <class data_T, class res_T, class Cfg>
+void dense_output(const data_T h[Cfg::n_hidden],
                   const typename Cfg::w2_raw_t w[Cfg::n_out][Cfg::n_hidden],
-                  const typename Cfg::b2_raw_t b[Cfg::n_out], typename Cfg::output_t z[Cfg::n_out]) {
-CARMEN_HLS_PRAGMA(HLS INLINE off)
-  typedef typename product<typename Cfg::w2_t, typename Cfg::act_out_t, Cfg::acc2_drop>::type prod_t;
+                  const typename Cfg::b2_raw_t b[Cfg::n_out], res_T z[Cfg::n_out]) {
+  CARMEN_HLS_PRAGMA(HLS INLINE off)
+  typedef typename product<typename Cfg::w2_t, data_T, Cfg::acc2_drop>::type prod_t;
   const int groups = ceil_div(Cfg::n_hidden, Cfg::lanes);
-CARMEN_HLS_LOOP(layer2_output)
+  CARMEN_HLS_LOOP(layer2_output)
   for (int m = 0; m < Cfg::n_out; ++m) {
     typename Cfg::acc2_t part[Cfg::lanes];
-CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = part complete)
-  CARMEN_HLS_LOOP(layer2_init)
+    CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = part complete)
+    CARMEN_HLS_LOOP(layer2_init)
     for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+      CARMEN_HLS_PRAGMA(HLS UNROLL)
       part[l] = 0;
     }
-  CARMEN_HLS_LOOP(layer2_group)
+    CARMEN_HLS_LOOP(layer2_group)
     for (int k = 0; k < groups; ++k) {
-CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
-    CARMEN_HLS_LOOP(layer2_lane)
+      CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
+      CARMEN_HLS_LOOP(layer2_lane)
       for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+        CARMEN_HLS_PRAGMA(HLS UNROLL)
         const int j = k * Cfg::lanes + l;  // lane l's hidden input in group k
         if (j < Cfg::n_hidden) {
           const prod_t p = from_raw<typename Cfg::w2_t>(w[m][j]) * h[j];
@@ -181,9 +188,9 @@ CARMEN_HLS_PRAGMA(HLS UNROLL)
       }
     }
     typename Cfg::acc2_t sum = from_raw<typename Cfg::b2_t>(b[m]);
-  CARMEN_HLS_LOOP(layer2_reduce)
+    CARMEN_HLS_LOOP(layer2_reduce)
     for (int l = 0; l < Cfg::lanes; ++l) {
-CARMEN_HLS_PRAGMA(HLS UNROLL)
+      CARMEN_HLS_PRAGMA(HLS UNROLL)
       sum += part[l];
     }
     z[m] = sum;
@@ -208,21 +215,21 @@ void carmen_mlp(hls::stream<axis_beat<typename Cfg::input_t> >& in,
                 const typename Cfg::act_out_raw_t table[Cfg::sigmoid_entries],
                 const typename Cfg::w2_raw_t w2[Cfg::n_out][Cfg::n_hidden],
                 const typename Cfg::b2_raw_t b2[Cfg::n_out]) {
-CARMEN_HLS_PRAGMA(HLS INLINE)
+  CARMEN_HLS_PRAGMA(HLS INLINE)
   typename Cfg::input_t x[Cfg::n_in];
   typename Cfg::act_out_t h[Cfg::n_hidden];
-CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = h cyclic factor = Cfg::lanes)
+  CARMEN_HLS_PRAGMA(HLS ARRAY_PARTITION variable = h cyclic factor = Cfg::lanes)
   typename Cfg::output_t z[Cfg::n_out];
-CARMEN_HLS_LOOP(read_slopes)
+  CARMEN_HLS_LOOP(read_slopes)
   for (int i = 0; i < Cfg::n_in; ++i) {
-CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
+    CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
     x[i] = in.read().data;
   }
-  dense_sigmoid<Cfg>(x, w1, b1, table, h);
-  dense_output<Cfg>(h, w2, b2, z);
-CARMEN_HLS_LOOP(write_zernikes)
+  dense_sigmoid<typename Cfg::input_t, typename Cfg::act_out_t, Cfg>(x, w1, b1, table, h);
+  dense_output<typename Cfg::act_out_t, typename Cfg::output_t, Cfg>(h, w2, b2, z);
+  CARMEN_HLS_LOOP(write_zernikes)
   for (int m = 0; m < Cfg::n_out; ++m) {
-CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
+    CARMEN_HLS_PRAGMA(HLS PIPELINE II = 1)
     axis_beat<typename Cfg::output_t> beat;
     beat.data = z[m];
     beat.last = m == Cfg::n_out - 1;

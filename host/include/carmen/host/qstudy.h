@@ -43,8 +43,8 @@ struct QstudyConfig {
   std::vector<int> table_sizes, interp_sizes;
   bool plan = true;
   std::vector<int> accumulator_widths;
-  double relative = 0.01;     ///< threshold: fraction of the float WFE
-  double absolute_nm = 0.5;   ///< threshold: nm
+  double relative = 0.01;    ///< threshold: fraction of the float WFE
+  double absolute_nm = 0.5;  ///< threshold: nm
 };
 
 QstudyConfig load_qstudy(const std::string& path);
