@@ -1,0 +1,599 @@
+// carmen_core: the quantised CARMEN network as a streaming core (docs/datapath.md): 216 slopes
+// in, 27 Zernike coefficients out, AXI4-Stream-style valid/ready with a last flag on both sides.
+//
+// NumLanes MAC lanes (carmen_lane) serve both layers in turn, one multiply-accumulate step per
+// lane per cycle. Layer 1 runs output-stationary over G = ceil(NumHidden / NumLanes) groups of
+// NumInputs steps (group 0 consumes the slopes as they arrive, groups 1..G-1 read the slope
+// buffer), each lane's activation unit writes h_l[k]; after a bubble of
+// B = max(0, MacDepth + ActDepth - G) cycles layer 2 runs input-split, NumOutputs outputs of G
+// steps, and an adder tree over the lanes' partial sums gives z_m = b2[m] + sum_l p_l, narrowed
+// into a NumOutputs-deep output FIFO. Cycle behaviour (hls/include/carmen_hls/latency.h):
+//   with a slope accepted every cycle from cycle 0 and the output never stalled, layer-1 steps
+//   issue from cycle 1, frames start every II = G (NumInputs + NumOutputs) + B cycles, and the
+//   last Zernike is valid at cycle II + MacDepth + clog2(NumLanes) + OutDepth.
+//
+// Formats are ap_fixed raw words (value = raw * 2^-Frac); every *Frac may be negative. The
+// weight banks follow `carmen quantize --lanes NumLanes` (quant::weight_banks, input_banks).
+// Nothing numeric is built in: the testbench passes every format from the quantiser's manifest.
+module carmen_core import carmen_pkg::*; #(
+  /// MAC lanes, shared by both layers
+  parameter int unsigned NumLanes         = 8,
+  /// network shape
+  parameter int unsigned NumInputs        = 216,
+  parameter int unsigned NumHidden        = 216,
+  parameter int unsigned NumOutputs       = 27,
+  /// slopes (signed)
+  parameter int unsigned InWidth          = 10,
+  parameter int          InFrac           = 7,
+  /// layer-1 weights (signed)
+  parameter int unsigned W1Width          = 12,
+  parameter int          W1Frac           = 8,
+  /// layer-1 biases (signed, at the accumulator's fraction)
+  parameter int unsigned B1Width          = 27,
+  parameter int          B1Frac           = 15,
+  /// layer-1 accumulator; product bits truncated (AP_TRN) before accumulation
+  parameter int unsigned Acc1Width        = 27,
+  parameter int          Acc1Frac         = 15,
+  parameter int unsigned Acc1Drop         = 0,
+  /// act_in, the sigmoid's input; Quant / Overflow: carmen_pkg::quant_e / overflow_e codes
+  parameter int unsigned ActInWidth       = 11,
+  parameter int          ActInFrac        = 7,
+  parameter bit          ActInSigned      = 1'b1,
+  parameter int unsigned ActInQuant       = 6,
+  parameter int unsigned ActInOverflow    = 1,
+  /// act_out, the sigmoid's output (unsigned, at most 1 integer bit)
+  parameter int unsigned ActOutWidth      = 7,
+  parameter int          ActOutFrac       = 7,
+  parameter int unsigned ActOutQuant      = 6,
+  parameter int unsigned ActOutOverflow   = 1,
+  /// layer-2 weights (signed)
+  parameter int unsigned W2Width          = 12,
+  parameter int          W2Frac           = 2,
+  /// layer-2 biases (signed, at the accumulator's fraction)
+  parameter int unsigned B2Width          = 22,
+  parameter int          B2Frac           = 7,
+  /// layer-2 accumulator and dropped product bits
+  parameter int unsigned Acc2Width        = 22,
+  parameter int          Acc2Frac         = 7,
+  parameter int unsigned Acc2Drop         = 2,
+  /// the Zernikes
+  parameter int unsigned OutWidth         = 12,
+  parameter int          OutFrac          = -2,
+  parameter bit          OutSigned        = 1'b1,
+  parameter int unsigned OutQuant         = 6,
+  parameter int unsigned OutOverflow      = 1,
+  /// a carmen_pkg::sigmoid_e code; table of 2^SigmoidSizeLog2 bins over [0, 2^SigmoidRangeLog2)
+  parameter int unsigned SigmoidMethod    = 0,
+  parameter int unsigned SigmoidSizeLog2  = 8,
+  parameter int          SigmoidRangeLog2 = 3,
+  /// $readmemh images of `carmen quantize`: lane l's banks are <prefix><l>.mem
+  parameter string       W1ImagePrefix    = "w1_lane",
+  parameter string       W2ImagePrefix    = "w2_lane",
+  parameter string       B1Image          = "b1.mem",
+  parameter string       B2Image          = "b2.mem",
+  parameter string       SigmoidImage     = "sigmoid.mem"
+) (
+  input  logic                clk_i,
+  /// asynchronous, active low
+  // The assertions' `disable iff (!rst_ni)` reads the reset as a level beside the flops' async
+  // use of it; that is what a reset-aware assertion is, not a second reset.
+  /* verilator lint_off SYNCASYNCNET */
+  input  logic                rst_ni,
+  /* verilator lint_on SYNCASYNCNET */
+  // Slopes in (AXI4-Stream slave): one raw word per transfer in carmen order, last on the
+  // NumInputs-th
+  input  logic                s_valid_i,
+  output logic                s_ready_o,
+  input  logic [InWidth-1:0]  s_data_i,
+  input  logic                s_last_i,
+  // Zernikes out (AXI4-Stream master): one raw word per transfer, last on the NumOutputs-th
+  output logic                m_valid_o,
+  input  logic                m_ready_i,
+  output logic [OutWidth-1:0] m_data_o,
+  output logic                m_last_o,
+  // Status, sticky until reset
+  /// a layer-1 sum saturated (overflowed) act_in
+  output logic                act_sat_o,
+  /// a Zernike saturated (overflowed) the output format
+  output logic                out_sat_o,
+  /// s_last_i disagreed with the slope count (the core frames by count)
+  output logic                frame_err_o
+);
+
+  // ---------------------------------------------------------------------------------------------
+  // Derived sizes
+  // ---------------------------------------------------------------------------------------------
+  localparam int unsigned NumGroups    = ceil_div(NumHidden, NumLanes);
+  localparam int unsigned BubbleCycles =
+      MacDepth + ActDepth > NumGroups ? MacDepth + ActDepth - NumGroups : 0;
+  localparam int unsigned GroupWidth   = index_width(NumGroups);
+  localparam int unsigned InIdxWidth   = index_width(NumInputs);
+  localparam int unsigned OutIdxWidth  = index_width(NumOutputs);
+  localparam int unsigned LaneIdxWidth = index_width(NumLanes);
+  localparam int unsigned W1AddrWidth  = index_width(NumGroups * NumInputs);
+  localparam int unsigned W2AddrWidth  = index_width(NumGroups * NumOutputs);
+  localparam int unsigned SlopeAddrWidth = index_width(2 * NumInputs);
+  localparam int unsigned FillWidth    = clog2(NumInputs + 1);
+  localparam int unsigned BubbleWidth  = index_width(BubbleCycles + 1);
+  localparam int unsigned CreditWidth  = clog2(NumOutputs + 1);
+  localparam int unsigned B1AddrWidth  = index_width(NumHidden);
+  localparam int unsigned LoadAddrWidth = index_width(NumGroups * NumLanes);
+
+  typedef enum logic {
+    PhaseLayer1 = 1'b0,
+    PhaseLayer2 = 1'b1
+  } phase_e;
+
+  /// One step travelling down the MAC pipeline beside the lanes' data.
+  typedef struct packed {
+    logic                   valid;
+    logic                   layer2;  // 0: layer 1 (acc1), 1: layer 2 (p)
+    logic                   first;   // first step of a sum (layer 1: i = 0; layer 2: k = 0)
+    logic                   last;    // last step of a sum (layer 1: i = n_in - 1; 2: k = G - 1)
+    logic [GroupWidth-1:0]  grp;     // k
+    logic [OutIdxWidth-1:0] out;     // m (layer 2)
+  } step_t;
+
+  // ---------------------------------------------------------------------------------------------
+  // Slope buffer: two frames; the one being written and the one layer 1 reads may coincide
+  // (group 0 follows the input), and a buffer is free again after layer 1's last read of it.
+  // ---------------------------------------------------------------------------------------------
+  logic [InWidth-1:0]   slope_mem [2 * NumInputs];
+  logic [FillWidth-1:0] fill_q [2];
+  logic [FillWidth-1:0] fill_d [2];
+  logic                 wr_buf_q, wr_buf_d;
+  logic                 accept;
+  logic                 init_done_q;
+  logic                 release_buf;
+  logic                 rd_buf_q, rd_buf_d;
+
+  assign s_ready_o = init_done_q && 32'(fill_q[wr_buf_q]) != NumInputs;
+  assign accept    = s_valid_i && s_ready_o;
+
+  always_comb begin
+    fill_d   = fill_q;
+    wr_buf_d = wr_buf_q;
+    if (release_buf) begin
+      fill_d[rd_buf_q] = '0;
+    end
+    if (accept) begin
+      fill_d[wr_buf_q] = fill_q[wr_buf_q] + 1'b1;
+      if (32'(fill_q[wr_buf_q]) == NumInputs - 1) begin
+        wr_buf_d = ~wr_buf_q;
+      end
+    end
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      fill_q   <= '{default: '0};
+      wr_buf_q <= 1'b0;
+    end else begin
+      fill_q   <= fill_d;
+      wr_buf_q <= wr_buf_d;
+    end
+  end
+
+  function automatic logic [SlopeAddrWidth-1:0] slope_addr(logic buffer,
+                                                           logic [FillWidth-1:0] index);
+    return buffer ? SlopeAddrWidth'(NumInputs) + SlopeAddrWidth'(index)
+                  : SlopeAddrWidth'(index);
+  endfunction
+
+  always_ff @(posedge clk_i) begin
+    if (accept) begin
+      slope_mem[slope_addr(wr_buf_q, fill_q[wr_buf_q])] <= s_data_i;
+    end
+  end
+
+  // ---------------------------------------------------------------------------------------------
+  // Sequencer: one step per cycle for every lane
+  // ---------------------------------------------------------------------------------------------
+  phase_e                 phase_q, phase_d;
+  logic [GroupWidth-1:0]  grp_q, grp_d;
+  logic [InIdxWidth-1:0]  in_q, in_d;
+  logic [OutIdxWidth-1:0] out_q, out_d;
+  logic [W1AddrWidth-1:0] w1_addr_q, w1_addr_d;
+  logic [W2AddrWidth-1:0] w2_addr_q, w2_addr_d;
+  logic [BubbleWidth-1:0] bubble_q, bubble_d;
+  logic [CreditWidth-1:0] credit_q, credit_d;
+  logic                   grp_last, in_last, out_last, slope_ready, issue1, issue2, pop;
+  logic [FillWidth-1:0]   fill_rd;  // slopes of the frame layer 1 reads
+  step_t                  step_d, step_q1, step_q2, step_q3;
+
+  always_comb begin
+    grp_last    = 32'(grp_q) == NumGroups - 1;
+    in_last     = 32'(in_q) == NumInputs - 1;
+    out_last    = 32'(out_q) == NumOutputs - 1;
+    // Group 0 waits for its slope (accepted at cycle i, used at i + 1); later groups find the
+    // whole frame in the buffer.
+    fill_rd     = fill_q[rd_buf_q];
+    slope_ready = grp_q != '0 || 32'(fill_rd) > 32'(in_q);
+    issue1      = phase_q == PhaseLayer1 && init_done_q && slope_ready;
+    // Layer 2 starts after the bubble; an output starts only with a FIFO entry reserved for it.
+    issue2      = phase_q == PhaseLayer2 && bubble_q == '0 && (grp_q != '0 || credit_q != '0);
+
+    phase_d     = phase_q;
+    grp_d       = grp_q;
+    in_d        = in_q;
+    out_d       = out_q;
+    w1_addr_d   = w1_addr_q;
+    w2_addr_d   = w2_addr_q;
+    bubble_d    = bubble_q;
+    rd_buf_d    = rd_buf_q;
+    release_buf = 1'b0;
+
+    if (issue1) begin
+      w1_addr_d = w1_addr_q + 1'b1;
+      if (in_last) begin
+        in_d = '0;
+        if (grp_last) begin
+          grp_d       = '0;
+          w1_addr_d   = '0;
+          phase_d     = PhaseLayer2;
+          bubble_d    = BubbleWidth'(BubbleCycles);
+          release_buf = 1'b1;  // layer 1 is done with this frame's slopes
+          rd_buf_d    = ~rd_buf_q;
+        end else begin
+          grp_d = grp_q + 1'b1;
+        end
+      end else begin
+        in_d = in_q + 1'b1;
+      end
+    end
+
+    if (phase_q == PhaseLayer2 && bubble_q != '0) begin
+      bubble_d = bubble_q - 1'b1;
+    end
+
+    if (issue2) begin
+      w2_addr_d = w2_addr_q + 1'b1;
+      if (grp_last) begin
+        grp_d = '0;
+        if (out_last) begin
+          out_d     = '0;
+          w2_addr_d = '0;
+          phase_d   = PhaseLayer1;
+        end else begin
+          out_d = out_q + 1'b1;
+        end
+      end else begin
+        grp_d = grp_q + 1'b1;
+      end
+    end
+
+    credit_d = credit_q - CreditWidth'(issue2 && grp_q == '0) + CreditWidth'(pop);
+
+    step_d.valid  = issue1 || issue2;
+    step_d.layer2 = issue2;
+    step_d.first  = issue2 ? grp_q == '0 : in_q == '0;
+    step_d.last   = issue2 ? grp_last : in_last;
+    step_d.grp    = grp_q;
+    step_d.out    = out_q;
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      phase_q   <= PhaseLayer1;
+      grp_q     <= '0;
+      in_q      <= '0;
+      out_q     <= '0;
+      w1_addr_q <= '0;
+      w2_addr_q <= '0;
+      bubble_q  <= '0;
+      rd_buf_q  <= 1'b0;
+      credit_q  <= CreditWidth'(NumOutputs);
+      step_q1   <= '0;
+      step_q2   <= '0;
+      step_q3   <= '0;
+    end else begin
+      phase_q   <= phase_d;
+      grp_q     <= grp_d;
+      in_q      <= in_d;
+      out_q     <= out_d;
+      w1_addr_q <= w1_addr_d;
+      w2_addr_q <= w2_addr_d;
+      bubble_q  <= bubble_d;
+      rd_buf_q  <= rd_buf_d;
+      credit_q  <= credit_d;
+      step_q1   <= step_d;
+      step_q2   <= step_q1;
+      step_q3   <= step_q2;
+    end
+  end
+
+  // The slope for a layer-1 step, read at issue: registered beside the weights (stage 1).
+  logic [InWidth-1:0] x_q1;
+  always_ff @(posedge clk_i) begin
+    if (issue1) begin
+      x_q1 <= slope_mem[slope_addr(rd_buf_q, FillWidth'(in_q))];
+    end
+  end
+
+  // ---------------------------------------------------------------------------------------------
+  // Layer-1 biases: one b1 bank read word by word into a chain of NumLanes registers; the chain
+  // holds the next group's b1[k L + l] when that group's first product accumulates, and the
+  // following group's load starts right after (NumLanes + 2 cycles, well within a group's
+  // NumInputs). After reset the first load runs before s_ready_o rises.
+  // ---------------------------------------------------------------------------------------------
+  logic [LoadAddrWidth-1:0] ld_addr_q, ld_addr_d;
+  logic [LaneIdxWidth:0]    ld_left_q, ld_left_d;   // reads still to request in this load
+  logic                     ld_req, ld_pad, ld_shift_q, ld_pad_q, ld_last_q;
+  logic                     chain_full_q, chain_full_d, init_done_d, consume;
+  logic [B1Width-1:0]       b1_word;
+  logic [Acc1Width-1:0]     chain_q [NumLanes];
+
+  always_comb begin
+    ld_req       = ld_left_q != '0;
+    ld_pad       = 32'(ld_addr_q) >= NumHidden;  // padding neurons: bias 0
+    // The first product of a layer-1 group takes the chain's biases.
+    consume      = step_q2.valid && !step_q2.layer2 && step_q2.first;
+    ld_addr_d    = ld_addr_q;
+    ld_left_d    = ld_left_q;
+    if (ld_req) begin
+      ld_addr_d = 32'(ld_addr_q) == NumGroups * NumLanes - 1 ? '0 : ld_addr_q + 1'b1;
+      ld_left_d = ld_left_q - 1'b1;
+    end
+    if (consume) begin
+      ld_left_d = (LaneIdxWidth + 1)'(NumLanes);
+    end
+    chain_full_d = consume ? 1'b0 : (chain_full_q || (ld_shift_q && ld_last_q));
+    init_done_d  = init_done_q || (ld_shift_q && ld_last_q);
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      ld_addr_q    <= '0;
+      ld_left_q    <= (LaneIdxWidth + 1)'(NumLanes);  // group 0's biases first
+      ld_shift_q   <= 1'b0;
+      ld_pad_q     <= 1'b0;
+      ld_last_q    <= 1'b0;
+      chain_full_q <= 1'b0;
+      init_done_q  <= 1'b0;
+    end else begin
+      ld_addr_q    <= ld_addr_d;
+      ld_left_q    <= ld_left_d;
+      ld_shift_q   <= ld_req;
+      ld_pad_q     <= ld_pad;
+      ld_last_q    <= ld_req && ld_left_q == (LaneIdxWidth + 1)'(1);
+      chain_full_q <= chain_full_d;
+      init_done_q  <= init_done_d;
+    end
+  end
+
+  carmen_rom #(
+    .Width    (B1Width),
+    .Depth    (NumHidden),
+    .ImageFile(B1Image)
+  ) u_b1_bank (
+    .clk_i,
+    .req_i (ld_req && !ld_pad),
+    .addr_i(B1AddrWidth'(ld_addr_q)),
+    .data_o(b1_word)
+  );
+
+  for (genvar l = 0; l < NumLanes; l++) begin : g_chain
+    if (l + 1 < NumLanes) begin : g_shift
+      always_ff @(posedge clk_i) begin
+        if (ld_shift_q) chain_q[l] <= chain_q[l+1];
+      end
+    end else begin : g_tail
+      always_ff @(posedge clk_i) begin
+        if (ld_shift_q) chain_q[l] <= ld_pad_q ? '0 : Acc1Width'(signed'(b1_word));
+      end
+    end
+  end : g_chain
+
+  // ---------------------------------------------------------------------------------------------
+  // Lanes
+  // ---------------------------------------------------------------------------------------------
+  logic [Acc2Width-1:0] partial [NumLanes];
+  logic [NumLanes-1:0]  lane_sat;
+
+  for (genvar l = 0; l < NumLanes; l++) begin : g_lane
+    localparam string W1Image = $sformatf("%s%0d.mem", W1ImagePrefix, l);
+    localparam string W2Image = $sformatf("%s%0d.mem", W2ImagePrefix, l);
+    carmen_lane #(
+      .NumInputs       (NumInputs),
+      .NumOutputs      (NumOutputs),
+      .NumGroups       (NumGroups),
+      .InWidth         (InWidth),
+      .W1Width         (W1Width),
+      .W2Width         (W2Width),
+      .Acc1Width       (Acc1Width),
+      .Acc1Frac        (Acc1Frac),
+      .Acc1Drop        (Acc1Drop),
+      .Acc2Width       (Acc2Width),
+      .Acc2Drop        (Acc2Drop),
+      .ActInWidth      (ActInWidth),
+      .ActInFrac       (ActInFrac),
+      .ActInSigned     (ActInSigned),
+      .ActInQuant      (ActInQuant),
+      .ActInOverflow   (ActInOverflow),
+      .ActOutWidth     (ActOutWidth),
+      .ActOutFrac      (ActOutFrac),
+      .ActOutQuant     (ActOutQuant),
+      .ActOutOverflow  (ActOutOverflow),
+      .SigmoidMethod   (SigmoidMethod),
+      .SigmoidSizeLog2 (SigmoidSizeLog2),
+      .SigmoidRangeLog2(SigmoidRangeLog2),
+      .W1Image         (W1Image),
+      .W2Image         (W2Image),
+      .SigmoidImage    (SigmoidImage)
+    ) u_lane (
+      .clk_i,
+      .rst_ni,
+      .rd1_i        (issue1),
+      .w1_addr_i    (w1_addr_q),
+      .rd2_i        (issue2),
+      .w2_addr_i    (w2_addr_q),
+      .h_addr_i     (grp_q),
+      .h_last_read_i(out_last),
+      .valid_q1_i   (step_q1.valid),
+      .layer2_q1_i  (step_q1.layer2),
+      .x_q1_i       (x_q1),
+      .valid_q2_i   (step_q2.valid),
+      .layer2_q2_i  (step_q2.layer2),
+      .first_q2_i   (step_q2.first),
+      .bias_i       (chain_q[l]),
+      .act_valid_i  (step_q3.valid && !step_q3.layer2 && step_q3.last),
+      .act_grp_i    (step_q3.grp),
+      .acc2_o       (partial[l]),
+      .act_sat_o    (lane_sat[l])
+    );
+  end : g_lane
+
+  // ---------------------------------------------------------------------------------------------
+  // Layer-2 reduction and the output stage
+  // ---------------------------------------------------------------------------------------------
+  logic                   tree_valid;
+  logic [OutIdxWidth-1:0] tree_out;
+  logic [Acc2Width-1:0]   tree_sum;
+
+  carmen_adder_tree #(
+    .NumInputs(NumLanes),
+    .Width    (Acc2Width),
+    .TagWidth (OutIdxWidth)
+  ) u_tree (
+    .clk_i,
+    .rst_ni,
+    .valid_i(step_q3.valid && step_q3.layer2 && step_q3.last),
+    .tag_i  (step_q3.out),
+    .data_i (partial),
+    .valid_o(tree_valid),
+    .tag_o  (tree_out),
+    .sum_o  (tree_sum)
+  );
+
+  // b2: NumOutputs words, read asynchronously (a LUT ROM) by the output index.
+  logic [B2Width-1:0] b2_mem [NumOutputs];
+  initial begin
+    $readmemh(B2Image, b2_mem);
+  end
+
+  logic                 o1_valid_q, o1_last_q;
+  logic [Acc2Width-1:0] o1_sum_q;
+  narrowed_t            z;
+  logic                 fifo_push;
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      o1_valid_q <= 1'b0;
+    end else begin
+      o1_valid_q <= tree_valid;
+    end
+  end
+
+  always_ff @(posedge clk_i) begin
+    if (tree_valid) begin
+      o1_sum_q  <= tree_sum + Acc2Width'(signed'(b2_mem[tree_out]));
+      o1_last_q <= 32'(tree_out) == NumOutputs - 1;
+    end
+  end
+
+  always_comb begin
+    z = narrow(wide_t'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
+               quant_e'(OutQuant), overflow_e'(OutOverflow));
+  end
+  assign fifo_push = o1_valid_q;
+
+  logic [OutWidth:0]            fifo_rdata;
+  logic [CreditWidth-1:0]       fifo_count;
+
+  carmen_fifo #(
+    .Width(OutWidth + 1),
+    .Depth(NumOutputs)
+  ) u_out_fifo (
+    .clk_i,
+    .rst_ni,
+    .push_i  (fifo_push),
+    .wdata_i ({o1_last_q, z.raw[OutWidth-1:0]}),
+    .rvalid_o(m_valid_o),
+    .rready_i(m_ready_i),
+    .rdata_o (fifo_rdata),
+    .count_o (fifo_count)
+  );
+
+  assign pop      = m_valid_o && m_ready_i;
+  assign m_data_o = fifo_rdata[OutWidth-1:0];
+  assign m_last_o = fifo_rdata[OutWidth];
+
+  // ---------------------------------------------------------------------------------------------
+  // Sticky status
+  // ---------------------------------------------------------------------------------------------
+  logic act_sat_q, out_sat_q, frame_err_q;
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      act_sat_q   <= 1'b0;
+      out_sat_q   <= 1'b0;
+      frame_err_q <= 1'b0;
+    end else begin
+      act_sat_q   <= act_sat_q || (|lane_sat);
+      out_sat_q   <= out_sat_q || (o1_valid_q && z.overflow);
+      frame_err_q <= frame_err_q ||
+                     (accept && (s_last_i != (32'(fill_q[wr_buf_q]) == NumInputs - 1)));
+    end
+  end
+
+  assign act_sat_o   = act_sat_q;
+  assign out_sat_o   = out_sat_q;
+  assign frame_err_o = frame_err_q;
+
+  // ---------------------------------------------------------------------------------------------
+  // Assertions
+  // ---------------------------------------------------------------------------------------------
+  // Unused by design: the 64-bit narrowing result's bits above the output word, and the stage-3
+  // `first` flag (only stages 1-2 need it).
+  logic unused_bits;
+  assign unused_bits = ^{z.raw[WideWidth-1:OutWidth], step_q3.first};
+
+`ifndef SYNTHESIS
+  initial begin
+    // The output stage is OutDepth = 2 registers deep by construction: o1_sum_q, the FIFO.
+    if (OutDepth != 2) $fatal(1, "carmen_core: carmen_pkg::OutDepth must match the output stage");
+    if (NumLanes < 1 || NumLanes > NumHidden)
+      $fatal(1, "carmen_core: NumLanes %0d must be in [1, NumHidden = %0d]", NumLanes, NumHidden);
+    if (NumInputs < 1 || NumOutputs < 1 || NumLanes > NumInputs)
+      $fatal(1, "carmen_core: the bias chain loads within a group: NumLanes <= NumInputs");
+    if (Acc1Frac != InFrac + W1Frac - int'(Acc1Drop))
+      $fatal(1, "carmen_core: acc1 fraction %0d != input %0d + w1 %0d - drop %0d", Acc1Frac,
+             InFrac, W1Frac, Acc1Drop);
+    if (Acc2Frac != ActOutFrac + W2Frac - int'(Acc2Drop))
+      $fatal(1, "carmen_core: acc2 fraction %0d != act_out %0d + w2 %0d - drop %0d", Acc2Frac,
+             ActOutFrac, W2Frac, Acc2Drop);
+    if (B1Frac != Acc1Frac || B2Frac != Acc2Frac)
+      $fatal(1, "carmen_core: biases must be at their accumulator's fraction");
+    if (Acc1Width > 62 || Acc2Width > 62 || OutWidth > 62 || OutWidth < 1)
+      $fatal(1, "carmen_core: widths must be in [1, 62]");
+    if (Acc2Frac - OutFrac > 62)
+      $fatal(1, "carmen_core: output narrowing drops more than 62 bits");
+  end
+
+  // AXI4-Stream rules for the sender: once valid, hold valid and the payload until accepted.
+  SlopeHeldUntilAccepted: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      s_valid_i && !s_ready_o |=> s_valid_i && $stable(s_data_i) && $stable(s_last_i))
+    else $error("carmen_core: s_valid_i dropped or s_data_i/s_last_i changed before s_ready_o");
+  ZernikeHeldUntilAccepted: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      m_valid_o && !m_ready_i |=> m_valid_o && $stable(m_data_o) && $stable(m_last_o))
+    else $error("carmen_core: m_valid_o dropped or m_data_o changed before m_ready_i");
+  // Internal invariants of the schedule.
+  BiasChainLoaded: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      consume |-> chain_full_q && !ld_req && !ld_shift_q)
+    else $error("carmen_core: a layer-1 group started before its biases were loaded");
+  LaterGroupsReadFullBuffer: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      issue1 && grp_q != '0 |-> 32'(fill_rd) == NumInputs)
+    else $error("carmen_core: group %0d reads a slope buffer not yet filled", grp_q);
+  NoWriteIntoReleasedBuffer: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      release_buf |-> !(accept && wr_buf_q == rd_buf_q))
+    else $error("carmen_core: slope buffer released while being written");
+  CreditsAccounted: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      32'(credit_q) + 32'(fifo_count) <= NumOutputs)
+    else $error("carmen_core: output credits %0d + FIFO %0d exceed %0d", credit_q, fifo_count,
+                NumOutputs);
+  OneOutputPerCredit: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      issue2 && grp_q == '0 |-> credit_q != '0)
+    else $error("carmen_core: an output started without a FIFO entry");
+`endif
+
+endmodule

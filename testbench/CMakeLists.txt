@@ -1,0 +1,158 @@
+# testbench/: Verilator models of rtl/ checked bit for bit against the golden integer reference
+# (carmen::quant) and cycle for cycle against the cycle model (hls/include/carmen_hls/latency.h).
+#
+# Build chain per configuration (a precision file and a lane count), nothing numeric typed in:
+#   carmen_rtl_make_net      -> rtl_nets/test_net.json      (random CARMEN-shaped network, seeded)
+#   carmen quantize          -> rtl_nets/<name>/manifest.json, *.mem images
+#   manifest_to_vc.cmake     -> rtl_nets/<name>.vc          (-G parameters from the manifest)
+#   verilate(... -f <name>.vc)-> Vcarmen_<name>             (the core with those parameters)
+# verilate() runs Verilator once at configure time to learn the generated file names; with
+# --output-split 0 they do not depend on the parameters, so the first configure uses a bootstrap
+# command file (the RTL's defaults) and the build replaces it before the real verilation.
+
+if(NOT verilator_FOUND)
+  message(STATUS "testbench: Verilator not found, RTL benches skipped")
+  return()
+endif()
+
+set(CARMEN_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
+set(CARMEN_RTL_SOURCES
+  ${CARMEN_RTL_DIR}/carmen_pkg.sv
+  ${CARMEN_RTL_DIR}/carmen_rom.sv
+  ${CARMEN_RTL_DIR}/carmen_fifo.sv
+  ${CARMEN_RTL_DIR}/carmen_act.sv
+  ${CARMEN_RTL_DIR}/carmen_lane.sv
+  ${CARMEN_RTL_DIR}/carmen_adder_tree.sv
+  ${CARMEN_RTL_DIR}/carmen_core.sv)
+
+# Verilated code is built optimised whatever the build type (the benches simulate ~10^9
+# lane-cycles); assertions on, FST tracing compiled in (written only when CARMEN_FST=1).
+set(CARMEN_VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --assert --trace-fst
+    --output-split 0)
+set(CARMEN_VERILATED_OPT -O2)
+
+add_executable(carmen_rtl_make_net tools/make_rtl_test_net.cpp)
+target_link_libraries(carmen_rtl_make_net PRIVATE carmen::host carmen::warnings)
+
+set(CARMEN_RTL_NETS ${CMAKE_CURRENT_BINARY_DIR}/rtl_nets)
+set(CARMEN_RTL_NET_SEED 11)
+set(CARMEN_RTL_NET ${CARMEN_RTL_NETS}/test_net.json)
+file(MAKE_DIRECTORY ${CARMEN_RTL_NETS})
+add_custom_command(OUTPUT ${CARMEN_RTL_NET}
+  COMMAND carmen_rtl_make_net ${CARMEN_RTL_NET} ${CARMEN_RTL_NET_SEED}
+  DEPENDS carmen_rtl_make_net
+  COMMENT "RTL benches: writing the test network (seed ${CARMEN_RTL_NET_SEED})")
+
+# Every configuration's Verilated model in one library (one copy of the Verilator runtime);
+# generated code is not held to the project's warnings, and its headers are system headers.
+add_library(carmen_rtl_models STATIC)
+add_library(carmen::rtl_models ALIAS carmen_rtl_models)
+
+# The core benches.
+add_executable(test_rtl_core tests/test_rtl_core.cpp tests/core_bench.cpp)
+target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::host carmen::quant
+  GTest::gtest_main carmen::warnings)
+target_include_directories(test_rtl_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+  ${CARMEN_RTL_NETS})
+target_include_directories(test_rtl_core SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+
+set(CARMEN_RTL_CONFIG_INCLUDES "")
+set(CARMEN_RTL_CONFIG_STRUCTS "")
+set(CARMEN_RTL_CONFIG_LIST "")
+
+# carmen_rtl_config(<name> <precision file> <lanes> <frames of the random-stall bench>):
+# quantise, derive the parameters, verilate.
+set(CARMEN_RTL_ONLY "" CACHE STRING
+  "Verilate only these RTL bench configurations (a list of names; empty: all)")
+macro(carmen_rtl_config name precision lanes stall_frames)
+  if(CARMEN_RTL_ONLY STREQUAL "" OR "${name}" IN_LIST CARMEN_RTL_ONLY)
+    carmen_rtl_config_add(${name} ${precision} ${lanes} ${stall_frames})
+  endif()
+endmacro()
+macro(carmen_rtl_config_add name precision lanes stall_frames)
+  set(_dir ${CARMEN_RTL_NETS}/${name})
+  set(_vc ${CARMEN_RTL_NETS}/${name}.vc)
+  add_custom_command(OUTPUT ${_dir}/manifest.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
+    COMMAND carmen quantize --weights ${CARMEN_RTL_NET} --precision ${precision}
+            --lanes ${lanes} --out ${_dir}
+    DEPENDS carmen ${CARMEN_RTL_NET} ${precision}
+    COMMENT "RTL benches: quantising for ${name}")
+  if(NOT EXISTS ${_vc})
+    file(WRITE ${_vc} "// bootstrap: replaced at build time from ${_dir}/manifest.json\n")
+  endif()
+  add_custom_command(OUTPUT ${_vc}
+    COMMAND ${CMAKE_COMMAND} -DMANIFEST=${_dir}/manifest.json -DOUTPUT=${_vc}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/manifest_to_vc.cmake
+    DEPENDS ${_dir}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/cmake/manifest_to_vc.cmake
+    COMMENT "RTL benches: carmen_core parameters for ${name}")
+  verilate(carmen_rtl_models
+    SOURCES ${CARMEN_RTL_SOURCES}
+    TOP_MODULE carmen_core
+    PREFIX Vcarmen_${name}
+    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${_vc}
+    OPT_FAST ${CARMEN_VERILATED_OPT}
+    OPT_SLOW -O1
+    OPT_GLOBAL -O2)
+  string(MAKE_C_IDENTIFIER ${name} _id)
+  string(APPEND CARMEN_RTL_CONFIG_INCLUDES "#include \"Vcarmen_${name}.h\"\n")
+  string(APPEND CARMEN_RTL_CONFIG_STRUCTS
+    "struct Config_${_id} {\n"
+    "  using Model = Vcarmen_${name};\n"
+    "  static constexpr const char* kName = \"${name}\";\n"
+    "  static constexpr const char* kDir = \"${_dir}\";\n"
+    "  static constexpr int kLanes = ${lanes};\n"
+    "  static constexpr long kStallFrames = ${stall_frames};\n"
+    "};\n")
+  list(APPEND CARMEN_RTL_CONFIG_LIST Config_${_id})
+  # Lint: the core with exactly these parameters, -Wall clean.
+  add_test(NAME rtl_lint_${name}
+    COMMAND verilator --lint-only -Wall -f ${_vc} --top-module carmen_core ${CARMEN_RTL_SOURCES})
+  set_tests_properties(rtl_lint_${name} PROPERTIES LABELS lint)
+endmacro()
+
+# Two lane counts of the shipped precision, the 16-bit exact one, and two that exercise the
+# other sigmoids, narrowing modes, a layer-2 bubble (54 lanes: G = 4 < MacDepth + ActDepth) and
+# padding neurons (20 lanes: 220 = 216 + 4). The bit-exact bench runs 10,000 frames on each; the
+# random-stall bench 10,000 on the first two, fewer on the rest to keep the run short.
+carmen_rtl_config(default_l8 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 8 10000)
+carmen_rtl_config(p16_l12 ${CMAKE_CURRENT_SOURCE_DIR}/configs/precision16.yaml 12 10000)
+carmen_rtl_config(default_l27 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 27 2000)
+carmen_rtl_config(interp_l54 ${CMAKE_CURRENT_SOURCE_DIR}/configs/interp_modes.yaml 54 2000)
+carmen_rtl_config(plan_l20 ${CMAKE_CURRENT_SOURCE_DIR}/configs/plan_modes.yaml 20 2000)
+
+set_target_properties(carmen_rtl_models PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+  $<TARGET_PROPERTY:carmen_rtl_models,INTERFACE_INCLUDE_DIRECTORIES>)
+
+list(JOIN CARMEN_RTL_CONFIG_LIST ", " _types)
+file(GENERATE OUTPUT ${CARMEN_RTL_NETS}/rtl_configs.h CONTENT
+"// Generated by testbench/CMakeLists.txt: the verilated carmen_core configurations.
+#pragma once
+#include <gtest/gtest.h>
+${CARMEN_RTL_CONFIG_INCLUDES}
+namespace carmen::testbench {
+${CARMEN_RTL_CONFIG_STRUCTS}
+using Configs = ::testing::Types<${_types}>;
+}  // namespace carmen::testbench
+")
+
+gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
+
+# The package's narrowing functions against quant::convert, every mode.
+add_library(carmen_rtl_narrow_model STATIC)
+verilate(carmen_rtl_narrow_model
+  SOURCES ${CARMEN_RTL_DIR}/carmen_pkg.sv ${CMAKE_CURRENT_SOURCE_DIR}/sv/carmen_narrow_tb.sv
+  TOP_MODULE carmen_narrow_tb
+  PREFIX Vcarmen_narrow_tb
+  VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --output-split 0
+  OPT_FAST -O2)
+set_target_properties(carmen_rtl_narrow_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+  $<TARGET_PROPERTY:carmen_rtl_narrow_model,INTERFACE_INCLUDE_DIRECTORIES>)
+add_executable(test_rtl_narrow tests/test_rtl_narrow.cpp)
+target_link_libraries(test_rtl_narrow PRIVATE carmen_rtl_narrow_model carmen::quant
+  GTest::gtest_main carmen::warnings)
+gtest_discover_tests(test_rtl_narrow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
+
+add_test(NAME rtl_lint_defaults
+  COMMAND verilator --lint-only -Wall --top-module carmen_core ${CARMEN_RTL_SOURCES})
+set_tests_properties(rtl_lint_defaults PROPERTIES LABELS lint)

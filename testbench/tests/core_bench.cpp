@@ -1,0 +1,39 @@
+#include "core_bench.h"
+
+#include <cmath>
+
+namespace carmen::testbench {
+
+double Rng::normal() {
+  double u1 = uniform();
+  while (u1 <= 0.0) u1 = uniform();
+  const double u2 = uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+Eigen::MatrixXf bench_slopes(long frames, std::uint64_t seed) {
+  Rng rng(seed);
+  Eigen::MatrixXf x(216, frames);
+  for (long f = 0; f < frames; ++f) {
+    for (int i = 0; i < 216; ++i) {
+      double v;
+      if (f < 100) {
+        v = 0.02 * rng.normal();  // mild: nothing saturates
+      } else if (f == 100) {
+        v = 1e3;  // every slope at the input's maximum
+      } else if (f == 101) {
+        v = -1e3;  // ... minimum
+      } else if (f == 102) {
+        v = 0.0;
+      } else if (f == 103) {
+        v = (i % 2) ? 1e3 : -1e3;
+      } else {
+        v = 0.3 * rng.normal() * (f % 10 == 9 ? 20.0 : 1.0);
+      }
+      x(i, f) = static_cast<float>(v);
+    }
+  }
+  return x;
+}
+
+}  // namespace carmen::testbench

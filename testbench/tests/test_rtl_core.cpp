@@ -1,0 +1,238 @@
+// carmen_core against the golden integer reference and the cycle model, for every configuration
+// the build verilated (rtl_configs.h: each a precision file and a lane count, quantised at build
+// time by `carmen quantize`). Word for word against quant::reference_batch, cycle for cycle
+// against carmen_hls::latency_cycles / interval_cycles.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core_bench.h"
+#include "rtl_configs.h"
+
+namespace carmen::testbench {
+namespace {
+
+struct ConfigNames {
+  template <class T>
+  static std::string GetName(int) {
+    return T::kName;
+  }
+};
+
+template <class Config>
+class Core : public CoreBench<Config> {
+ protected:
+  carmen_hls::Shape shape() const { return shape_for(Config::kLanes); }
+  long long interval() const {
+    return carmen_hls::interval_cycles(shape(), carmen_hls::kRtlDepths);
+  }
+  long long latency() const { return carmen_hls::latency_cycles(shape(), carmen_hls::kRtlDepths); }
+  /// Zernike m of frame f, back to back from cycle 0 and never stalled: its last layer-2 step
+  /// (m, G - 1) issues at G n_in + B + (m + 1) G, then the MAC, the tree and the output stage.
+  long long zernike_cycle(long f, int m) const {
+    const auto s = shape();
+    const auto d = carmen_hls::kRtlDepths;
+    return f * interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
+           (m + 1) * carmen_hls::groups(s) + d.mac + carmen_hls::reduce_depth(s) + d.out;
+  }
+  void start() {
+    this->reset();
+    ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after reset";
+  }
+};
+
+TYPED_TEST_SUITE(Core, Configs, ConfigNames);
+
+// (a) 10,000 frames, a tenth of them x20 (saturating), compared word for word; the sticky flags
+// agree with the reference's saturation counts frame by frame.
+TYPED_TEST(Core, BitExactOn10000FramesWithSaturation) {
+  this->start();
+  const long frames = 10000;
+  quant::Counters input_sat;
+  const quant::RawMatrix in =
+      quant::quantize_inputs(this->net_, bench_slopes(frames, 11), &input_sat);
+  const quant::RawMatrix want = quant::reference_batch(this->net_, in);
+  // The oracle frame by frame: cumulative saturations, what the sticky flags must show.
+  std::vector<char> act_by(frames), out_by(frames);
+  quant::Counters cum;
+  std::vector<std::int64_t> out(27);
+  for (long f = 0; f < frames; ++f) {
+    quant::reference_frame(this->net_, in.col(f).data(), out.data(), &cum);
+    act_by[f] = cum.act_in > 0;
+    out_by[f] = cum.output > 0;
+  }
+  ASSERT_GT(input_sat.input, 0) << "no frame saturates the input: the bench tests too little";
+  ASSERT_GT(cum.act_in, 0) << "no frame saturates act_in";
+  ASSERT_GT(cum.output, 0) << "no frame saturates the output";
+
+  const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 10000);
+  EXPECT_TRUE(this->matches(r, want));
+  EXPECT_FALSE(r.frame_err);
+  long flag_errors = 0;
+  for (long f = 0; f < frames && (f + 1) * 27 <= static_cast<long>(r.zernikes.size()); ++f) {
+    const Zernike& z = r.zernikes[f * 27 + 26];
+    if (z.act_sat != (act_by[f] != 0) || z.out_sat != (out_by[f] != 0)) {
+      if (flag_errors == 0)
+        ADD_FAILURE() << "frame " << f << " (cycle " << z.cycle << "): act_sat_o " << z.act_sat
+                      << " out_sat_o " << z.out_sat << ", reference saturations so far: act_in "
+                      << (act_by[f] != 0) << " output " << (out_by[f] != 0);
+      ++flag_errors;
+    }
+  }
+  EXPECT_EQ(flag_errors, 0);
+}
+
+// (b) The cycle model, exactly: slopes every cycle from cycle 0, the output never stalled.
+TYPED_TEST(Core, LatencyAndIntervalEqualTheCycleModel) {
+  this->start();
+  const long frames = 6;
+  const quant::RawMatrix in = this->bench_inputs(frames, 5);
+  const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 1000);
+  ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * 27);
+  EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
+  // Double buffering: the first two frames go in without a stall.
+  for (long long k = 0; k < 2 * 216; ++k) ASSERT_EQ(r.slope_cycles[k], k) << "slope " << k;
+  EXPECT_EQ(r.zernikes[26].cycle, this->latency())
+      << "first slope accepted at cycle 0, last Zernike valid at cycle " << r.zernikes[26].cycle;
+  for (long f = 1; f < frames; ++f)
+    EXPECT_EQ(r.zernikes[f * 27 + 26].cycle - r.zernikes[(f - 1) * 27 + 26].cycle, this->interval())
+        << "frames " << f - 1 << " -> " << f;
+  long wrong = 0;
+  for (long f = 0; f < frames; ++f)
+    for (int m = 0; m < 27; ++m)
+      if (r.zernikes[f * 27 + m].cycle != this->zernike_cycle(f, m)) {
+        if (wrong++ == 0)
+          ADD_FAILURE() << "frame " << f << " mode " << m << " valid at cycle "
+                        << r.zernikes[f * 27 + m].cycle << ", the model says "
+                        << this->zernike_cycle(f, m);
+      }
+  EXPECT_EQ(wrong, 0);
+  ::testing::Test::RecordProperty("latency_cycles", static_cast<int>(r.zernikes[26].cycle));
+  ::testing::Test::RecordProperty("interval_cycles",
+                                  static_cast<int>(r.zernikes[53].cycle - r.zernikes[26].cycle));
+}
+
+// (c) Random valid/ready on both sides, with long output stalls that back-pressure the input.
+TYPED_TEST(Core, RandomStallsLoseDuplicateOrReorderNothing) {
+  this->start();
+  const long frames = TypeParam::kStallFrames;
+  const quant::RawMatrix in = this->bench_inputs(frames, 23);
+  StreamOptions opt;
+  opt.valid_percent = 60;
+  opt.ready_percent = 40;
+  opt.long_stall_every = 27 * 250 + 5;  // mid-frame, every 250 frames
+  opt.long_stall_cycles = 3 * this->interval();
+  opt.seed = 99;
+  const StreamResult r = this->stream(in, opt, 2 * frames * this->interval() + 100000);
+  EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
+  EXPECT_GT(r.input_stalls, 0) << "the input was never back-pressured";
+  EXPECT_GT(r.output_stalls, 0);
+  EXPECT_FALSE(r.frame_err);
+}
+
+// (d) Reset in the middle of a frame (in layer 1, in layer 2, with Zernikes waiting in the
+// FIFO), then a clean restart: nothing of the old frames comes out, flags are clear, the next
+// frames are exact and on time.
+TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
+  const quant::RawMatrix fresh = this->bench_inputs(110, 3).rightCols(3);
+  const quant::RawMatrix want = quant::reference_batch(this->net_, fresh);
+  const quant::RawMatrix strong = this->bench_inputs(110, 4).middleCols(100, 2);  // extreme
+  const long long points[] = {
+      5,                                            // group 0, slopes still arriving
+      300,                                          // layer 1, group 1 (or 0 of frame 1)
+      carmen_hls::layer1_steps(this->shape()) + 2,  // bubble / first layer-2 steps
+      this->interval() + 40,                        // Zernikes waiting, frame 1 in layer 1
+  };
+  for (long long at : points) {
+    SCOPED_TRACE("reset " + std::to_string(at) + " cycles after the first slope");
+    this->start();
+    // Saturating frames, output stalled: the FIFO fills and the flags rise.
+    long next = 0;
+    for (long long c = 0; c < at; ++c) {
+      this->model_->s_valid_i = next < strong.size();
+      if (next < strong.size()) {
+        this->model_->s_data_i =
+            static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
+                static_cast<std::uint64_t>(strong.data()[next]) &
+                ((std::uint64_t{1} << this->net_.precision.input.width) - 1));
+        this->model_->s_last_i = next % 216 == 215;
+      }
+      this->model_->m_ready_i = 0;
+      this->model_->clk_i = 0;
+      this->model_->eval();
+      const bool accepted = this->model_->s_valid_i && this->model_->s_ready_o;
+      this->tick();
+      next += accepted ? 1 : 0;
+      ASSERT_FALSE(this->error());
+    }
+    // What the reset must clear is there: saturation seen, Zernikes waiting in the FIFO.
+    this->model_->clk_i = 0;
+    this->model_->eval();
+    if (at > 216 + 10) {
+      EXPECT_TRUE(this->model_->act_sat_o) << "the strong frame saturated nothing";
+    }
+    if (at > this->latency()) {
+      EXPECT_TRUE(this->model_->m_valid_o) << "no Zernike waiting";
+    }
+    this->model_->rst_ni = 0;     // asynchronous: mid-cycle, clock low
+    this->model_->s_valid_i = 0;  // a sender's valid is low in reset (AXI4-Stream)
+    this->model_->clk_i = 0;
+    this->model_->eval();
+    EXPECT_FALSE(this->model_->m_valid_o);
+    EXPECT_FALSE(this->model_->s_ready_o);
+    EXPECT_FALSE(this->model_->act_sat_o);
+    EXPECT_FALSE(this->model_->out_sat_o);
+    this->tick();
+    this->tick();
+    this->model_->rst_ni = 1;
+    ASSERT_LE(this->wait_ready(), TypeParam::kLanes + 4);
+    EXPECT_FALSE(this->model_->m_valid_o) << "a Zernike survived the reset";
+    const StreamResult r = this->stream(fresh, StreamOptions{}, 3 * this->interval() + 1000);
+    EXPECT_TRUE(this->matches(r, want));
+    ASSERT_EQ(r.zernikes.size(), 81u);
+    EXPECT_EQ(r.zernikes[26].cycle, this->latency());
+    EXPECT_EQ(r.zernikes[53].cycle - r.zernikes[26].cycle, this->interval());
+    EXPECT_FALSE(r.frame_err);
+  }
+}
+
+// A last flag off the slope count: the core frames by count and says so (frame_err_o).
+TYPED_TEST(Core, LastFlagOffTheCountIsFlagged) {
+  this->start();
+  quant::RawMatrix in = this->bench_inputs(2, 8);
+  // Drive by hand: frame 0 with s_last_i on slope 100 instead of 215.
+  for (long k = 0; k < in.size(); ++k) {
+    this->model_->s_valid_i = 1;
+    this->model_->s_data_i = static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
+        static_cast<std::uint64_t>(in.data()[k]) &
+        ((std::uint64_t{1} << this->net_.precision.input.width) - 1));
+    this->model_->s_last_i = k == 100 || k == 431;
+    this->model_->m_ready_i = 1;
+    this->model_->clk_i = 0;
+    this->model_->eval();
+    ASSERT_TRUE(this->model_->s_ready_o);
+    EXPECT_EQ(static_cast<bool>(this->model_->frame_err_o), k > 100) << "slope " << k;
+    this->tick();
+  }
+  EXPECT_TRUE(this->model_->frame_err_o);
+}
+
+// (e) The RTL's assertions fail the test: a sender that withdraws s_valid_i before s_ready_o
+// breaks AXI4-Stream, and SlopeHeldUntilAccepted must say so.
+TYPED_TEST(Core, SenderDroppingValidFailsAnAssertion) {
+  this->reset();
+  // Right after reset s_ready_o is low (the biases load): offer a slope, then take it back.
+  this->model_->clk_i = 0;
+  this->model_->eval();
+  ASSERT_FALSE(this->model_->s_ready_o);
+  this->model_->s_valid_i = 1;
+  this->tick();
+  ASSERT_FALSE(this->error());
+  this->model_->s_valid_i = 0;
+  this->tick();
+  this->tick();
+  EXPECT_TRUE(this->error()) << "a withdrawn s_valid_i went unnoticed";
+}
+
+}  // namespace
+}  // namespace carmen::testbench

@@ -1,0 +1,56 @@
+// make_rtl_test_net: the float network the RTL benches quantise (at build time, by `carmen
+// quantize`). CARMEN-shaped (216-216-27) with the paper's scaling (in_scale 5, out_scale 1/180),
+// recon::Mlp's random weights, and everything a trained network has that its initialisation
+// lacks: non-zero biases and offsets, and three output rows strong enough that saturating frames
+// drive the Zernikes into the output format's limits (so the output saturation path is exercised
+// for every precision, not only the input's and act_in's).
+//
+//   make_rtl_test_net OUT.json SEED
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <random>
+#include <string>
+
+#include "carmen/host/weights.h"
+#include "carmen/recon/mlp.h"
+
+namespace {
+
+/// Uniform in [lo, hi) from the raw generator (portable: no std distribution involved).
+float uniform(std::mt19937_64& rng, double lo, double hi) {
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  return static_cast<float>(lo + (hi - lo) * u);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: %s OUT.json SEED\n", argv[0]);
+    return 2;
+  }
+  try {
+    const std::uint64_t seed = std::stoull(argv[2]);
+    carmen::recon::Mlp net(216, 216, 27, seed);
+    std::mt19937_64 rng(seed ^ 0x52544cULL);  // "RTL"
+    net.scaling.in_scale.setConstant(5.0f);
+    net.scaling.out_scale = 1.0f / 180.0f;
+    for (Eigen::Index i = 0; i < net.scaling.in_offset.size(); ++i)
+      net.scaling.in_offset(i) = uniform(rng, -0.05, 0.05);  // arcsec
+    for (Eigen::Index m = 0; m < net.scaling.out_offset.size(); ++m)
+      net.scaling.out_offset(m) = uniform(rng, -50.0, 50.0);  // nm
+    for (Eigen::Index j = 0; j < net.b1.size(); ++j) net.b1(j) = uniform(rng, -1.0, 1.0);
+    for (Eigen::Index m = 0; m < net.b2.size(); ++m) net.b2(m) = uniform(rng, -0.5, 0.5);
+    net.w2.topRows(3) *= 40.0f;  // |z| of several thousand nm once the hidden units saturate
+    nlohmann::json record;
+    record["provenance"] = {{"tool", "make_rtl_test_net"},
+                            {"seed", seed},
+                            {"what", "random CARMEN-shaped network for the RTL benches"}};
+    carmen::host::save_mlp(argv[1], net, record);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_rtl_test_net: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
