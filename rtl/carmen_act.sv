@@ -30,10 +30,19 @@ module carmen_act import carmen_pkg::*; #(
   /// the table image (N words, or N + 1 for interp; unused by PLAN)
   parameter string       SigmoidImage   = "",
   /// groups: h_l has this many words
-  parameter int unsigned NumGroups      = 27
+  parameter int unsigned NumGroups      = 27,
+  // Derived (not to be overridden)
+  /// table words: N, N + 1 for interp (PLAN: 1, unused)
+  localparam int unsigned Entries       = carmen_pkg::sigmoid_entries(SigmoidMethod,
+                                                                   SigmoidSizeLog2),
+  localparam int unsigned EntryWidth    = carmen_pkg::index_width(Entries)
 ) (
   input  logic                                          clk_i,
   input  logic                                          rst_ni,
+  // Table write port (the weight-load port; unused by PLAN)
+  input  logic                                          table_we_i,
+  input  logic [EntryWidth-1:0]                         table_waddr_i,
+  input  logic [ActOutWidth-1:0]                        table_wdata_i,
   /// acc_i holds group grp_i's final sum
   input  logic                                          valid_i,
   input  logic [Acc1Width-1:0]                          acc_i,
@@ -48,8 +57,6 @@ module carmen_act import carmen_pkg::*; #(
 
   localparam int unsigned GroupWidth = index_width(NumGroups);
   localparam sigmoid_e    Method     = sigmoid_e'(SigmoidMethod);
-  localparam int unsigned Entries    = (1 << SigmoidSizeLog2) + (Method == SigmoidInterp ? 1 : 0);
-  localparam int unsigned EntryWidth = index_width(Entries);
   /// act_in bits below one table bin (the precision guarantees >= 0)
   localparam int          BinShift   = ActInFrac + SigmoidRangeLog2 - int'(SigmoidSizeLog2);
   localparam int unsigned Shift      = BinShift < 0 ? 0 : BinShift;
@@ -88,30 +95,40 @@ module carmen_act import carmen_pkg::*; #(
   logic [EntryWidth-1:0]        addr0, addr1;
   logic [ActInWidth-1:0]        frac_b;
 
+  // Evaluated only for a valid capture (the values are don't-cares otherwise): keeps the
+  // simulation from narrowing every cycle.
   always_comb begin
-    u_wide    = narrow(wide_t'(signed'(acc_qa)), Acc1Frac, ActInWidth, ActInFrac, ActInSigned,
-                       quant_e'(ActInQuant), overflow_e'(ActInOverflow));
-    u         = u_wide.raw[ActInWidth-1:0];
-    negative  = ActInSigned && u[ActInWidth-1];
-    // |u_min| = 2^(W-1) is representable as a W-bit magnitude.
-    magnitude = negative ? ActInWidth'(-u) : ActInWidth'(u);
-    bin       = magnitude >> Shift;
-    frac_b    = magnitude & ActInWidth'((64'd1 << Shift) - 64'd1);
+    u_wide    = '0;
+    u         = '0;
+    negative  = 1'b0;
+    magnitude = '0;
+    bin       = '0;
+    frac_b    = '0;
     addr0     = '0;
     addr1     = '0;
-    if (Method == SigmoidTable) begin
-      // table[min(|u| >> s, N - 1)]
-      addr0 = 64'(bin) >= (64'd1 << SigmoidSizeLog2) ? EntryWidth'((1 << SigmoidSizeLog2) - 1)
-                                                 : EntryWidth'(bin);
-    end else if (Method == SigmoidInterp) begin
-      // t[idx] and t[idx + 1]; from idx >= N on, t[N] (read twice, zero fraction)
-      if (64'(bin) >= (64'd1 << SigmoidSizeLog2)) begin
-        addr0  = EntryWidth'(1 << SigmoidSizeLog2);
-        addr1  = EntryWidth'(1 << SigmoidSizeLog2);
-        frac_b = '0;
-      end else begin
-        addr0 = EntryWidth'(bin);
-        addr1 = EntryWidth'(bin) + 1'b1;
+    if (valid_qa) begin
+      u_wide    = narrow(wide_t'(signed'(acc_qa)), Acc1Frac, ActInWidth, ActInFrac, ActInSigned,
+                         quant_e'(ActInQuant), overflow_e'(ActInOverflow));
+      u         = u_wide.raw[ActInWidth-1:0];
+      negative  = ActInSigned && u[ActInWidth-1];
+      // |u_min| = 2^(W-1) is representable as a W-bit magnitude.
+      magnitude = negative ? ActInWidth'(-u) : ActInWidth'(u);
+      bin       = magnitude >> Shift;
+      frac_b    = magnitude & ActInWidth'((64'd1 << Shift) - 64'd1);
+      if (Method == SigmoidTable) begin
+        // table[min(|u| >> s, N - 1)]
+        addr0 = 64'(bin) >= (64'd1 << SigmoidSizeLog2) ? EntryWidth'((1 << SigmoidSizeLog2) - 1)
+                                                     : EntryWidth'(bin);
+      end else if (Method == SigmoidInterp) begin
+        // t[idx] and t[idx + 1]; from idx >= N on, t[N] (read twice, zero fraction)
+        if (64'(bin) >= (64'd1 << SigmoidSizeLog2)) begin
+          addr0  = EntryWidth'(1 << SigmoidSizeLog2);
+          addr1  = EntryWidth'(1 << SigmoidSizeLog2);
+          frac_b = '0;
+        end else begin
+          addr0 = EntryWidth'(bin);
+          addr1 = EntryWidth'(bin) + 1'b1;
+        end
       end
     end
   end
@@ -146,26 +163,32 @@ module carmen_act import carmen_pkg::*; #(
   // B: the table (one read port; two for interp, a dual-port ROM)
   // ---------------------------------------------------------------------------------------------
   if (Method == SigmoidTable || Method == SigmoidInterp) begin : g_table
-    carmen_rom #(
+    carmen_bank #(
       .Width    (ActOutWidth),
       .Depth    (Entries),
       .ImageFile(SigmoidImage)
     ) u_table0 (
       .clk_i,
-      .req_i (valid_qa),
-      .addr_i(addr0),
-      .data_o(t0_qb)
+      .req_i  (valid_qa),
+      .addr_i (addr0),
+      .data_o (t0_qb),
+      .we_i   (table_we_i),
+      .waddr_i(table_waddr_i),
+      .wdata_i(table_wdata_i)
     );
     if (Method == SigmoidInterp) begin : g_second_port
-      carmen_rom #(
+      carmen_bank #(
         .Width    (ActOutWidth),
         .Depth    (Entries),
         .ImageFile(SigmoidImage)
       ) u_table1 (
         .clk_i,
-        .req_i (valid_qa),
-        .addr_i(addr1),
-        .data_o(t1_qb)
+        .req_i  (valid_qa),
+        .addr_i (addr1),
+        .data_o (t1_qb),
+        .we_i   (table_we_i),
+        .waddr_i(table_waddr_i),
+        .wdata_i(table_wdata_i)
       );
     end else begin : g_one_port
       assign t1_qb = '0;
@@ -175,8 +198,8 @@ module carmen_act import carmen_pkg::*; #(
   end else begin : g_no_table
     assign t0_qb = '0;
     assign t1_qb = '0;
-    logic [2*EntryWidth-1:0] unused_addr;
-    assign unused_addr = {addr0, addr1};
+    logic unused_table;
+    assign unused_table = ^{addr0, addr1, table_we_i, table_waddr_i, table_wdata_i};
   end
 
   // ---------------------------------------------------------------------------------------------
@@ -188,30 +211,37 @@ module carmen_act import carmen_pkg::*; #(
   narrowed_t              plan_h;
 
   always_comb begin
-    // PLAN (Amin et al. 1997), exact at fraction ActInFrac + 5: 1 from 5 on; |u|/32 + 27/32
-    // from 2.375; |u|/8 + 5/8 from 1; |u|/4 + 1/2 below.
-    if (wide_t'(magnitude_qb) >= (wide_t'(5) <<< ActInFrac)) begin
-      plan_v = wide_t'(32) <<< ActInFrac;
-    end else if (wide_t'(magnitude_qb) >= ((wide_t'(19) <<< ActInFrac) >>> 3)) begin
-      plan_v = wide_t'(magnitude_qb) + (wide_t'(27) <<< ActInFrac);
-    end else if (wide_t'(magnitude_qb) >= (wide_t'(1) <<< ActInFrac)) begin
-      plan_v = (wide_t'(magnitude_qb) <<< 2) + (wide_t'(20) <<< ActInFrac);
-    end else begin
-      plan_v = (wide_t'(magnitude_qb) <<< 3) + (wide_t'(16) <<< ActInFrac);
+    plan_v      = '0;
+    plan_h      = '0;
+    interp_v    = '0;
+    h_magnitude = '0;
+    h_full      = '0;
+    if (valid_qb) begin
+      // PLAN (Amin et al. 1997), exact at fraction ActInFrac + 5: 1 from 5 on; |u|/32 + 27/32
+      // from 2.375; |u|/8 + 5/8 from 1; |u|/4 + 1/2 below.
+      if (wide_t'(magnitude_qb) >= (wide_t'(5) <<< ActInFrac)) begin
+        plan_v = wide_t'(32) <<< ActInFrac;
+      end else if (wide_t'(magnitude_qb) >= ((wide_t'(19) <<< ActInFrac) >>> 3)) begin
+        plan_v = wide_t'(magnitude_qb) + (wide_t'(27) <<< ActInFrac);
+      end else if (wide_t'(magnitude_qb) >= (wide_t'(1) <<< ActInFrac)) begin
+        plan_v = (wide_t'(magnitude_qb) <<< 2) + (wide_t'(20) <<< ActInFrac);
+      end else begin
+        plan_v = (wide_t'(magnitude_qb) <<< 3) + (wide_t'(16) <<< ActInFrac);
+      end
+      plan_h = narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0,
+                      quant_e'(ActOutQuant), overflow_e'(ActOutOverflow));
+      // t0 + ((t1 - t0) f + 2^(s-1)) >> s, AP_RND of the interpolated step
+      interp_v = wide_t'(t0_qb) +
+                 (((wide_t'(t1_qb) - wide_t'(t0_qb)) * wide_t'(frac_qb) +
+                   (Shift > 0 ? (wide_t'(1) <<< (Shift - 1)) : wide_t'(0))) >>> Shift);
+      unique case (Method)
+        SigmoidInterp: h_magnitude = ActOutWidth'(interp_v);
+        SigmoidPlan:   h_magnitude = ActOutWidth'(plan_h.raw);
+        default:       h_magnitude = t0_qb;
+      endcase
+      h_full = negative_qb ? (HalfWidth'(1) << ActOutFrac) - HalfWidth'(h_magnitude)
+                           : HalfWidth'(h_magnitude);
     end
-    plan_h = narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0,
-                    quant_e'(ActOutQuant), overflow_e'(ActOutOverflow));
-    // t0 + ((t1 - t0) f + 2^(s-1)) >> s, AP_RND of the interpolated step
-    interp_v = wide_t'(t0_qb) +
-               (((wide_t'(t1_qb) - wide_t'(t0_qb)) * wide_t'(frac_qb) +
-                 (Shift > 0 ? (wide_t'(1) <<< (Shift - 1)) : wide_t'(0))) >>> Shift);
-    unique case (Method)
-      SigmoidInterp: h_magnitude = ActOutWidth'(interp_v);
-      SigmoidPlan:   h_magnitude = ActOutWidth'(plan_h.raw);
-      default:       h_magnitude = t0_qb;
-    endcase
-    h_full = negative_qb ? (HalfWidth'(1) << ActOutFrac) - HalfWidth'(h_magnitude)
-                         : HalfWidth'(h_magnitude);
   end
 
   // Unused by design: the interpolation's and PLAN's bits above act_out, PLAN's overflow flag

@@ -71,7 +71,11 @@ module carmen_core import carmen_pkg::*; #(
   parameter string       W2ImagePrefix    = "w2_lane",
   parameter string       B1Image          = "b1.mem",
   parameter string       B2Image          = "b2.mem",
-  parameter string       SigmoidImage     = "sigmoid.mem"
+  parameter string       SigmoidImage     = "sigmoid.mem",
+  // Derived (not to be overridden)
+  /// the weight-load port's word: the widest image word
+  localparam int unsigned LoadWidth       =
+      max2(max2(W1Width, W2Width), max2(max2(B1Width, B2Width), ActOutWidth))
 ) (
   input  logic                clk_i,
   /// asynchronous, active low
@@ -91,13 +95,24 @@ module carmen_core import carmen_pkg::*; #(
   input  logic                m_ready_i,
   output logic [OutWidth-1:0] m_data_o,
   output logic                m_last_o,
+  // Weight-load port (AXI4-Stream slave): the words of every image in the manifest's order
+  // (each lane's W1 bank, b1, the sigmoid table unless PLAN, each lane's W2 bank, b2), each in
+  // the low bits; w_last_i on the last. From the cycle after w_valid_i rises no new frame
+  // starts; the words go in once the core is idle (no slope buffered, nothing in flight), one a
+  // cycle, and slopes wait until the load and the bias chain reload (NumLanes + 2) are done.
+  input  logic                w_valid_i,
+  output logic                w_ready_o,
+  input  logic [LoadWidth-1:0] w_data_i,
+  input  logic                w_last_i,
   // Status, sticky until reset
   /// a layer-1 sum saturated (overflowed) act_in
   output logic                act_sat_o,
   /// a Zernike saturated (overflowed) the output format
   output logic                out_sat_o,
   /// s_last_i disagreed with the slope count (the core frames by count)
-  output logic                frame_err_o
+  output logic                frame_err_o,
+  /// w_last_i disagreed with the load word count
+  output logic                load_err_o
 );
 
   // ---------------------------------------------------------------------------------------------
@@ -117,7 +132,14 @@ module carmen_core import carmen_pkg::*; #(
   localparam int unsigned BubbleWidth  = index_width(BubbleCycles + 1);
   localparam int unsigned CreditWidth  = clog2(NumOutputs + 1);
   localparam int unsigned B1AddrWidth  = index_width(NumHidden);
-  localparam int unsigned LoadAddrWidth = index_width(NumGroups * NumLanes);
+  localparam int unsigned ChainAddrWidth = index_width(NumGroups * NumLanes);
+  localparam int unsigned Entries      = sigmoid_entries(SigmoidMethod, SigmoidSizeLog2);
+  localparam bit          HasTable     = SigmoidMethod != 32'(SigmoidPlan);
+  localparam int unsigned LoadAddrWidth = index_width(max2(
+      max2(NumGroups * NumInputs, NumGroups * NumOutputs), max2(NumHidden, Entries)));
+  /// cycles without a step after which nothing is in flight
+  localparam int unsigned DrainCycles  = MacDepth + ActDepth + clog2(NumLanes) + OutDepth;
+  localparam int unsigned QuietWidth   = index_width(DrainCycles + 1);
 
   typedef enum logic {
     PhaseLayer1 = 1'b0,
@@ -147,7 +169,13 @@ module carmen_core import carmen_pkg::*; #(
   logic                 release_buf;
   logic                 rd_buf_q, rd_buf_d;
 
-  assign s_ready_o = init_done_q && 32'(fill_q[wr_buf_q]) != NumInputs;
+  logic loading_q, load_pending_q, core_idle;
+
+  // A pending weight load goes first: no new frame starts once w_valid_i has been seen high (a
+  // frame already started completes), so the core drains and the load goes in between frames.
+  // Registered, so that s_ready_o depends on no input.
+  assign s_ready_o = init_done_q && !loading_q && !(load_pending_q && fill_q[wr_buf_q] == '0) &&
+                     32'(fill_q[wr_buf_q]) != NumInputs;
   assign accept    = s_valid_i && s_ready_o;
 
   always_comb begin
@@ -316,29 +344,33 @@ module carmen_core import carmen_pkg::*; #(
   // following group's load starts right after (NumLanes + 2 cycles, well within a group's
   // NumInputs). After reset the first load runs before s_ready_o rises.
   // ---------------------------------------------------------------------------------------------
-  logic [LoadAddrWidth-1:0] ld_addr_q, ld_addr_d;
+  logic [ChainAddrWidth-1:0] ld_addr_q, ld_addr_d;
   logic [LaneIdxWidth:0]    ld_left_q, ld_left_d;   // reads still to request in this load
   logic                     ld_req, ld_pad, ld_shift_q, ld_pad_q, ld_last_q;
-  logic                     chain_full_q, chain_full_d, init_done_d, consume;
+  logic                     chain_full_q, chain_full_d, init_done_d, consume, load_done;
   logic [B1Width-1:0]       b1_word;
   logic [Acc1Width-1:0]     chain_q [NumLanes];
 
+  assign ld_req  = ld_left_q != '0;
+  assign ld_pad  = 32'(ld_addr_q) >= NumHidden;  // padding neurons: bias 0
+  // The first product of a layer-1 group takes the chain's biases.
+  assign consume = step_q2.valid && !step_q2.layer2 && step_q2.first;
+
   always_comb begin
-    ld_req       = ld_left_q != '0;
-    ld_pad       = 32'(ld_addr_q) >= NumHidden;  // padding neurons: bias 0
-    // The first product of a layer-1 group takes the chain's biases.
-    consume      = step_q2.valid && !step_q2.layer2 && step_q2.first;
     ld_addr_d    = ld_addr_q;
     ld_left_d    = ld_left_q;
     if (ld_req) begin
       ld_addr_d = 32'(ld_addr_q) == NumGroups * NumLanes - 1 ? '0 : ld_addr_q + 1'b1;
       ld_left_d = ld_left_q - 1'b1;
     end
-    if (consume) begin
+    if (consume || load_done) begin
       ld_left_d = (LaneIdxWidth + 1)'(NumLanes);
     end
-    chain_full_d = consume ? 1'b0 : (chain_full_q || (ld_shift_q && ld_last_q));
-    init_done_d  = init_done_q || (ld_shift_q && ld_last_q);
+    if (load_done) begin
+      ld_addr_d = '0;  // new weights: group 0's biases again, before any slope
+    end
+    chain_full_d = consume || load_done ? 1'b0 : (chain_full_q || (ld_shift_q && ld_last_q));
+    init_done_d  = load_done ? 1'b0 : (init_done_q || (ld_shift_q && ld_last_q));
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -361,15 +393,21 @@ module carmen_core import carmen_pkg::*; #(
     end
   end
 
-  carmen_rom #(
+  logic b1_we, b2_we, table_we, load_accept;
+  logic [LoadAddrWidth-1:0] load_addr;
+
+  carmen_bank #(
     .Width    (B1Width),
     .Depth    (NumHidden),
     .ImageFile(B1Image)
   ) u_b1_bank (
     .clk_i,
-    .req_i (ld_req && !ld_pad),
-    .addr_i(B1AddrWidth'(ld_addr_q)),
-    .data_o(b1_word)
+    .req_i  (ld_req && !ld_pad),
+    .addr_i (B1AddrWidth'(ld_addr_q)),
+    .data_o (b1_word),
+    .we_i   (b1_we),
+    .waddr_i(B1AddrWidth'(load_addr)),
+    .wdata_i(w_data_i[B1Width-1:0])
   );
 
   for (genvar l = 0; l < NumLanes; l++) begin : g_chain
@@ -389,6 +427,7 @@ module carmen_core import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   logic [Acc2Width-1:0] partial [NumLanes];
   logic [NumLanes-1:0]  lane_sat;
+  logic [NumLanes-1:0]  w1_we, w2_we;
 
   for (genvar l = 0; l < NumLanes; l++) begin : g_lane
     localparam string W1Image = $sformatf("%s%0d.mem", W1ImagePrefix, l);
@@ -419,10 +458,17 @@ module carmen_core import carmen_pkg::*; #(
       .SigmoidRangeLog2(SigmoidRangeLog2),
       .W1Image         (W1Image),
       .W2Image         (W2Image),
-      .SigmoidImage    (SigmoidImage)
+      .SigmoidImage    (SigmoidImage),
+      .LoadWidth       (LoadWidth),
+      .LoadAddrWidth   (LoadAddrWidth)
     ) u_lane (
       .clk_i,
       .rst_ni,
+      .w1_we_i      (w1_we[l]),
+      .w2_we_i      (w2_we[l]),
+      .table_we_i   (table_we),
+      .load_addr_i  (load_addr),
+      .load_data_i  (w_data_i),
       .rd1_i        (issue1),
       .w1_addr_i    (w1_addr_q),
       .rd2_i        (issue2),
@@ -470,6 +516,11 @@ module carmen_core import carmen_pkg::*; #(
   initial begin
     $readmemh(B2Image, b2_mem);
   end
+  always_ff @(posedge clk_i) begin
+    if (b2_we) begin
+      b2_mem[OutIdxWidth'(load_addr)] <= w_data_i[B2Width-1:0];
+    end
+  end
 
   logic                 o1_valid_q, o1_last_q;
   logic [Acc2Width-1:0] o1_sum_q;
@@ -492,8 +543,11 @@ module carmen_core import carmen_pkg::*; #(
   end
 
   always_comb begin
-    z = narrow(wide_t'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
-               quant_e'(OutQuant), overflow_e'(OutOverflow));
+    z = '0;
+    if (o1_valid_q) begin  // only for a valid sum: the simulation does not narrow every cycle
+      z = narrow(wide_t'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
+                 quant_e'(OutQuant), overflow_e'(OutOverflow));
+    end
   end
   assign fifo_push = o1_valid_q;
 
@@ -519,16 +573,110 @@ module carmen_core import carmen_pkg::*; #(
   assign m_last_o = fifo_rdata[OutWidth];
 
   // ---------------------------------------------------------------------------------------------
+  // Weight-load sequencer: a pointer (segment, lane, word) through the images
+  // ---------------------------------------------------------------------------------------------
+  typedef enum logic [2:0] {
+    SegW1      = 3'd0,
+    SegB1      = 3'd1,
+    SegSigmoid = 3'd2,
+    SegW2      = 3'd3,
+    SegB2      = 3'd4
+  } segment_e;
+
+  segment_e                 seg_q, seg_d;
+  logic [LaneIdxWidth-1:0]  seg_lane_q, seg_lane_d;
+  logic [LoadAddrWidth-1:0] seg_addr_q, seg_addr_d;
+  logic                     loading_d, seg_last_word, lane_last, final_word;
+  logic [QuietWidth-1:0]    quiet_q, quiet_d;
+
+  function automatic int unsigned segment_depth(segment_e seg);
+    unique case (seg)
+      SegW1:      return NumGroups * NumInputs;
+      SegB1:      return NumHidden;
+      SegSigmoid: return Entries;
+      SegW2:      return NumGroups * NumOutputs;
+      default:    return NumOutputs;  // SegB2
+    endcase
+  endfunction
+
+  always_comb begin
+    // Idle: no slope buffered, the sequencer at a frame's start, no step for DrainCycles (every
+    // result written), the bias chain loaded.
+    core_idle     = fill_q[0] == '0 && fill_q[1] == '0 && phase_q == PhaseLayer1 &&
+                    grp_q == '0 && in_q == '0 && 32'(quiet_q) == DrainCycles && !ld_req &&
+                    !ld_shift_q;
+    w_ready_o     = init_done_q && (loading_q || core_idle);
+    load_accept   = w_valid_i && w_ready_o;
+    seg_last_word = 32'(seg_addr_q) == segment_depth(seg_q) - 1;
+    lane_last     = 32'(seg_lane_q) == NumLanes - 1;
+    final_word    = seg_q == SegB2 && seg_last_word;
+    load_done     = load_accept && final_word;
+    load_addr     = seg_addr_q;
+    seg_d         = seg_q;
+    seg_lane_d    = seg_lane_q;
+    seg_addr_d    = seg_addr_q;
+    if (load_accept) begin
+      seg_addr_d = seg_last_word ? '0 : seg_addr_q + 1'b1;
+      if (seg_last_word) begin
+        unique case (seg_q)
+          SegW1: begin
+            seg_lane_d = lane_last ? '0 : seg_lane_q + 1'b1;
+            seg_d      = lane_last ? SegB1 : SegW1;
+          end
+          SegB1:      seg_d = HasTable ? SegSigmoid : SegW2;
+          SegSigmoid: seg_d = SegW2;
+          SegW2: begin
+            seg_lane_d = lane_last ? '0 : seg_lane_q + 1'b1;
+            seg_d      = lane_last ? SegB2 : SegW2;
+          end
+          default:    seg_d = SegW1;  // SegB2: done
+        endcase
+      end
+    end
+    loading_d = load_accept ? !final_word : loading_q;
+    quiet_d   = issue1 || issue2 ? '0 : (32'(quiet_q) == DrainCycles ? quiet_q : quiet_q + 1'b1);
+    b1_we     = load_accept && seg_q == SegB1;
+    b2_we     = load_accept && seg_q == SegB2;
+    table_we  = load_accept && seg_q == SegSigmoid;
+    w1_we     = '0;
+    w2_we     = '0;
+    if (load_accept) begin
+      w1_we[seg_lane_q] = seg_q == SegW1;
+      w2_we[seg_lane_q] = seg_q == SegW2;
+    end
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      seg_q          <= SegW1;
+      seg_lane_q     <= '0;
+      seg_addr_q     <= '0;
+      loading_q      <= 1'b0;
+      load_pending_q <= 1'b0;
+      quiet_q        <= QuietWidth'(DrainCycles);
+    end else begin
+      seg_q          <= seg_d;
+      seg_lane_q     <= seg_lane_d;
+      seg_addr_q     <= seg_addr_d;
+      loading_q      <= loading_d;
+      load_pending_q <= w_valid_i && !load_done;
+      quiet_q        <= quiet_d;
+    end
+  end
+
+  // ---------------------------------------------------------------------------------------------
   // Sticky status
   // ---------------------------------------------------------------------------------------------
-  logic act_sat_q, out_sat_q, frame_err_q;
+  logic act_sat_q, out_sat_q, frame_err_q, load_err_q;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       act_sat_q   <= 1'b0;
       out_sat_q   <= 1'b0;
       frame_err_q <= 1'b0;
+      load_err_q  <= 1'b0;
     end else begin
+      load_err_q  <= load_err_q || (load_accept && w_last_i != final_word);
       act_sat_q   <= act_sat_q || (|lane_sat);
       out_sat_q   <= out_sat_q || (o1_valid_q && z.overflow);
       frame_err_q <= frame_err_q ||
@@ -539,6 +687,7 @@ module carmen_core import carmen_pkg::*; #(
   assign act_sat_o   = act_sat_q;
   assign out_sat_o   = out_sat_q;
   assign frame_err_o = frame_err_q;
+  assign load_err_o  = load_err_q;
 
   // ---------------------------------------------------------------------------------------------
   // Assertions
@@ -574,6 +723,12 @@ module carmen_core import carmen_pkg::*; #(
   SlopeHeldUntilAccepted: assert property (@(posedge clk_i) disable iff (!rst_ni)
       s_valid_i && !s_ready_o |=> s_valid_i && $stable(s_data_i) && $stable(s_last_i))
     else $error("carmen_core: s_valid_i dropped or s_data_i/s_last_i changed before s_ready_o");
+  WordHeldUntilAccepted: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      w_valid_i && !w_ready_o |=> w_valid_i && $stable(w_data_i) && $stable(w_last_i))
+    else $error("carmen_core: w_valid_i dropped or w_data_i/w_last_i changed before w_ready_o");
+  NoSlopeWhileLoading: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      !(accept && load_accept))
+    else $error("carmen_core: a slope and a weight word accepted at once");
   ZernikeHeldUntilAccepted: assert property (@(posedge clk_i) disable iff (!rst_ni)
       m_valid_o && !m_ready_i |=> m_valid_o && $stable(m_data_o) && $stable(m_last_o))
     else $error("carmen_core: m_valid_o dropped or m_data_o changed before m_ready_i");

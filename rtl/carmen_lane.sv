@@ -39,6 +39,9 @@ module carmen_lane import carmen_pkg::*; #(
   parameter string       W1Image        = "",
   parameter string       W2Image        = "",
   parameter string       SigmoidImage   = "",
+  /// the weight-load port's word and address widths (the core's)
+  parameter int unsigned LoadWidth      = 28,
+  parameter int unsigned LoadAddrWidth  = 13,
   // Derived (not to be overridden)
   localparam int unsigned GroupWidth    = index_width(NumGroups),
   localparam int unsigned W1AddrWidth   = index_width(NumGroups * NumInputs),
@@ -46,6 +49,12 @@ module carmen_lane import carmen_pkg::*; #(
 ) (
   input  logic                   clk_i,
   input  logic                   rst_ni,
+  // Weight-load port: one word into this lane's W1 bank, W2 bank or sigmoid table
+  input  logic                   w1_we_i,
+  input  logic                   w2_we_i,
+  input  logic                   table_we_i,
+  input  logic [LoadAddrWidth-1:0] load_addr_i,
+  input  logic [LoadWidth-1:0]   load_data_i,
   // Issue, cycle c: reads
   /// layer-1 step: read W1 bank word w1_addr_i = k n_in + i
   input  logic                   rd1_i,
@@ -80,6 +89,8 @@ module carmen_lane import carmen_pkg::*; #(
   localparam int unsigned MulAWidth = max2(W1Width, W2Width);
   localparam int unsigned MulBWidth = max2(InWidth, ActOutWidth + 1);
   localparam int unsigned ProdWidth = MulAWidth + MulBWidth;
+  localparam int unsigned TableAddrWidth =
+      index_width(sigmoid_entries(SigmoidMethod, SigmoidSizeLog2));
 
   // ---------------------------------------------------------------------------------------------
   // Stage 1: weight banks, h_l
@@ -92,26 +103,32 @@ module carmen_lane import carmen_pkg::*; #(
   logic [GroupWidth-1:0]  h_waddr;
   logic [ActOutWidth-1:0] h_wdata;
 
-  carmen_rom #(
+  carmen_bank #(
     .Width    (W1Width),
     .Depth    (NumGroups * NumInputs),
     .ImageFile(W1Image)
   ) u_w1_bank (
     .clk_i,
-    .req_i (rd1_i),
-    .addr_i(w1_addr_i),
-    .data_o(w1_q1)
+    .req_i  (rd1_i),
+    .addr_i (w1_addr_i),
+    .data_o (w1_q1),
+    .we_i   (w1_we_i),
+    .waddr_i(W1AddrWidth'(load_addr_i)),
+    .wdata_i(load_data_i[W1Width-1:0])
   );
 
-  carmen_rom #(
+  carmen_bank #(
     .Width    (W2Width),
     .Depth    (NumGroups * NumOutputs),
     .ImageFile(W2Image)
   ) u_w2_bank (
     .clk_i,
-    .req_i (rd2_i),
-    .addr_i(w2_addr_i),
-    .data_o(w2_q1)
+    .req_i  (rd2_i),
+    .addr_i (w2_addr_i),
+    .data_o (w2_q1),
+    .we_i   (w2_we_i),
+    .waddr_i(W2AddrWidth'(load_addr_i)),
+    .wdata_i(load_data_i[W2Width-1:0])
   );
 
   // h_l: written by the activation unit, read by layer-2 steps (no reset: every word is written
@@ -174,10 +191,11 @@ module carmen_lane import carmen_pkg::*; #(
 
   assign acc2_o = acc2_q;
 
-  // Unused by design: a truncated product's bits above its accumulator (which ones depends on
-  // the formats; the accumulator proof makes them redundant).
-  logic unused_prod;
-  assign unused_prod = ^{prod1_trn, prod2_trn};
+  // Unused by design: a truncated product's bits above its accumulator (the accumulator proof
+  // makes them redundant) and the load word's bits above a bank's width; which ones depends on
+  // the formats.
+  logic unused_bits;
+  assign unused_bits = ^{prod1_trn, prod2_trn, load_data_i, load_addr_i};
 
   // ---------------------------------------------------------------------------------------------
   // Activation: acc1 -> h_l[k]
@@ -202,6 +220,9 @@ module carmen_lane import carmen_pkg::*; #(
   ) u_act (
     .clk_i,
     .rst_ni,
+    .table_we_i   (table_we_i),
+    .table_waddr_i(TableAddrWidth'(load_addr_i)),
+    .table_wdata_i(load_data_i[ActOutWidth-1:0]),
     .valid_i (act_valid_i),
     .acc_i   (acc1_q),
     .grp_i   (act_grp_i),

@@ -74,6 +74,13 @@ package carmen_pkg;
     return int'((64'(n) + (64'd1 << level) - 64'd1) >> level);
   endfunction
 
+  /// Words of the sigmoid table of a method (a sigmoid_e code): N bin centres, N + 1 bin edges
+  /// for interp, none for PLAN (1: memories keep a word).
+  function automatic int unsigned sigmoid_entries(int unsigned method, int unsigned size_log2);
+    if (method == 32'(SigmoidPlan)) return 1;
+    return (1 << size_log2) + (method == 32'(SigmoidInterp) ? 1 : 0);
+  endfunction
+
   // ---------------------------------------------------------------------------------------------
   // Narrowing: raw * 2^-from_frac to a W-bit format with to_frac fraction bits
   // ---------------------------------------------------------------------------------------------

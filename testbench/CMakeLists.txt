@@ -18,7 +18,7 @@ endif()
 set(CARMEN_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
 set(CARMEN_RTL_SOURCES
   ${CARMEN_RTL_DIR}/carmen_pkg.sv
-  ${CARMEN_RTL_DIR}/carmen_rom.sv
+  ${CARMEN_RTL_DIR}/carmen_bank.sv
   ${CARMEN_RTL_DIR}/carmen_fifo.sv
   ${CARMEN_RTL_DIR}/carmen_act.sv
   ${CARMEN_RTL_DIR}/carmen_lane.sv
@@ -38,10 +38,12 @@ set(CARMEN_RTL_NETS ${CMAKE_CURRENT_BINARY_DIR}/rtl_nets)
 set(CARMEN_RTL_NET_SEED 11)
 set(CARMEN_RTL_NET ${CARMEN_RTL_NETS}/test_net.json)
 file(MAKE_DIRECTORY ${CARMEN_RTL_NETS})
-add_custom_command(OUTPUT ${CARMEN_RTL_NET}
+set(CARMEN_RTL_ALT_NET ${CARMEN_RTL_NETS}/test_net_alt.json)
+add_custom_command(OUTPUT ${CARMEN_RTL_NET} ${CARMEN_RTL_ALT_NET}
   COMMAND carmen_rtl_make_net ${CARMEN_RTL_NET} ${CARMEN_RTL_NET_SEED}
+  COMMAND carmen_rtl_make_net ${CARMEN_RTL_ALT_NET} ${CARMEN_RTL_NET_SEED} alt
   DEPENDS carmen_rtl_make_net
-  COMMENT "RTL benches: writing the test network (seed ${CARMEN_RTL_NET_SEED})")
+  COMMENT "RTL benches: writing the test networks (seed ${CARMEN_RTL_NET_SEED})")
 
 # Every configuration's Verilated model in one library (one copy of the Verilator runtime);
 # generated code is not held to the project's warnings, and its headers are system headers.
@@ -72,11 +74,14 @@ endmacro()
 macro(carmen_rtl_config_add name precision lanes stall_frames)
   set(_dir ${CARMEN_RTL_NETS}/${name})
   set(_vc ${CARMEN_RTL_NETS}/${name}.vc)
-  add_custom_command(OUTPUT ${_dir}/manifest.json
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir}
+  # The network and its variant for the weight-load bench (same formats, other weights).
+  add_custom_command(OUTPUT ${_dir}/manifest.json ${_dir}_alt/manifest.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_dir} ${_dir}_alt
     COMMAND carmen quantize --weights ${CARMEN_RTL_NET} --precision ${precision}
             --lanes ${lanes} --out ${_dir}
-    DEPENDS carmen ${CARMEN_RTL_NET} ${precision}
+    COMMAND carmen quantize --weights ${CARMEN_RTL_ALT_NET} --precision ${precision}
+            --lanes ${lanes} --out ${_dir}_alt
+    DEPENDS carmen ${CARMEN_RTL_NET} ${CARMEN_RTL_ALT_NET} ${precision}
     COMMENT "RTL benches: quantising for ${name}")
   if(NOT EXISTS ${_vc})
     file(WRITE ${_vc} "// bootstrap: replaced at build time from ${_dir}/manifest.json\n")
@@ -101,6 +106,7 @@ macro(carmen_rtl_config_add name precision lanes stall_frames)
     "  using Model = Vcarmen_${name};\n"
     "  static constexpr const char* kName = \"${name}\";\n"
     "  static constexpr const char* kDir = \"${_dir}\";\n"
+    "  static constexpr const char* kAltDir = \"${_dir}_alt\";\n"
     "  static constexpr int kLanes = ${lanes};\n"
     "  static constexpr long kStallFrames = ${stall_frames};\n"
     "};\n")

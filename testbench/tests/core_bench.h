@@ -12,7 +12,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -64,6 +66,14 @@ struct StreamOptions {
   std::uint64_t seed = 1;
 };
 
+/// What a weight load took.
+struct LoadResult {
+  long long waited = 0;           ///< cycles w_valid_i was high before the first word went in
+  long long cycles = 0;           ///< cycles from the first word accepted to the last
+  std::vector<Zernike> zernikes;  ///< Zernikes taken meanwhile (frames still in flight)
+  bool load_err = false;          ///< load_err_o afterwards
+};
+
 struct StreamResult {
   std::vector<Zernike> zernikes;
   std::vector<long long> slope_cycles;  ///< cycle each slope was accepted
@@ -112,6 +122,9 @@ class CoreBench : public ::testing::Test {
     model_->s_data_i = 0;
     model_->s_last_i = 0;
     model_->m_ready_i = 0;
+    model_->w_valid_i = 0;
+    model_->w_data_i = 0;
+    model_->w_last_i = 0;
     eval();
   }
 
@@ -233,6 +246,84 @@ class CoreBench : public ::testing::Test {
     EXPECT_EQ(static_cast<long>(r.zernikes.size()), want)
         << "only " << r.zernikes.size() << " of " << want << " Zernikes in " << n_cycles
         << " cycles";
+    return r;
+  }
+
+  /// The words of a quantised network's images, in the order of its manifest, which must be
+  /// the order the weight-load port takes: each lane's W1 bank, b1, the sigmoid table (unless
+  /// PLAN), each lane's W2 bank, b2.
+  std::vector<std::uint64_t> load_words(const std::string& dir, int lanes) const {
+    std::ifstream in(dir + "/manifest.json");
+    const nlohmann::json m = nlohmann::json::parse(in);
+    std::vector<std::string> order;
+    for (int l = 0; l < lanes; ++l) order.push_back("w1_lane" + std::to_string(l));
+    order.push_back("b1");
+    if (m.at("sigmoid").at("entries").get<int>() > 0) order.push_back("sigmoid");
+    for (int l = 0; l < lanes; ++l) order.push_back("w2_lane" + std::to_string(l));
+    order.push_back("b2");
+    std::vector<std::uint64_t> words;
+    const auto& images = m.at("images");
+    if (images.size() != order.size()) {
+      ADD_FAILURE() << dir << ": " << images.size() << " images, the core loads " << order.size();
+      return words;
+    }
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const auto& img = images[k];
+      if (img.at("name").get<std::string>() != order[k]) {
+        ADD_FAILURE() << dir << ": image " << k << " is " << img.at("name") << ", the core loads "
+                      << order[k] << " there";
+        return {};
+      }
+      const int width = img.at("width");
+      const quant::RomImage rom =
+          quant::read_rom(dir + "/" + img.at("files").at("mem").at("file").get<std::string>(),
+                          quant::RomFormat::kMem, width, img.at("depth"), false);
+      for (std::int64_t w : rom.words) words.push_back(static_cast<std::uint64_t>(w));
+    }
+    return words;
+  }
+
+  /// Streams the words into the weight-load port (offered from the first cycle, one a cycle),
+  /// taking Zernikes meanwhile; w_last_i on word last_at (-1: the last word). Call it between
+  /// frames: with no frame partly sent, a pending load must hold every slope off.
+  LoadResult load(const std::vector<std::uint64_t>& words, long long max_cycles,
+                  long last_at = -1) {
+    const std::size_t last = last_at < 0 ? words.size() - 1 : static_cast<std::size_t>(last_at);
+    LoadResult r;
+    std::size_t k = 0;
+    long long n = 0, first = -1;
+    model_->s_valid_i = 0;
+    while (k < words.size() && n < max_cycles && !error()) {
+      model_->w_valid_i = 1;
+      model_->w_data_i = static_cast<std::remove_reference_t<decltype(model_->w_data_i)>>(words[k]);
+      model_->w_last_i = k == last;
+      model_->m_ready_i = 1;
+      model_->clk_i = 0;
+      eval();
+      // The core registers the request: from the cycle after w_valid_i rises, no new frame.
+      if (n > 0) {
+        EXPECT_FALSE(model_->s_ready_o) << "slopes open while a load is pending, cycle " << cycle_;
+      }
+      if (model_->m_valid_o)
+        r.zernikes.push_back({cycle_, output_raw(model_->m_data_o), model_->m_last_o != 0,
+                              model_->act_sat_o != 0, model_->out_sat_o != 0});
+      if (model_->w_ready_o) {
+        if (first < 0) first = cycle_;
+        ++k;
+      }
+      if (first < 0) ++r.waited;
+      model_->clk_i = 1;
+      eval();
+      ++cycle_;
+      ++n;
+    }
+    r.cycles = cycle_ - first;
+    model_->w_valid_i = 0;
+    model_->w_last_i = 0;
+    model_->m_ready_i = 0;
+    r.load_err = model_->load_err_o != 0;
+    EXPECT_EQ(k, words.size()) << "the load did not finish in " << max_cycles << " cycles";
+    EXPECT_FALSE(error()) << "the RTL reported an error (above) at cycle " << cycle_;
     return r;
   }
 

@@ -196,6 +196,77 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
   }
 }
 
+// The weight-load port: the same images streamed in after reset change nothing; a load offered
+// while frames are in flight waits for them (they finish with the old weights), then the next
+// frames are exactly the new network's; loading the first network back restores it.
+TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
+  this->start();
+  const quant::QuantizedNetwork alt = host::load_quantized(TypeParam::kAltDir);
+  // The core's parameters are the first manifest's: the variant must have the same formats.
+  const auto& p = this->net_.precision;
+  const auto& pa = alt.precision;
+  for (const auto& [a, b] :
+       std::vector<std::pair<quant::Format, quant::Format>>{{p.input, pa.input},
+                                                            {p.w1, pa.w1},
+                                                            {this->net_.b1, alt.b1},
+                                                            {this->net_.acc1, alt.acc1},
+                                                            {p.act_in, pa.act_in},
+                                                            {p.act_out, pa.act_out},
+                                                            {p.w2, pa.w2},
+                                                            {this->net_.b2, alt.b2},
+                                                            {this->net_.acc2, alt.acc2},
+                                                            {p.output, pa.output}})
+    ASSERT_EQ(a.name(), b.name()) << "the variant network needs other parameters";
+  ASSERT_EQ(this->net_.acc1_drop, alt.acc1_drop);
+  ASSERT_EQ(this->net_.acc2_drop, alt.acc2_drop);
+  const std::vector<std::uint64_t> base_words =
+      this->load_words(TypeParam::kDir, TypeParam::kLanes);
+  const std::vector<std::uint64_t> alt_words =
+      this->load_words(TypeParam::kAltDir, TypeParam::kLanes);
+  ASSERT_EQ(base_words.size(), alt_words.size());
+  const quant::RawMatrix in = this->bench_inputs(130, 31).rightCols(30);
+  const quant::RawMatrix want_base = quant::reference_batch(this->net_, in);
+  const quant::RawMatrix want_alt = quant::reference_batch(alt, in);
+  ASSERT_GT((want_base.array() != want_alt.array()).count(), want_base.size() * 9 / 10);
+  const long long limit = 10 * static_cast<long long>(base_words.size()) + 10 * this->interval();
+
+  // 1. After reset, the images the core was built with.
+  LoadResult l = this->load(base_words, limit);
+  EXPECT_EQ(l.waited, 0);
+  EXPECT_EQ(l.cycles, static_cast<long long>(base_words.size())) << "one word a cycle";
+  EXPECT_FALSE(l.load_err);
+  EXPECT_TRUE(this->matches(this->stream(in, StreamOptions{}, 40 * this->interval()), want_base));
+
+  // 2. Two frames in, then the variant offered at once: it waits for them.
+  const quant::RawMatrix two = in.leftCols(2);
+  for (long k = 0; k < two.size(); ++k) {
+    this->model_->s_valid_i = 1;
+    this->model_->s_data_i = static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
+        static_cast<std::uint64_t>(two.data()[k]) & ((std::uint64_t{1} << p.input.width) - 1));
+    this->model_->s_last_i = k % 216 == 215;
+    this->model_->clk_i = 0;
+    this->model_->eval();
+    ASSERT_TRUE(this->model_->s_ready_o);
+    this->tick();
+  }
+  this->model_->s_valid_i = 0;
+  l = this->load(alt_words, limit);
+  EXPECT_GT(l.waited, this->interval()) << "the load went in while frames were in flight";
+  EXPECT_FALSE(l.load_err);
+  StreamResult during;
+  during.zernikes = l.zernikes;
+  ASSERT_EQ(during.zernikes.size(), 54u);
+  EXPECT_TRUE(this->matches(during, want_base.leftCols(2))) << "frames in flight saw new weights";
+  StreamResult r = this->stream(in, StreamOptions{}, 40 * this->interval());
+  EXPECT_TRUE(this->matches(r, want_alt));
+  EXPECT_EQ(r.zernikes[26].cycle, this->latency());
+
+  // 3. Back to the first network, with a w_last_i one word early (flagged, loaded by count).
+  l = this->load(base_words, limit, static_cast<long>(base_words.size()) - 2);
+  EXPECT_TRUE(l.load_err);
+  EXPECT_TRUE(this->matches(this->stream(in, StreamOptions{}, 40 * this->interval()), want_base));
+}
+
 // A last flag off the slope count: the core frames by count and says so (frame_err_o).
 TYPED_TEST(Core, LastFlagOffTheCountIsFlagged) {
   this->start();

@@ -5,7 +5,12 @@
 // drive the Zernikes into the output format's limits (so the output saturation path is exercised
 // for every precision, not only the input's and act_in's).
 //
-//   make_rtl_test_net OUT.json SEED
+// With `alt`, the same network changed so that its outputs differ everywhere while every format
+// the quantiser derives stays the same (the weight-load bench reloads it into a core verilated
+// for the first): W1 and b1 negated, the outputs (rows of W2, b2, out_offset) in reverse order.
+// Magnitudes and the accumulator bounds are unchanged, and AP_RND_CONV rounds -x to -round(x).
+//
+//   make_rtl_test_net OUT.json SEED [alt]
 #include <cstdint>
 #include <cstdio>
 #include <exception>
@@ -26,10 +31,11 @@ float uniform(std::mt19937_64& rng, double lo, double hi) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s OUT.json SEED\n", argv[0]);
+  if (argc != 3 && !(argc == 4 && std::string(argv[3]) == "alt")) {
+    std::fprintf(stderr, "usage: %s OUT.json SEED [alt]\n", argv[0]);
     return 2;
   }
+  const bool alt = argc == 4;
   try {
     const std::uint64_t seed = std::stoull(argv[2]);
     carmen::recon::Mlp net(216, 216, 27, seed);
@@ -43,9 +49,17 @@ int main(int argc, char** argv) {
     for (Eigen::Index j = 0; j < net.b1.size(); ++j) net.b1(j) = uniform(rng, -1.0, 1.0);
     for (Eigen::Index m = 0; m < net.b2.size(); ++m) net.b2(m) = uniform(rng, -0.5, 0.5);
     net.w2.topRows(3) *= 40.0f;  // |z| of several thousand nm once the hidden units saturate
+    if (alt) {
+      net.w1 = -net.w1;
+      net.b1 = -net.b1;
+      net.w2 = net.w2.colwise().reverse().eval();
+      net.b2 = net.b2.reverse().eval();
+      net.scaling.out_offset = net.scaling.out_offset.reverse().eval();
+    }
     nlohmann::json record;
     record["provenance"] = {{"tool", "make_rtl_test_net"},
                             {"seed", seed},
+                            {"variant", alt ? "alt" : "base"},
                             {"what", "random CARMEN-shaped network for the RTL benches"}};
     carmen::host::save_mlp(argv[1], net, record);
   } catch (const std::exception& e) {
