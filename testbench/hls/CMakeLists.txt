@@ -1,16 +1,15 @@
 # testbench/hls: the HLS kernel in C simulation against the golden integer reference.
-# At build time a CARMEN-shaped network is written (make_test_net) and quantised by the carmen
+# At build time a CARMEN-shaped network is written (carmen_rtl_make_net) and quantised by the carmen
 # executable for each configuration below; each configuration's bench is this directory's test
 # source compiled against that configuration's generated carmen_net.h (C++14, -Werror: what an
 # HLS flow compiles).
 
-add_executable(carmen_make_test_net make_test_net.cpp)
-target_link_libraries(carmen_make_test_net PRIVATE carmen::host carmen::warnings)
-
+# The RTL benches' network writer (testbench/tools/make_rtl_test_net.cpp): random weights, the
+# scaling of a trained CARMEN, biases and offsets, and output rows strong enough to saturate.
 set(net_json ${CMAKE_CURRENT_BINARY_DIR}/test_net.json)
 add_custom_command(OUTPUT ${net_json}
-  COMMAND carmen_make_test_net ${net_json} 7
-  DEPENDS carmen_make_test_net
+  COMMAND carmen_rtl_make_net ${net_json} 7
+  DEPENDS carmen_rtl_make_net
   COMMENT "Writing the bench's CARMEN-shaped network")
 
 # carmen_hls_csim(<name> <precision file> <lanes>)
