@@ -6,7 +6,7 @@
 //      (PLAN: its segment value instead);
 //   C  interpolation (interp) or narrowing to act_out (PLAN), the symmetry
 //      sigmoid(-u) = 1 - sigmoid(u), and the write into h_l[k].
-module carmen_act import carmen_pkg::*; #(
+module carmen_act #(
   /// accumulator bits and fraction bits
   parameter int unsigned Acc1Width      = 27,
   parameter int          Acc1Frac       = 15,
@@ -14,7 +14,7 @@ module carmen_act import carmen_pkg::*; #(
   parameter int unsigned ActInWidth     = 11,
   parameter int          ActInFrac      = 7,
   parameter bit          ActInSigned    = 1'b1,
-  /// a carmen_pkg::quant_e / overflow_e code
+  /// carmen_pkg::Quant* / Ovf* codes
   parameter int unsigned ActInQuant     = 6,
   parameter int unsigned ActInOverflow  = 1,
   /// act_out, the sigmoid's output format (unsigned, at most 1 integer bit)
@@ -22,13 +22,13 @@ module carmen_act import carmen_pkg::*; #(
   parameter int          ActOutFrac     = 7,
   parameter int unsigned ActOutQuant    = 6,
   parameter int unsigned ActOutOverflow = 1,
-  /// a carmen_pkg::sigmoid_e code
+  /// a carmen_pkg::Sigmoid* code
   parameter int unsigned SigmoidMethod  = 0,
   /// table bins N = 2^SigmoidSizeLog2 over |u| in [0, 2^SigmoidRangeLog2)
   parameter int unsigned SigmoidSizeLog2  = 8,
   parameter int          SigmoidRangeLog2 = 3,
   /// the table image (N words, or N + 1 for interp; unused by PLAN)
-  parameter string       SigmoidImage   = "",
+  parameter              SigmoidImage   = "",
   /// groups: h_l has this many words
   parameter int unsigned NumGroups      = 27,
   // Derived (not to be overridden)
@@ -55,10 +55,11 @@ module carmen_act import carmen_pkg::*; #(
   output logic                                          sat_o
 );
 
-  localparam int unsigned GroupWidth = index_width(NumGroups);
-  localparam sigmoid_e    Method     = sigmoid_e'(SigmoidMethod);
+  localparam int unsigned GroupWidth = carmen_pkg::index_width(NumGroups);
+  localparam int unsigned Method     = SigmoidMethod;
+  localparam int          SizeLog2   = SigmoidSizeLog2;
   /// act_in bits below one table bin (the precision guarantees >= 0)
-  localparam int          BinShift   = ActInFrac + SigmoidRangeLog2 - int'(SigmoidSizeLog2);
+  localparam int          BinShift   = ActInFrac + SigmoidRangeLog2 - SizeLog2;
   localparam int unsigned Shift      = BinShift < 0 ? 0 : BinShift;
   localparam int unsigned HalfWidth  = ActOutWidth + 1;
 
@@ -87,7 +88,7 @@ module carmen_act import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   // B: narrowing to act_in, magnitude, table address
   // ---------------------------------------------------------------------------------------------
-  narrowed_t                    u_wide;
+  carmen_pkg::narrowed_t        u_wide;
   logic signed [ActInWidth-1:0] u;
   logic                         negative;
   logic [ActInWidth-1:0]        magnitude;
@@ -107,19 +108,19 @@ module carmen_act import carmen_pkg::*; #(
     addr0     = '0;
     addr1     = '0;
     if (valid_qa) begin
-      u_wide    = narrow(wide_t'(signed'(acc_qa)), Acc1Frac, ActInWidth, ActInFrac, ActInSigned,
-                         quant_e'(ActInQuant), overflow_e'(ActInOverflow));
-      u         = u_wide.raw[ActInWidth-1:0];
+      u_wide    = carmen_pkg::narrow(64'(signed'(acc_qa)), Acc1Frac, ActInWidth, ActInFrac,
+                                     ActInSigned, 3'(ActInQuant), 2'(ActInOverflow));
+      u         = u_wide[ActInWidth-1:0];
       negative  = ActInSigned && u[ActInWidth-1];
       // |u_min| = 2^(W-1) is representable as a W-bit magnitude.
       magnitude = negative ? ActInWidth'(-u) : ActInWidth'(u);
       bin       = magnitude >> Shift;
       frac_b    = magnitude & ActInWidth'((64'd1 << Shift) - 64'd1);
-      if (Method == SigmoidTable) begin
+      if (Method == carmen_pkg::SigmoidTable) begin
         // table[min(|u| >> s, N - 1)]
         addr0 = 64'(bin) >= (64'd1 << SigmoidSizeLog2) ? EntryWidth'((1 << SigmoidSizeLog2) - 1)
                                                      : EntryWidth'(bin);
-      end else if (Method == SigmoidInterp) begin
+      end else if (Method == carmen_pkg::SigmoidInterp) begin
         // t[idx] and t[idx + 1]; from idx >= N on, t[N] (read twice, zero fraction)
         if (64'(bin) >= (64'd1 << SigmoidSizeLog2)) begin
           addr0  = EntryWidth'(1 << SigmoidSizeLog2);
@@ -133,7 +134,7 @@ module carmen_act import carmen_pkg::*; #(
     end
   end
 
-  assign sat_o = valid_qa && u_wide.overflow;
+  assign sat_o = valid_qa && u_wide[carmen_pkg::Overflowed];
 
   logic                  valid_qb;
   logic [GroupWidth-1:0] grp_qb;
@@ -162,7 +163,7 @@ module carmen_act import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   // B: the table (one read port; two for interp, a dual-port ROM)
   // ---------------------------------------------------------------------------------------------
-  if (Method == SigmoidTable || Method == SigmoidInterp) begin : g_table
+  if (Method == carmen_pkg::SigmoidTable || Method == carmen_pkg::SigmoidInterp) begin : g_table
     carmen_bank #(
       .Width    (ActOutWidth),
       .Depth    (Entries),
@@ -176,7 +177,7 @@ module carmen_act import carmen_pkg::*; #(
       .waddr_i(table_waddr_i),
       .wdata_i(table_wdata_i)
     );
-    if (Method == SigmoidInterp) begin : g_second_port
+    if (Method == carmen_pkg::SigmoidInterp) begin : g_second_port
       carmen_bank #(
         .Width    (ActOutWidth),
         .Depth    (Entries),
@@ -207,8 +208,8 @@ module carmen_act import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   logic [ActOutWidth-1:0] h_magnitude;
   logic [HalfWidth-1:0]   h_full;  // one bit more: 2^F_h - h must be seen not to overflow
-  wide_t                  plan_v, interp_v;
-  narrowed_t              plan_h;
+  carmen_pkg::wide_t      plan_v, interp_v;
+  carmen_pkg::narrowed_t  plan_h;
 
   always_comb begin
     plan_v      = '0;
@@ -219,25 +220,25 @@ module carmen_act import carmen_pkg::*; #(
     if (valid_qb) begin
       // PLAN (Amin et al. 1997), exact at fraction ActInFrac + 5: 1 from 5 on; |u|/32 + 27/32
       // from 2.375; |u|/8 + 5/8 from 1; |u|/4 + 1/2 below.
-      if (wide_t'(magnitude_qb) >= (wide_t'(5) <<< ActInFrac)) begin
-        plan_v = wide_t'(32) <<< ActInFrac;
-      end else if (wide_t'(magnitude_qb) >= ((wide_t'(19) <<< ActInFrac) >>> 3)) begin
-        plan_v = wide_t'(magnitude_qb) + (wide_t'(27) <<< ActInFrac);
-      end else if (wide_t'(magnitude_qb) >= (wide_t'(1) <<< ActInFrac)) begin
-        plan_v = (wide_t'(magnitude_qb) <<< 2) + (wide_t'(20) <<< ActInFrac);
+      if (64'(magnitude_qb) >= (64'd5 << ActInFrac)) begin
+        plan_v = 64'sd32 <<< ActInFrac;
+      end else if (64'(magnitude_qb) >= ((64'd19 << ActInFrac) >> 3)) begin
+        plan_v = $signed(64'(magnitude_qb)) + (64'sd27 <<< ActInFrac);
+      end else if (64'(magnitude_qb) >= (64'd1 << ActInFrac)) begin
+        plan_v = ($signed(64'(magnitude_qb)) <<< 2) + (64'sd20 <<< ActInFrac);
       end else begin
-        plan_v = (wide_t'(magnitude_qb) <<< 3) + (wide_t'(16) <<< ActInFrac);
+        plan_v = ($signed(64'(magnitude_qb)) <<< 3) + (64'sd16 <<< ActInFrac);
       end
-      plan_h = narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0,
-                      quant_e'(ActOutQuant), overflow_e'(ActOutOverflow));
+      plan_h = carmen_pkg::narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0,
+                                  3'(ActOutQuant), 2'(ActOutOverflow));
       // t0 + ((t1 - t0) f + 2^(s-1)) >> s, AP_RND of the interpolated step
-      interp_v = wide_t'(t0_qb) +
-                 (((wide_t'(t1_qb) - wide_t'(t0_qb)) * wide_t'(frac_qb) +
-                   (Shift > 0 ? (wide_t'(1) <<< (Shift - 1)) : wide_t'(0))) >>> Shift);
+      interp_v = $signed(64'(t0_qb)) +
+                 ((($signed(64'(t1_qb)) - $signed(64'(t0_qb))) * $signed(64'(frac_qb)) +
+                   (Shift > 0 ? (64'sd1 <<< (Shift - 1)) : 64'sd0)) >>> Shift);
       unique case (Method)
-        SigmoidInterp: h_magnitude = ActOutWidth'(interp_v);
-        SigmoidPlan:   h_magnitude = ActOutWidth'(plan_h.raw);
-        default:       h_magnitude = t0_qb;
+        carmen_pkg::SigmoidInterp: h_magnitude = ActOutWidth'(interp_v);
+        carmen_pkg::SigmoidPlan:   h_magnitude = plan_h[ActOutWidth-1:0];
+        default:                   h_magnitude = t0_qb;
       endcase
       h_full = negative_qb ? (HalfWidth'(1) << ActOutFrac) - HalfWidth'(h_magnitude)
                            : HalfWidth'(h_magnitude);
@@ -247,8 +248,8 @@ module carmen_act import carmen_pkg::*; #(
   // Unused by design: the interpolation's and PLAN's bits above act_out, PLAN's overflow flag
   // (h = 1 saturating to the largest act_out is the contract, not an event worth counting).
   logic unused_bits;
-  assign unused_bits = ^{interp_v[WideWidth-1:ActOutWidth], plan_h.overflow,
-                         plan_h.raw[WideWidth-1:ActOutWidth]};
+  assign unused_bits = ^{interp_v[carmen_pkg::WideWidth-1:ActOutWidth],
+                         plan_h[carmen_pkg::WideWidth:ActOutWidth]};
 
   assign h_we_o   = valid_qb;
   assign h_addr_o = grp_qb;
@@ -259,12 +260,13 @@ module carmen_act import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
 `ifndef SYNTHESIS
   initial begin
-    if (Method != SigmoidTable && Method != SigmoidInterp && Method != SigmoidPlan)
-      $fatal(1, "carmen_act: SigmoidMethod %0d is not a carmen_pkg::sigmoid_e", SigmoidMethod);
-    if (Method != SigmoidPlan && BinShift < 0)
+    if (Method != carmen_pkg::SigmoidTable && Method != carmen_pkg::SigmoidInterp &&
+        Method != carmen_pkg::SigmoidPlan)
+      $fatal(1, "carmen_act: SigmoidMethod %0d is not a carmen_pkg::Sigmoid* code", SigmoidMethod);
+    if (Method != carmen_pkg::SigmoidPlan && BinShift < 0)
       $fatal(1, "carmen_act: act_in has %0d fraction bits, the table's step needs %0d", ActInFrac,
-             int'(SigmoidSizeLog2) - SigmoidRangeLog2);
-    if (Method == SigmoidPlan && ActInFrac < 3)
+             SizeLog2 - SigmoidRangeLog2);
+    if (Method == carmen_pkg::SigmoidPlan && ActInFrac < 3)
       $fatal(1, "carmen_act: PLAN needs act_in with >= 3 fraction bits (its breakpoint 2.375)");
     if (ActOutFrac < int'(ActOutWidth) - 1 || ActOutFrac > int'(ActOutWidth))
       $fatal(1, "carmen_act: act_out must be unsigned with at most 1 integer bit");

@@ -2,7 +2,7 @@
 // carmen_pkg::clog2(NumInputs) levels (0 for one input: a wire). Sums are modular in Width
 // bits; the accumulator proof bounds every partial sum, so they are exact. A tag (the output
 // index) travels with the sum.
-module carmen_adder_tree import carmen_pkg::*; #(
+module carmen_adder_tree #(
   /// summands (the lanes)
   parameter int unsigned NumInputs = 8,
   /// bits of each summand and of the sum
@@ -14,18 +14,19 @@ module carmen_adder_tree import carmen_pkg::*; #(
   input  logic                rst_ni,
   input  logic                valid_i,
   input  logic [TagWidth-1:0] tag_i,
-  input  logic [Width-1:0]    data_i [NumInputs],
+  /// summand n in bits [n Width +: Width]
+  input  logic [NumInputs*Width-1:0] data_i,
   /// clog2(NumInputs) cycles after the inputs
   output logic                valid_o,
   output logic [TagWidth-1:0] tag_o,
   output logic [Width-1:0]    sum_o
 );
 
-  localparam int unsigned Levels = clog2(NumInputs);
+  localparam int unsigned Levels = carmen_pkg::clog2(NumInputs);
 
   for (genvar j = 0; j <= Levels; j++) begin : g_level
-    localparam int unsigned Nodes = tree_nodes(NumInputs, j);
-    logic [Width-1:0]    node [Nodes];
+    localparam int unsigned Nodes = carmen_pkg::tree_nodes(NumInputs, j);
+    logic [Nodes*Width-1:0] node;  // node n in bits [n Width +: Width]
     logic                valid;
     logic [TagWidth-1:0] tag;
     if (j == 0) begin : g_inputs
@@ -33,7 +34,7 @@ module carmen_adder_tree import carmen_pkg::*; #(
       assign valid = valid_i;
       assign tag   = tag_i;
     end else begin : g_adders
-      localparam int unsigned Below = tree_nodes(NumInputs, j - 1);
+      localparam int unsigned Below = carmen_pkg::tree_nodes(NumInputs, j - 1);
       always_ff @(posedge clk_i or negedge rst_ni) begin
         if (!rst_ni) begin
           valid <= 1'b0;
@@ -50,13 +51,14 @@ module carmen_adder_tree import carmen_pkg::*; #(
         if (2 * n + 1 < Below) begin : g_pair
           always_ff @(posedge clk_i) begin
             if (g_level[j-1].valid) begin
-              node[n] <= g_level[j-1].node[2*n] + g_level[j-1].node[2*n+1];
+              node[n*Width+:Width] <= g_level[j-1].node[2*n*Width+:Width] +
+                                      g_level[j-1].node[(2*n+1)*Width+:Width];
             end
           end
         end else begin : g_single
           always_ff @(posedge clk_i) begin
             if (g_level[j-1].valid) begin
-              node[n] <= g_level[j-1].node[2*n];
+              node[n*Width+:Width] <= g_level[j-1].node[2*n*Width+:Width];
             end
           end
         end
@@ -66,7 +68,7 @@ module carmen_adder_tree import carmen_pkg::*; #(
 
   assign valid_o = g_level[Levels].valid;
   assign tag_o   = g_level[Levels].tag;
-  assign sum_o   = g_level[Levels].node[0];
+  assign sum_o   = g_level[Levels].node[Width-1:0];
 
   // ---------------------------------------------------------------------------------------------
   // Assertions
@@ -74,7 +76,8 @@ module carmen_adder_tree import carmen_pkg::*; #(
 `ifndef SYNTHESIS
   initial begin
     if (NumInputs < 1) $fatal(1, "carmen_adder_tree: NumInputs must be >= 1");
-    if (tree_nodes(NumInputs, Levels) != 1) $fatal(1, "carmen_adder_tree: tree does not close");
+    if (carmen_pkg::tree_nodes(NumInputs, Levels) != 1)
+      $fatal(1, "carmen_adder_tree: tree does not close");
   end
 `endif
 

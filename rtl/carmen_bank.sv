@@ -8,7 +8,7 @@ module carmen_bank #(
   /// words
   parameter int unsigned Depth     = 2,
   /// $readmemh image of Depth words
-  parameter string       ImageFile = "",
+  parameter              ImageFile = "",
   // Derived (not to be overridden)
   localparam int unsigned AddrWidth = carmen_pkg::index_width(Depth)
 ) (
@@ -26,9 +26,11 @@ module carmen_bank #(
   logic [Width-1:0] mem [Depth];
 
   initial begin
+`ifndef SYNTHESIS
     if (ImageFile == "") begin
       $fatal(1, "carmen_bank: no image file");
     end
+`endif
     $readmemh(ImageFile, mem);
   end
 

@@ -10,12 +10,12 @@
 // into a NumOutputs-deep output FIFO. Cycle behaviour (hls/include/carmen_hls/latency.h):
 //   with a slope accepted every cycle from cycle 0 and the output never stalled, layer-1 steps
 //   issue from cycle 1, frames start every II = G (NumInputs + NumOutputs) + B cycles, and the
-//   last Zernike is valid at cycle II + MacDepth + clog2(NumLanes) + OutDepth.
+//   last Zernike is valid at cycle II + MacDepth + clog2(NumLanes) + OutDepth (carmen_pkg).
 //
 // Formats are ap_fixed raw words (value = raw * 2^-Frac); every *Frac may be negative. The
 // weight banks follow `carmen quantize --lanes NumLanes` (quant::weight_banks, input_banks).
 // Nothing numeric is built in: the testbench passes every format from the quantiser's manifest.
-module carmen_core import carmen_pkg::*; #(
+module carmen_core #(
   /// MAC lanes, shared by both layers
   parameter int unsigned NumLanes         = 8,
   /// network shape
@@ -35,7 +35,7 @@ module carmen_core import carmen_pkg::*; #(
   parameter int unsigned Acc1Width        = 27,
   parameter int          Acc1Frac         = 15,
   parameter int unsigned Acc1Drop         = 0,
-  /// act_in, the sigmoid's input; Quant / Overflow: carmen_pkg::quant_e / overflow_e codes
+  /// act_in, the sigmoid's input; Quant / Overflow: carmen_pkg::Quant* / Ovf* codes
   parameter int unsigned ActInWidth       = 11,
   parameter int          ActInFrac        = 7,
   parameter bit          ActInSigned      = 1'b1,
@@ -62,20 +62,22 @@ module carmen_core import carmen_pkg::*; #(
   parameter bit          OutSigned        = 1'b1,
   parameter int unsigned OutQuant         = 6,
   parameter int unsigned OutOverflow      = 1,
-  /// a carmen_pkg::sigmoid_e code; table of 2^SigmoidSizeLog2 bins over [0, 2^SigmoidRangeLog2)
+  /// a carmen_pkg::Sigmoid* code; table of 2^SigmoidSizeLog2 bins over [0, 2^SigmoidRangeLog2)
   parameter int unsigned SigmoidMethod    = 0,
   parameter int unsigned SigmoidSizeLog2  = 8,
   parameter int          SigmoidRangeLog2 = 3,
   /// $readmemh images of `carmen quantize`: lane l's banks are <prefix><l>.mem
-  parameter string       W1ImagePrefix    = "w1_lane",
-  parameter string       W2ImagePrefix    = "w2_lane",
-  parameter string       B1Image          = "b1.mem",
-  parameter string       B2Image          = "b2.mem",
-  parameter string       SigmoidImage     = "sigmoid.mem",
+  /// (strings of at most carmen_pkg::NameChars characters)
+  parameter              W1ImagePrefix    = "w1_lane",
+  parameter              W2ImagePrefix    = "w2_lane",
+  parameter              B1Image          = "b1.mem",
+  parameter              B2Image          = "b2.mem",
+  parameter              SigmoidImage     = "sigmoid.mem",
   // Derived (not to be overridden)
   /// the weight-load port's word: the widest image word
   localparam int unsigned LoadWidth       =
-      max2(max2(W1Width, W2Width), max2(max2(B1Width, B2Width), ActOutWidth))
+      carmen_pkg::max2(carmen_pkg::max2(W1Width, W2Width),
+                       carmen_pkg::max2(carmen_pkg::max2(B1Width, B2Width), ActOutWidth))
 ) (
   input  logic                clk_i,
   /// asynchronous, active low
@@ -118,28 +120,32 @@ module carmen_core import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   // Derived sizes
   // ---------------------------------------------------------------------------------------------
-  localparam int unsigned NumGroups    = ceil_div(NumHidden, NumLanes);
+  localparam int unsigned NumGroups    = carmen_pkg::ceil_div(NumHidden, NumLanes);
   localparam int unsigned BubbleCycles =
-      MacDepth + ActDepth > NumGroups ? MacDepth + ActDepth - NumGroups : 0;
-  localparam int unsigned GroupWidth   = index_width(NumGroups);
-  localparam int unsigned InIdxWidth   = index_width(NumInputs);
-  localparam int unsigned OutIdxWidth  = index_width(NumOutputs);
-  localparam int unsigned LaneIdxWidth = index_width(NumLanes);
-  localparam int unsigned W1AddrWidth  = index_width(NumGroups * NumInputs);
-  localparam int unsigned W2AddrWidth  = index_width(NumGroups * NumOutputs);
-  localparam int unsigned SlopeAddrWidth = index_width(2 * NumInputs);
-  localparam int unsigned FillWidth    = clog2(NumInputs + 1);
-  localparam int unsigned BubbleWidth  = index_width(BubbleCycles + 1);
-  localparam int unsigned CreditWidth  = clog2(NumOutputs + 1);
-  localparam int unsigned B1AddrWidth  = index_width(NumHidden);
-  localparam int unsigned ChainAddrWidth = index_width(NumGroups * NumLanes);
-  localparam int unsigned Entries      = sigmoid_entries(SigmoidMethod, SigmoidSizeLog2);
-  localparam bit          HasTable     = SigmoidMethod != 32'(SigmoidPlan);
-  localparam int unsigned LoadAddrWidth = index_width(max2(
-      max2(NumGroups * NumInputs, NumGroups * NumOutputs), max2(NumHidden, Entries)));
+      carmen_pkg::MacDepth + carmen_pkg::ActDepth > NumGroups ?
+      carmen_pkg::MacDepth + carmen_pkg::ActDepth - NumGroups : 0;
+  localparam int unsigned GroupWidth   = carmen_pkg::index_width(NumGroups);
+  localparam int unsigned InIdxWidth   = carmen_pkg::index_width(NumInputs);
+  localparam int unsigned OutIdxWidth  = carmen_pkg::index_width(NumOutputs);
+  localparam int unsigned LaneIdxWidth = carmen_pkg::index_width(NumLanes);
+  localparam int unsigned W1AddrWidth  = carmen_pkg::index_width(NumGroups * NumInputs);
+  localparam int unsigned W2AddrWidth  = carmen_pkg::index_width(NumGroups * NumOutputs);
+  localparam int unsigned SlopeAddrWidth = carmen_pkg::index_width(2 * NumInputs);
+  localparam int unsigned FillWidth    = carmen_pkg::clog2(NumInputs + 1);
+  localparam int unsigned BubbleWidth  = carmen_pkg::index_width(BubbleCycles + 1);
+  localparam int unsigned CreditWidth  = carmen_pkg::clog2(NumOutputs + 1);
+  localparam int unsigned B1AddrWidth  = carmen_pkg::index_width(NumHidden);
+  localparam int unsigned ChainAddrWidth = carmen_pkg::index_width(NumGroups * NumLanes);
+  localparam int unsigned Entries      =
+      carmen_pkg::sigmoid_entries(SigmoidMethod, SigmoidSizeLog2);
+  localparam bit          HasTable     = SigmoidMethod != carmen_pkg::SigmoidPlan;
+  localparam int unsigned LoadAddrWidth = carmen_pkg::index_width(carmen_pkg::max2(
+      carmen_pkg::max2(NumGroups * NumInputs, NumGroups * NumOutputs),
+      carmen_pkg::max2(NumHidden, Entries)));
   /// cycles without a step after which nothing is in flight
-  localparam int unsigned DrainCycles  = MacDepth + ActDepth + clog2(NumLanes) + OutDepth;
-  localparam int unsigned QuietWidth   = index_width(DrainCycles + 1);
+  localparam int unsigned DrainCycles  = carmen_pkg::MacDepth + carmen_pkg::ActDepth +
+                                         carmen_pkg::clog2(NumLanes) + carmen_pkg::OutDepth;
+  localparam int unsigned QuietWidth   = carmen_pkg::index_width(DrainCycles + 1);
 
   typedef enum logic {
     PhaseLayer1 = 1'b0,
@@ -179,33 +185,35 @@ module carmen_core import carmen_pkg::*; #(
   assign accept    = s_valid_i && s_ready_o;
 
   always_comb begin
-    fill_d   = fill_q;
-    wr_buf_d = wr_buf_q;
-    if (release_buf) begin
-      fill_d[rd_buf_q] = '0;
-    end
-    if (accept) begin
-      fill_d[wr_buf_q] = fill_q[wr_buf_q] + 1'b1;
-      if (32'(fill_q[wr_buf_q]) == NumInputs - 1) begin
-        wr_buf_d = ~wr_buf_q;
+    // Each buffer by a constant index (Yosys 0.23 writes no array element by a variable one).
+    for (int b = 0; b < 2; b++) begin
+      fill_d[b] = fill_q[b];
+      if (release_buf && rd_buf_q == 1'(b)) begin
+        fill_d[b] = '0;
+      end
+      if (accept && wr_buf_q == 1'(b)) begin
+        fill_d[b] = fill_q[b] + 1'b1;
       end
     end
+    wr_buf_d = accept && 32'(fill_q[wr_buf_q]) == NumInputs - 1 ? ~wr_buf_q : wr_buf_q;
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      fill_q   <= '{default: '0};
-      wr_buf_q <= 1'b0;
+      fill_q[0] <= '0;
+      fill_q[1] <= '0;
+      wr_buf_q  <= 1'b0;
     end else begin
-      fill_q   <= fill_d;
-      wr_buf_q <= wr_buf_d;
+      fill_q[0] <= fill_d[0];
+      fill_q[1] <= fill_d[1];
+      wr_buf_q  <= wr_buf_d;
     end
   end
 
   function automatic logic [SlopeAddrWidth-1:0] slope_addr(logic buffer,
                                                            logic [FillWidth-1:0] index);
-    return buffer ? SlopeAddrWidth'(NumInputs) + SlopeAddrWidth'(index)
-                  : SlopeAddrWidth'(index);
+    slope_addr = buffer ? SlopeAddrWidth'(NumInputs) + SlopeAddrWidth'(index)
+                        : SlopeAddrWidth'(index);
   endfunction
 
   always_ff @(posedge clk_i) begin
@@ -425,13 +433,15 @@ module carmen_core import carmen_pkg::*; #(
   // ---------------------------------------------------------------------------------------------
   // Lanes
   // ---------------------------------------------------------------------------------------------
-  logic [Acc2Width-1:0] partial [NumLanes];
+  logic [NumLanes*Acc2Width-1:0] partial;  // lane l's in bits [l Acc2Width +: Acc2Width]
   logic [NumLanes-1:0]  lane_sat;
   logic [NumLanes-1:0]  w1_we, w2_we;
 
   for (genvar l = 0; l < NumLanes; l++) begin : g_lane
-    localparam string W1Image = $sformatf("%s%0d.mem", W1ImagePrefix, l);
-    localparam string W2Image = $sformatf("%s%0d.mem", W2ImagePrefix, l);
+    localparam logic [8*carmen_pkg::NameChars-1:0] W1Image =
+        carmen_pkg::image_name((8 * carmen_pkg::PrefixChars)'(W1ImagePrefix), l);
+    localparam logic [8*carmen_pkg::NameChars-1:0] W2Image =
+        carmen_pkg::image_name((8 * carmen_pkg::PrefixChars)'(W2ImagePrefix), l);
     carmen_lane #(
       .NumInputs       (NumInputs),
       .NumOutputs      (NumOutputs),
@@ -484,7 +494,7 @@ module carmen_core import carmen_pkg::*; #(
       .bias_i       (chain_q[l]),
       .act_valid_i  (step_q3.valid && !step_q3.layer2 && step_q3.last),
       .act_grp_i    (step_q3.grp),
-      .acc2_o       (partial[l]),
+      .acc2_o       (partial[l*Acc2Width+:Acc2Width]),
       .act_sat_o    (lane_sat[l])
     );
   end : g_lane
@@ -524,7 +534,7 @@ module carmen_core import carmen_pkg::*; #(
 
   logic                 o1_valid_q, o1_last_q;
   logic [Acc2Width-1:0] o1_sum_q;
-  narrowed_t            z;
+  carmen_pkg::narrowed_t z;
   logic                 fifo_push;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -545,8 +555,8 @@ module carmen_core import carmen_pkg::*; #(
   always_comb begin
     z = '0;
     if (o1_valid_q) begin  // only for a valid sum: the simulation does not narrow every cycle
-      z = narrow(wide_t'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
-                 quant_e'(OutQuant), overflow_e'(OutOverflow));
+      z = carmen_pkg::narrow(64'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
+                             3'(OutQuant), 2'(OutOverflow));
     end
   end
   assign fifo_push = o1_valid_q;
@@ -561,7 +571,7 @@ module carmen_core import carmen_pkg::*; #(
     .clk_i,
     .rst_ni,
     .push_i  (fifo_push),
-    .wdata_i ({o1_last_q, z.raw[OutWidth-1:0]}),
+    .wdata_i ({o1_last_q, z[OutWidth-1:0]}),
     .rvalid_o(m_valid_o),
     .rready_i(m_ready_i),
     .rdata_o (fifo_rdata),
@@ -591,11 +601,11 @@ module carmen_core import carmen_pkg::*; #(
 
   function automatic int unsigned segment_depth(segment_e seg);
     unique case (seg)
-      SegW1:      return NumGroups * NumInputs;
-      SegB1:      return NumHidden;
-      SegSigmoid: return Entries;
-      SegW2:      return NumGroups * NumOutputs;
-      default:    return NumOutputs;  // SegB2
+      SegW1:      segment_depth = NumGroups * NumInputs;
+      SegB1:      segment_depth = NumHidden;
+      SegSigmoid: segment_depth = Entries;
+      SegW2:      segment_depth = NumGroups * NumOutputs;
+      default:    segment_depth = NumOutputs;  // SegB2
     endcase
   endfunction
 
@@ -678,7 +688,7 @@ module carmen_core import carmen_pkg::*; #(
     end else begin
       load_err_q  <= load_err_q || (load_accept && w_last_i != final_word);
       act_sat_q   <= act_sat_q || (|lane_sat);
-      out_sat_q   <= out_sat_q || (o1_valid_q && z.overflow);
+      out_sat_q   <= out_sat_q || (o1_valid_q && z[carmen_pkg::Overflowed]);
       frame_err_q <= frame_err_q ||
                      (accept && (s_last_i != (32'(fill_q[wr_buf_q]) == NumInputs - 1)));
     end
@@ -695,12 +705,13 @@ module carmen_core import carmen_pkg::*; #(
   // Unused by design: the 64-bit narrowing result's bits above the output word, and the stage-3
   // `first` flag (only stages 1-2 need it).
   logic unused_bits;
-  assign unused_bits = ^{z.raw[WideWidth-1:OutWidth], step_q3.first};
+  assign unused_bits = ^{z[carmen_pkg::WideWidth-1:OutWidth], step_q3.first};
 
 `ifndef SYNTHESIS
   initial begin
     // The output stage is OutDepth = 2 registers deep by construction: o1_sum_q, the FIFO.
-    if (OutDepth != 2) $fatal(1, "carmen_core: carmen_pkg::OutDepth must match the output stage");
+    if (carmen_pkg::OutDepth != 2)
+      $fatal(1, "carmen_core: carmen_pkg::OutDepth must match the output stage");
     if (NumLanes < 1 || NumLanes > NumHidden)
       $fatal(1, "carmen_core: NumLanes %0d must be in [1, NumHidden = %0d]", NumLanes, NumHidden);
     if (NumInputs < 1 || NumOutputs < 1 || NumLanes > NumInputs)

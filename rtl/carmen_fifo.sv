@@ -34,7 +34,7 @@ module carmen_fifo #(
   assign count_o  = count_q;
 
   function automatic logic [PtrWidth-1:0] next_ptr(logic [PtrWidth-1:0] p);
-    return 32'(p) == Depth - 1 ? '0 : p + 1'b1;
+    next_ptr = 32'(p) == Depth - 1 ? '0 : p + 1'b1;
   endfunction
 
   always_comb begin

@@ -8,7 +8,7 @@
 //   c + 2  product registered
 //   c + 3  accumulated: acc1 = first ? b1 + t : acc1 + t, or p = first ? t : p + t, where
 //          t = product >>> drop (AP_TRN of the product to the accumulator's fraction)
-module carmen_lane import carmen_pkg::*; #(
+module carmen_lane #(
   parameter int unsigned NumInputs      = 216,
   parameter int unsigned NumOutputs     = 27,
   /// G: this lane's layer-1 neurons and layer-2 inputs
@@ -36,16 +36,16 @@ module carmen_lane import carmen_pkg::*; #(
   parameter int unsigned SigmoidSizeLog2  = 8,
   parameter int          SigmoidRangeLog2 = 3,
   /// images: this lane's banks and the sigmoid table
-  parameter string       W1Image        = "",
-  parameter string       W2Image        = "",
-  parameter string       SigmoidImage   = "",
+  parameter              W1Image        = "",
+  parameter              W2Image        = "",
+  parameter              SigmoidImage   = "",
   /// the weight-load port's word and address widths (the core's)
   parameter int unsigned LoadWidth      = 28,
   parameter int unsigned LoadAddrWidth  = 13,
   // Derived (not to be overridden)
-  localparam int unsigned GroupWidth    = index_width(NumGroups),
-  localparam int unsigned W1AddrWidth   = index_width(NumGroups * NumInputs),
-  localparam int unsigned W2AddrWidth   = index_width(NumGroups * NumOutputs)
+  localparam int unsigned GroupWidth    = carmen_pkg::index_width(NumGroups),
+  localparam int unsigned W1AddrWidth   = carmen_pkg::index_width(NumGroups * NumInputs),
+  localparam int unsigned W2AddrWidth   = carmen_pkg::index_width(NumGroups * NumOutputs)
 ) (
   input  logic                   clk_i,
   input  logic                   rst_ni,
@@ -86,11 +86,11 @@ module carmen_lane import carmen_pkg::*; #(
   output logic                   act_sat_o
 );
 
-  localparam int unsigned MulAWidth = max2(W1Width, W2Width);
-  localparam int unsigned MulBWidth = max2(InWidth, ActOutWidth + 1);
+  localparam int unsigned MulAWidth = carmen_pkg::max2(W1Width, W2Width);
+  localparam int unsigned MulBWidth = carmen_pkg::max2(InWidth, ActOutWidth + 1);
   localparam int unsigned ProdWidth = MulAWidth + MulBWidth;
   localparam int unsigned TableAddrWidth =
-      index_width(sigmoid_entries(SigmoidMethod, SigmoidSizeLog2));
+      carmen_pkg::index_width(carmen_pkg::sigmoid_entries(SigmoidMethod, SigmoidSizeLog2));
 
   // ---------------------------------------------------------------------------------------------
   // Stage 1: weight banks, h_l

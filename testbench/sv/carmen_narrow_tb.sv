@@ -1,6 +1,6 @@
 // carmen_narrow_tb: carmen_pkg::narrow with every argument a port, so that one model checks the
 // package's ap_fixed narrowing for every format and mode against quant::convert.
-module carmen_narrow_tb import carmen_pkg::*; (
+module carmen_narrow_tb (
   /// raw value (|v| < 2^62)
   input  logic [63:0] v_i,
   /// its fraction bits (two's complement)
@@ -16,14 +16,14 @@ module carmen_narrow_tb import carmen_pkg::*; (
   output logic        overflow_o
 );
 
-  narrowed_t r;
+  carmen_pkg::narrowed_t r;
 
   always_comb begin
-    r = narrow(signed'(v_i), int'(signed'(from_frac_i)), 32'(width_i), int'(signed'(to_frac_i)),
-               is_signed_i, quant_e'(quant_i), overflow_e'(overflow_i));
+    r = carmen_pkg::narrow(signed'(v_i), 32'(signed'(from_frac_i)), 32'(width_i),
+                           32'(signed'(to_frac_i)), is_signed_i, quant_i, overflow_i);
   end
 
-  assign raw_o      = r.raw;
-  assign overflow_o = r.overflow;
+  assign raw_o      = r[carmen_pkg::WideWidth-1:0];
+  assign overflow_o = r[carmen_pkg::Overflowed];
 
 endmodule
