@@ -67,6 +67,10 @@ module carmen_core #(
   parameter int unsigned SigmoidSizeLog2  = 8,
   parameter int          SigmoidRangeLog2 = 3,
   /// $readmemh images of `carmen quantize`: lane l's banks are <prefix><l>.mem
+  /// a carmen_pkg::WeightRam* code: where each lane keeps its weights. WeightRamBanks: two
+  /// block RAMs per lane, initialised from the images below (and rewritable by the load port);
+  /// WeightRamIce40Spram: one SB_SPRAM256KA per lane, which only the load port fills.
+  parameter int unsigned WeightRam        = 0,
   /// (strings of at most carmen_pkg::NameChars characters)
   parameter              W1ImagePrefix    = "w1_lane",
   parameter              W2ImagePrefix    = "w2_lane",
@@ -469,6 +473,7 @@ module carmen_core #(
       .W1Image         (W1Image),
       .W2Image         (W2Image),
       .SigmoidImage    (SigmoidImage),
+      .WeightRam       (WeightRam),
       .LoadWidth       (LoadWidth),
       .LoadAddrWidth   (LoadAddrWidth)
     ) u_lane (
@@ -728,6 +733,12 @@ module carmen_core #(
       $fatal(1, "carmen_core: widths must be in [1, 62]");
     if (Acc2Frac - OutFrac > 62)
       $fatal(1, "carmen_core: output narrowing drops more than 62 bits");
+    if (WeightRam != carmen_pkg::WeightRamBanks && WeightRam != carmen_pkg::WeightRamIce40Spram)
+      $fatal(1, "carmen_core: WeightRam %0d is not a carmen_pkg::WeightRam* code", WeightRam);
+    if ($bits(W1ImagePrefix) > 8 * carmen_pkg::PrefixChars ||
+        $bits(W2ImagePrefix) > 8 * carmen_pkg::PrefixChars)
+      $fatal(1, "carmen_core: image prefixes are limited to %0d characters",
+             carmen_pkg::PrefixChars);
   end
 
   // AXI4-Stream rules for the sender: once valid, hold valid and the payload until accepted.

@@ -1,5 +1,6 @@
 // carmen_lane: one MAC lane, shared by both layers (docs/datapath.md, "Micro-architecture").
-// Its weight banks (layer 1 by output neuron, layer 2 by input), one multiplier, the layer-1
+// Its weight banks (layer 1 by output neuron, layer 2 by input; two block RAMs initialised from
+// their images, or both in one iCE40 SPRAM filled by the load port), one multiplier, the layer-1
 // accumulator with its activation unit writing h_l, and the layer-2 partial sum. The core's
 // sequencer issues one step per cycle to every lane; a step issued at cycle c has its product
 // in the accumulator at c + carmen_pkg::MacDepth:
@@ -39,6 +40,8 @@ module carmen_lane #(
   parameter              W1Image        = "",
   parameter              W2Image        = "",
   parameter              SigmoidImage   = "",
+  /// a carmen_pkg::WeightRam* code: two image-initialised banks, or one iCE40 SPRAM
+  parameter int unsigned WeightRam      = 0,
   /// the weight-load port's word and address widths (the core's)
   parameter int unsigned LoadWidth      = 28,
   parameter int unsigned LoadAddrWidth  = 13,
@@ -103,33 +106,70 @@ module carmen_lane #(
   logic [GroupWidth-1:0]  h_waddr;
   logic [ActOutWidth-1:0] h_wdata;
 
-  carmen_bank #(
-    .Width    (W1Width),
-    .Depth    (NumGroups * NumInputs),
-    .ImageFile(W1Image)
-  ) u_w1_bank (
-    .clk_i,
-    .req_i  (rd1_i),
-    .addr_i (w1_addr_i),
-    .data_o (w1_q1),
-    .we_i   (w1_we_i),
-    .waddr_i(W1AddrWidth'(load_addr_i)),
-    .wdata_i(load_data_i[W1Width-1:0])
-  );
+  if (WeightRam == carmen_pkg::WeightRamIce40Spram) begin : g_spram
+    // W1 bank word a at a, W2 bank word a at G n_in + a; both read into one word, which the
+    // multiplier takes as W1 or W2 by the step's layer. The load port writes only while no step
+    // reads.
+    localparam int unsigned W1Words   = NumGroups * NumInputs;
+    localparam int unsigned Words     = NumGroups * (NumInputs + NumOutputs);
+    localparam int unsigned RamWidth  = carmen_pkg::max2(W1Width, W2Width);
+    localparam int unsigned AddrWidth = carmen_pkg::index_width(Words);
+    logic [AddrWidth-1:0] addr;
+    logic [RamWidth-1:0]  wdata, rdata;
+    always_comb begin
+      if (w1_we_i || w2_we_i) begin
+        addr = w2_we_i ? AddrWidth'(W1Words) + AddrWidth'(load_addr_i) : AddrWidth'(load_addr_i);
+      end else begin
+        addr = rd2_i ? AddrWidth'(W1Words) + AddrWidth'(w2_addr_i) : AddrWidth'(w1_addr_i);
+      end
+      wdata = w2_we_i ? RamWidth'(load_data_i[W2Width-1:0]) : RamWidth'(load_data_i[W1Width-1:0]);
+    end
+    carmen_spram #(
+      .Width(RamWidth),
+      .Depth(Words)
+    ) u_weights (
+      .clk_i,
+      .req_i  (rd1_i || rd2_i),
+      .we_i   (w1_we_i || w2_we_i),
+      .addr_i (addr),
+      .wdata_i(wdata),
+      .data_o (rdata)
+    );
+    assign w1_q1 = rdata[W1Width-1:0];
+    assign w2_q1 = rdata[W2Width-1:0];
+    // The image names are the block-RAM banks' (SPRAM has none); the word's high bits are the
+    // other layer's when the widths differ.
+    logic unused_spram;
+    assign unused_spram = ^{W1Image, W2Image, rdata};
+  end else begin : g_banks
+    carmen_bank #(
+      .Width    (W1Width),
+      .Depth    (NumGroups * NumInputs),
+      .ImageFile(W1Image)
+    ) u_w1_bank (
+      .clk_i,
+      .req_i  (rd1_i),
+      .addr_i (w1_addr_i),
+      .data_o (w1_q1),
+      .we_i   (w1_we_i),
+      .waddr_i(W1AddrWidth'(load_addr_i)),
+      .wdata_i(load_data_i[W1Width-1:0])
+    );
 
-  carmen_bank #(
-    .Width    (W2Width),
-    .Depth    (NumGroups * NumOutputs),
-    .ImageFile(W2Image)
-  ) u_w2_bank (
-    .clk_i,
-    .req_i  (rd2_i),
-    .addr_i (w2_addr_i),
-    .data_o (w2_q1),
-    .we_i   (w2_we_i),
-    .waddr_i(W2AddrWidth'(load_addr_i)),
-    .wdata_i(load_data_i[W2Width-1:0])
-  );
+    carmen_bank #(
+      .Width    (W2Width),
+      .Depth    (NumGroups * NumOutputs),
+      .ImageFile(W2Image)
+    ) u_w2_bank (
+      .clk_i,
+      .req_i  (rd2_i),
+      .addr_i (w2_addr_i),
+      .data_o (w2_q1),
+      .we_i   (w2_we_i),
+      .waddr_i(W2AddrWidth'(load_addr_i)),
+      .wdata_i(load_data_i[W2Width-1:0])
+    );
+  end
 
   // h_l: written by the activation unit, read by layer-2 steps (no reset: every word is written
   // by a frame's layer 1 before its layer 2 reads it, which the assertions below check).

@@ -15,15 +15,16 @@ if(NOT verilator_FOUND)
   return()
 endif()
 
+# The RTL's sources in compilation order: rtl/files.f (also read by Verilator -F and by the
+# synthesis scripts), then the simulation model of the iCE40 SPRAM primitive.
 set(CARMEN_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
-set(CARMEN_RTL_SOURCES
-  ${CARMEN_RTL_DIR}/carmen_pkg.sv
-  ${CARMEN_RTL_DIR}/carmen_bank.sv
-  ${CARMEN_RTL_DIR}/carmen_fifo.sv
-  ${CARMEN_RTL_DIR}/carmen_act.sv
-  ${CARMEN_RTL_DIR}/carmen_lane.sv
-  ${CARMEN_RTL_DIR}/carmen_adder_tree.sv
-  ${CARMEN_RTL_DIR}/carmen_core.sv)
+file(STRINGS ${CARMEN_RTL_DIR}/files.f _rtl_files REGEX "^[^#]")
+set(CARMEN_RTL_SOURCES "")
+foreach(_f IN LISTS _rtl_files)
+  list(APPEND CARMEN_RTL_SOURCES ${CARMEN_RTL_DIR}/${_f})
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CARMEN_RTL_DIR}/files.f)
+list(APPEND CARMEN_RTL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sv/SB_SPRAM256KA.sv)
 
 # Verilated code is built optimised whatever the build type (the benches simulate ~10^9
 # lane-cycles); assertions on, FST tracing compiled in (written only when CARMEN_FST=1).
@@ -62,16 +63,27 @@ set(CARMEN_RTL_CONFIG_INCLUDES "")
 set(CARMEN_RTL_CONFIG_STRUCTS "")
 set(CARMEN_RTL_CONFIG_LIST "")
 
-# carmen_rtl_config(<name> <precision file> <lanes> <frames of the random-stall bench>):
-# quantise, derive the parameters, verilate.
+# carmen_rtl_config(<name> <precision file> <lanes> <frames of the random-stall bench>
+#                   <weight RAM: banks | spram>): quantise, derive the parameters, verilate.
+# With spram the lanes keep their weights in iCE40 SPRAM (carmen_spram), which no image
+# initialises: the bench loads them through the weight-load port after every power-up.
 set(CARMEN_RTL_ONLY "" CACHE STRING
   "Verilate only these RTL bench configurations (a list of names; empty: all)")
-macro(carmen_rtl_config name precision lanes stall_frames)
+macro(carmen_rtl_config name precision lanes stall_frames weight_ram)
   if(CARMEN_RTL_ONLY STREQUAL "" OR "${name}" IN_LIST CARMEN_RTL_ONLY)
-    carmen_rtl_config_add(${name} ${precision} ${lanes} ${stall_frames})
+    carmen_rtl_config_add(${name} ${precision} ${lanes} ${stall_frames} ${weight_ram})
   endif()
 endmacro()
-macro(carmen_rtl_config_add name precision lanes stall_frames)
+macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
+  if("${weight_ram}" STREQUAL "banks")
+    set(_ram_code 0)
+    set(_by_port false)
+  elseif("${weight_ram}" STREQUAL "spram")
+    set(_ram_code 1)
+    set(_by_port true)
+  else()
+    message(FATAL_ERROR "carmen_rtl_config(${name}): weight RAM '${weight_ram}' is not banks or spram")
+  endif()
   set(_dir ${CARMEN_RTL_NETS}/${name})
   set(_vc ${CARMEN_RTL_NETS}/${name}.vc)
   # The network and its variant for the weight-load bench (same formats, other weights).
@@ -95,7 +107,7 @@ macro(carmen_rtl_config_add name precision lanes stall_frames)
     SOURCES ${CARMEN_RTL_SOURCES}
     TOP_MODULE carmen_core
     PREFIX Vcarmen_${name}
-    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${_vc}
+    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${_vc} -GWeightRam=${_ram_code}
     OPT_FAST ${CARMEN_VERILATED_OPT}
     OPT_SLOW -O1
     OPT_GLOBAL -O2)
@@ -109,23 +121,29 @@ macro(carmen_rtl_config_add name precision lanes stall_frames)
     "  static constexpr const char* kAltDir = \"${_dir}_alt\";\n"
     "  static constexpr int kLanes = ${lanes};\n"
     "  static constexpr long kStallFrames = ${stall_frames};\n"
+    "  /// weights only through the load port (SPRAM: no image initialises it)\n"
+    "  static constexpr bool kWeightsByPort = ${_by_port};\n"
     "};\n")
   list(APPEND CARMEN_RTL_CONFIG_LIST Config_${_id})
   # Lint: the core with exactly these parameters, -Wall clean.
   add_test(NAME rtl_lint_${name}
-    COMMAND verilator --lint-only -Wall -f ${_vc} --top-module carmen_core ${CARMEN_RTL_SOURCES})
+    COMMAND verilator --lint-only -Wall -f ${_vc} -GWeightRam=${_ram_code} --top-module carmen_core
+            ${CARMEN_RTL_SOURCES})
   set_tests_properties(rtl_lint_${name} PROPERTIES LABELS lint)
 endmacro()
 
-# Two lane counts of the shipped precision, the 16-bit exact one, and two that exercise the
-# other sigmoids, narrowing modes, a layer-2 bubble (54 lanes: G = 4 < MacDepth + ActDepth) and
-# padding neurons (20 lanes: 220 = 216 + 4). The bit-exact bench runs 10,000 frames on each; the
-# random-stall bench 10,000 on the first two, fewer on the rest to keep the run short.
-carmen_rtl_config(default_l8 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 8 10000)
-carmen_rtl_config(p16_l12 ${CMAKE_CURRENT_SOURCE_DIR}/configs/precision16.yaml 12 10000)
-carmen_rtl_config(default_l27 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 27 2000)
-carmen_rtl_config(interp_l54 ${CMAKE_CURRENT_SOURCE_DIR}/configs/interp_modes.yaml 54 2000)
-carmen_rtl_config(plan_l20 ${CMAKE_CURRENT_SOURCE_DIR}/configs/plan_modes.yaml 20 2000)
+# Two lane counts of the shipped precision, the 16-bit exact one, two that exercise the other
+# sigmoids, narrowing modes, a layer-2 bubble (54 lanes: G = 4 < MacDepth + ActDepth) and
+# padding neurons (20 lanes: 220 = 216 + 4), and the iCE40 UP5K build (4 lanes, weights in
+# SPRAM; scripts/hardware_report.sh synthesises it). The bit-exact bench runs 10,000 frames on
+# each; the random-stall bench 10,000 on the first two, fewer on the rest to keep the run short.
+set(_default ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml)
+carmen_rtl_config(default_l8 ${_default} 8 10000 banks)
+carmen_rtl_config(p16_l12 ${CMAKE_CURRENT_SOURCE_DIR}/configs/precision16.yaml 12 10000 banks)
+carmen_rtl_config(default_l27 ${_default} 27 2000 banks)
+carmen_rtl_config(interp_l54 ${CMAKE_CURRENT_SOURCE_DIR}/configs/interp_modes.yaml 54 2000 banks)
+carmen_rtl_config(plan_l20 ${CMAKE_CURRENT_SOURCE_DIR}/configs/plan_modes.yaml 20 2000 banks)
+carmen_rtl_config(up5k_l4 ${_default} 4 2000 spram)
 
 set_target_properties(carmen_rtl_models PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   $<TARGET_PROPERTY:carmen_rtl_models,INTERFACE_INCLUDE_DIRECTORIES>)
@@ -160,5 +178,5 @@ target_link_libraries(test_rtl_narrow PRIVATE carmen_rtl_narrow_model carmen::qu
 gtest_discover_tests(test_rtl_narrow DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 
 add_test(NAME rtl_lint_defaults
-  COMMAND verilator --lint-only -Wall --top-module carmen_core ${CARMEN_RTL_SOURCES})
+  COMMAND verilator --lint-only -Wall -F ${CARMEN_RTL_DIR}/files.f --top-module carmen_core)
 set_tests_properties(rtl_lint_defaults PROPERTIES LABELS lint)

@@ -35,10 +35,23 @@ class Core : public CoreBench<Config> {
     return f * interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
            (m + 1) * carmen_hls::groups(s) + d.mac + carmen_hls::reduce_depth(s) + d.out;
   }
+  /// Reset, and ready for slopes: on a configuration whose weights only the load port writes
+  /// (SPRAM), the network's images are loaded first, once per model (a reset keeps RAM).
   void start() {
     this->reset();
     ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after reset";
+    if (Config::kWeightsByPort && !loaded_) {
+      const std::vector<std::uint64_t> words = this->load_words(Config::kDir, Config::kLanes);
+      ASSERT_FALSE(words.empty());
+      const LoadResult l = this->load(words, 2 * static_cast<long long>(words.size()) + 100);
+      ASSERT_FALSE(l.load_err);
+      loaded_ = true;
+      ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after the load";
+    }
   }
+
+ private:
+  bool loaded_ = false;
 };
 
 TYPED_TEST_SUITE(Core, Configs, ConfigNames);
