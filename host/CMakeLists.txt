@@ -27,7 +27,7 @@ target_include_directories(carmen_host
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(carmen_host
   PUBLIC carmen::sim carmen::recon carmen::quant nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
+  PRIVATE carmen::hls yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
 # The revision the build was configured from (what generated artefacts record).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE CARMEN_SOURCE_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE

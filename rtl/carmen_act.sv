@@ -1,9 +1,9 @@
 // carmen_act: one lane's activation unit, layer-1 accumulator -> h (docs/datapath.md, "The
 // sigmoid"). Three cycles (carmen_pkg::ActDepth) from the accumulator's final value to h
 // written:
-//   A  capture the accumulator;
-//   B  narrow it to act_in (u, counted when it overflows), |u| -> table address, table read
-//      (PLAN: its segment value instead);
+//   A  the accumulator rescaled and rounded to act_in's LSBs (the first half of the narrowing);
+//   B  the overflow mode to act_in (u, counted when it overflows), |u| -> table address, table
+//      read (PLAN: its segment value instead);
 //   C  interpolation (interp) or narrowing to act_out (PLAN), the symmetry
 //      sigmoid(-u) = 1 - sigmoid(u), and the write into h_l[k].
 module carmen_act #(
@@ -62,13 +62,32 @@ module carmen_act #(
   localparam int          BinShift   = ActInFrac + SigmoidRangeLog2 - SizeLog2;
   localparam int unsigned Shift      = BinShift < 0 ? 0 : BinShift;
   localparam int unsigned HalfWidth  = ActOutWidth + 1;
+  /// PLAN's segment value |u| 2^3 + 2^(F + 4) (F = ActInFrac) needs this many bits, unsigned
+  localparam int          PlanWidth  = carmen_pkg::max_int(ActInWidth + 4, ActInFrac + 6);
+  /// The narrowing width (carmen_narrow.svh): act_in from the accumulator, act_out from PLAN's
+  /// value, with the two guard bits its preconditions want.
+  localparam int          NarrowWidth = 2 + carmen_pkg::max_int(
+      carmen_pkg::max_int(Acc1Width, Acc1Frac - ActInFrac),
+      carmen_pkg::max_int(PlanWidth + 1, ActInFrac + 5 - ActOutFrac));
+  /// The interpolation t0 + ((t1 - t0) f + 2^(s-1)) >> s, signed: a difference of act_out words
+  /// times a fraction below 2^Shift
+  localparam int unsigned InterpWidth = ActOutWidth + Shift + 3;
+
+`include "carmen_narrow.svh"
 
   // ---------------------------------------------------------------------------------------------
-  // A: capture
+  // A: rescale and round (only for a valid sum: the simulation does not narrow every cycle)
   // ---------------------------------------------------------------------------------------------
   logic                  valid_qa;
-  logic [Acc1Width-1:0]  acc_qa;
+  logic [NarrowWidth+1:0] scaled, scaled_qa;  // carmen_narrow.svh rescale(): {negative, huge, v}
   logic [GroupWidth-1:0] grp_qa;
+
+  always_comb begin
+    scaled = '0;
+    if (valid_i) begin
+      scaled = rescale(NarrowWidth'(signed'(acc_i)), Acc1Frac, ActInFrac, 3'(ActInQuant));
+    end
+  end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
@@ -80,15 +99,15 @@ module carmen_act #(
 
   always_ff @(posedge clk_i) begin
     if (valid_i) begin
-      acc_qa <= acc_i;
-      grp_qa <= grp_i;
+      scaled_qa <= scaled;
+      grp_qa    <= grp_i;
     end
   end
 
   // ---------------------------------------------------------------------------------------------
-  // B: narrowing to act_in, magnitude, table address
+  // B: overflow to act_in, magnitude, table address
   // ---------------------------------------------------------------------------------------------
-  carmen_pkg::narrowed_t        u_wide;
+  logic [NarrowWidth:0]         u_wide;  // {overflow, raw}
   logic signed [ActInWidth-1:0] u;
   logic                         negative;
   logic [ActInWidth-1:0]        magnitude;
@@ -108,8 +127,7 @@ module carmen_act #(
     addr0     = '0;
     addr1     = '0;
     if (valid_qa) begin
-      u_wide    = carmen_pkg::narrow(64'(signed'(acc_qa)), Acc1Frac, ActInWidth, ActInFrac,
-                                     ActInSigned, 3'(ActInQuant), 2'(ActInOverflow));
+      u_wide    = saturate_rescaled(scaled_qa, ActInWidth, ActInSigned, 2'(ActInOverflow));
       u         = u_wide[ActInWidth-1:0];
       negative  = ActInSigned && u[ActInWidth-1];
       // |u_min| = 2^(W-1) is representable as a W-bit magnitude.
@@ -134,7 +152,7 @@ module carmen_act #(
     end
   end
 
-  assign sat_o = valid_qa && u_wide[carmen_pkg::Overflowed];
+  assign sat_o = valid_qa && u_wide[NarrowWidth];
 
   logic                  valid_qb;
   logic [GroupWidth-1:0] grp_qb;
@@ -208,8 +226,9 @@ module carmen_act #(
   // ---------------------------------------------------------------------------------------------
   logic [ActOutWidth-1:0] h_magnitude;
   logic [HalfWidth-1:0]   h_full;  // one bit more: 2^F_h - h must be seen not to overflow
-  carmen_pkg::wide_t      plan_v, interp_v;
-  carmen_pkg::narrowed_t  plan_h;
+  logic signed [NarrowWidth-1:0] plan_v;
+  logic [NarrowWidth:0]          plan_h;  // {overflow, raw}
+  logic signed [InterpWidth-1:0] interp_v;
 
   always_comb begin
     plan_v      = '0;
@@ -221,20 +240,21 @@ module carmen_act #(
       // PLAN (Amin et al. 1997), exact at fraction ActInFrac + 5: 1 from 5 on; |u|/32 + 27/32
       // from 2.375; |u|/8 + 5/8 from 1; |u|/4 + 1/2 below.
       if (64'(magnitude_qb) >= (64'd5 << ActInFrac)) begin
-        plan_v = 64'sd32 <<< ActInFrac;
+        plan_v = NarrowWidth'(32) <<< ActInFrac;
       end else if (64'(magnitude_qb) >= ((64'd19 << ActInFrac) >> 3)) begin
-        plan_v = $signed(64'(magnitude_qb)) + (64'sd27 <<< ActInFrac);
+        plan_v = NarrowWidth'(magnitude_qb) + (NarrowWidth'(27) <<< ActInFrac);
       end else if (64'(magnitude_qb) >= (64'd1 << ActInFrac)) begin
-        plan_v = ($signed(64'(magnitude_qb)) <<< 2) + (64'sd20 <<< ActInFrac);
+        plan_v = (NarrowWidth'(magnitude_qb) <<< 2) + (NarrowWidth'(20) <<< ActInFrac);
       end else begin
-        plan_v = ($signed(64'(magnitude_qb)) <<< 3) + (64'sd16 <<< ActInFrac);
+        plan_v = (NarrowWidth'(magnitude_qb) <<< 3) + (NarrowWidth'(16) <<< ActInFrac);
       end
-      plan_h = carmen_pkg::narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0,
-                                  3'(ActOutQuant), 2'(ActOutOverflow));
+      plan_h = narrow(plan_v, ActInFrac + 5, ActOutWidth, ActOutFrac, 1'b0, 3'(ActOutQuant),
+                      2'(ActOutOverflow));
       // t0 + ((t1 - t0) f + 2^(s-1)) >> s, AP_RND of the interpolated step
-      interp_v = $signed(64'(t0_qb)) +
-                 ((($signed(64'(t1_qb)) - $signed(64'(t0_qb))) * $signed(64'(frac_qb)) +
-                   (Shift > 0 ? (64'sd1 <<< (Shift - 1)) : 64'sd0)) >>> Shift);
+      interp_v = $signed(InterpWidth'(t0_qb)) +
+                 ((($signed(InterpWidth'(t1_qb)) - $signed(InterpWidth'(t0_qb))) *
+                   $signed(InterpWidth'(frac_qb)) +
+                   (Shift > 0 ? (InterpWidth'(1) <<< (Shift - 1)) : InterpWidth'(0))) >>> Shift);
       unique case (Method)
         carmen_pkg::SigmoidInterp: h_magnitude = ActOutWidth'(interp_v);
         carmen_pkg::SigmoidPlan:   h_magnitude = plan_h[ActOutWidth-1:0];
@@ -248,8 +268,7 @@ module carmen_act #(
   // Unused by design: the interpolation's and PLAN's bits above act_out, PLAN's overflow flag
   // (h = 1 saturating to the largest act_out is the contract, not an event worth counting).
   logic unused_bits;
-  assign unused_bits = ^{interp_v[carmen_pkg::WideWidth-1:ActOutWidth],
-                         plan_h[carmen_pkg::WideWidth:ActOutWidth]};
+  assign unused_bits = ^{interp_v[InterpWidth-1:ActOutWidth], plan_h[NarrowWidth:ActOutWidth]};
 
   assign h_we_o   = valid_qb;
   assign h_addr_o = grp_qb;
@@ -272,8 +291,6 @@ module carmen_act #(
       $fatal(1, "carmen_act: act_out must be unsigned with at most 1 integer bit");
     if (Acc1Width > 62 || ActInWidth > 62 || ActInWidth < 2)
       $fatal(1, "carmen_act: widths out of range");
-    if (Acc1Frac - ActInFrac > 62)
-      $fatal(1, "carmen_act: narrowing drops more than 62 bits");
   end
   // 1 - sigmoid(|u|) never goes below 0 (table entries and PLAN stay <= 1).
   HalfNeverNegative: assert property (@(posedge clk_i) disable iff (!rst_ni)

@@ -6,8 +6,9 @@
 // NumInputs steps (group 0 consumes the slopes as they arrive, groups 1..G-1 read the slope
 // buffer), each lane's activation unit writes h_l[k]; after a bubble of
 // B = max(0, MacDepth + ActDepth - G) cycles layer 2 runs input-split, NumOutputs outputs of G
-// steps, and an adder tree over the lanes' partial sums gives z_m = b2[m] + sum_l p_l, narrowed
-// into a NumOutputs-deep output FIFO. Cycle behaviour (hls/include/carmen_hls/latency.h):
+// steps (lane 0's partial sum starting from b2[m]), and an adder tree over the lanes gives
+// z_m = sum_l p_l, narrowed into a NumOutputs-deep output FIFO (rescaled and rounded in one
+// stage, the overflow mode in the next). Cycle behaviour (hls/include/carmen_hls/latency.h):
 //   with a slope accepted every cycle from cycle 0 and the output never stalled, layer-1 steps
 //   issue from cycle 1, frames start every II = G (NumInputs + NumOutputs) + B cycles, and the
 //   last Zernike is valid at cycle II + MacDepth + clog2(NumLanes) + OutDepth (carmen_pkg).
@@ -150,6 +151,11 @@ module carmen_core #(
   localparam int unsigned DrainCycles  = carmen_pkg::MacDepth + carmen_pkg::ActDepth +
                                          carmen_pkg::clog2(NumLanes) + carmen_pkg::OutDepth;
   localparam int unsigned QuietWidth   = carmen_pkg::index_width(DrainCycles + 1);
+  /// The output narrowing's width (carmen_narrow.svh), with its two guard bits
+  localparam int          NarrowWidth  = 2 + carmen_pkg::max_int(
+      carmen_pkg::max_int(Acc2Width, OutWidth), Acc2Frac - OutFrac);
+
+`include "carmen_narrow.svh"
 
   typedef enum logic {
     PhaseLayer1 = 1'b0,
@@ -440,6 +446,7 @@ module carmen_core #(
   logic [NumLanes*Acc2Width-1:0] partial;  // lane l's in bits [l Acc2Width +: Acc2Width]
   logic [NumLanes-1:0]  lane_sat;
   logic [NumLanes-1:0]  w1_we, w2_we;
+  logic [Acc2Width-1:0] b2_start;  // b2[m] for the layer-2 step in stage 2 (below)
 
   for (genvar l = 0; l < NumLanes; l++) begin : g_lane
     localparam logic [8*carmen_pkg::NameChars-1:0] W1Image =
@@ -497,6 +504,7 @@ module carmen_core #(
       .layer2_q2_i  (step_q2.layer2),
       .first_q2_i   (step_q2.first),
       .bias_i       (chain_q[l]),
+      .bias2_i      (l == 0 ? b2_start : '0),
       .act_valid_i  (step_q3.valid && !step_q3.layer2 && step_q3.last),
       .act_grp_i    (step_q3.grp),
       .acc2_o       (partial[l*Acc2Width+:Acc2Width]),
@@ -526,7 +534,8 @@ module carmen_core #(
     .sum_o  (tree_sum)
   );
 
-  // b2: NumOutputs words, read asynchronously (a LUT ROM) by the output index.
+  // b2: NumOutputs words. The first layer-2 step of output m starts lane 0's partial sum from
+  // b2[m], so the output stage has no addition before its narrowing.
   logic [B2Width-1:0] b2_mem [NumOutputs];
   initial begin
     $readmemh(B2Image, b2_mem);
@@ -536,11 +545,19 @@ module carmen_core #(
       b2_mem[OutIdxWidth'(load_addr)] <= w_data_i[B2Width-1:0];
     end
   end
+  // Read (synchronously: block RAM) in stage 1 for the first step of output m in stage 2.
+  logic [B2Width-1:0] b2_q2;
+  always_ff @(posedge clk_i) begin
+    if (step_q1.valid && step_q1.layer2 && step_q1.first) begin
+      b2_q2 <= b2_mem[step_q1.out];
+    end
+  end
+  assign b2_start = Acc2Width'(signed'(b2_q2));
 
-  logic                 o1_valid_q, o1_last_q;
-  logic [Acc2Width-1:0] o1_sum_q;
-  carmen_pkg::narrowed_t z;
-  logic                 fifo_push;
+  logic                   o1_valid_q, o1_last_q;
+  logic [NarrowWidth+1:0] o1_scaled, o1_scaled_q;  // carmen_narrow.svh rescale()
+  logic [NarrowWidth:0]   z;                       // {overflow, raw}
+  logic                   fifo_push;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
@@ -550,18 +567,25 @@ module carmen_core #(
     end
   end
 
+  // Only for a valid sum: the simulation does not narrow every cycle.
+  always_comb begin
+    o1_scaled = '0;
+    if (tree_valid) begin
+      o1_scaled = rescale(NarrowWidth'(signed'(tree_sum)), Acc2Frac, OutFrac, 3'(OutQuant));
+    end
+  end
+
   always_ff @(posedge clk_i) begin
     if (tree_valid) begin
-      o1_sum_q  <= tree_sum + Acc2Width'(signed'(b2_mem[tree_out]));
-      o1_last_q <= 32'(tree_out) == NumOutputs - 1;
+      o1_scaled_q <= o1_scaled;
+      o1_last_q   <= 32'(tree_out) == NumOutputs - 1;
     end
   end
 
   always_comb begin
     z = '0;
-    if (o1_valid_q) begin  // only for a valid sum: the simulation does not narrow every cycle
-      z = carmen_pkg::narrow(64'(signed'(o1_sum_q)), Acc2Frac, OutWidth, OutFrac, OutSigned,
-                             3'(OutQuant), 2'(OutOverflow));
+    if (o1_valid_q) begin
+      z = saturate_rescaled(o1_scaled_q, OutWidth, OutSigned, 2'(OutOverflow));
     end
   end
   assign fifo_push = o1_valid_q;
@@ -693,7 +717,7 @@ module carmen_core #(
     end else begin
       load_err_q  <= load_err_q || (load_accept && w_last_i != final_word);
       act_sat_q   <= act_sat_q || (|lane_sat);
-      out_sat_q   <= out_sat_q || (o1_valid_q && z[carmen_pkg::Overflowed]);
+      out_sat_q   <= out_sat_q || (o1_valid_q && z[NarrowWidth]);
       frame_err_q <= frame_err_q ||
                      (accept && (s_last_i != (32'(fill_q[wr_buf_q]) == NumInputs - 1)));
     end
@@ -707,14 +731,14 @@ module carmen_core #(
   // ---------------------------------------------------------------------------------------------
   // Assertions
   // ---------------------------------------------------------------------------------------------
-  // Unused by design: the 64-bit narrowing result's bits above the output word, and the stage-3
-  // `first` flag (only stages 1-2 need it).
+  // Unused by design: the narrowing result's bits above the output word, the stage-3 `first`
+  // flag (only stages 1-2 need it), and a b2 word's bits above acc2 (when the bias is wider).
   logic unused_bits;
-  assign unused_bits = ^{z[carmen_pkg::WideWidth-1:OutWidth], step_q3.first};
+  assign unused_bits = ^{z[NarrowWidth:OutWidth], step_q3.first, b2_q2};
 
 `ifndef SYNTHESIS
   initial begin
-    // The output stage is OutDepth = 2 registers deep by construction: o1_sum_q, the FIFO.
+    // The output stage is OutDepth = 2 registers deep by construction: o1_scaled_q, the FIFO.
     if (carmen_pkg::OutDepth != 2)
       $fatal(1, "carmen_core: carmen_pkg::OutDepth must match the output stage");
     if (NumLanes < 1 || NumLanes > NumHidden)
@@ -731,8 +755,6 @@ module carmen_core #(
       $fatal(1, "carmen_core: biases must be at their accumulator's fraction");
     if (Acc1Width > 62 || Acc2Width > 62 || OutWidth > 62 || OutWidth < 1)
       $fatal(1, "carmen_core: widths must be in [1, 62]");
-    if (Acc2Frac - OutFrac > 62)
-      $fatal(1, "carmen_core: output narrowing drops more than 62 bits");
     if (WeightRam != carmen_pkg::WeightRamBanks && WeightRam != carmen_pkg::WeightRamIce40Spram)
       $fatal(1, "carmen_core: WeightRam %0d is not a carmen_pkg::WeightRam* code", WeightRam);
     if ($bits(W1ImagePrefix) > 8 * carmen_pkg::PrefixChars ||

@@ -7,7 +7,8 @@
 //   c      weight (and h) read requested
 //   c + 1  weight, operand registered (the slope broadcast by the core)
 //   c + 2  product registered
-//   c + 3  accumulated: acc1 = first ? b1 + t : acc1 + t, or p = first ? t : p + t, where
+//   c + 3  accumulated: acc1 = first ? b1 + t : acc1 + t, or p = first ? b + t : p + t (b: b2
+//          on lane 0, 0 elsewhere), where
 //          t = product >>> drop (AP_TRN of the product to the accumulator's fraction)
 module carmen_lane #(
   parameter int unsigned NumInputs      = 216,
@@ -79,6 +80,9 @@ module carmen_lane #(
   input  logic                   first_q2_i,
   /// b1[k L + l], the accumulator's start when a layer-1 group begins
   input  logic [Acc1Width-1:0]   bias_i,
+  /// the layer-2 partial sum's start: b2[m] on one lane, 0 on the others (the sum over the
+  /// lanes is modular, so where b2 goes in changes no bit)
+  input  logic [Acc2Width-1:0]   bias2_i,
   // Stage 3, cycle c + 3: acc1 holds group act_grp_i's sum
   input  logic                   act_valid_i,
   input  logic [GroupWidth-1:0]  act_grp_i,
@@ -225,7 +229,7 @@ module carmen_lane #(
       acc1_q <= (first_q2_i ? bias_i : acc1_q) + term1;
     end
     if (valid_q2_i && layer2_q2_i) begin
-      acc2_q <= (first_q2_i ? '0 : acc2_q) + term2;
+      acc2_q <= (first_q2_i ? bias2_i : acc2_q) + term2;
     end
   end
 

@@ -1,6 +1,7 @@
 // carmen_pkg: what every module of the CARMEN data path shares (docs/datapath.md): the pipeline
 // depths of the cycle model, the ap_fixed quantisation and overflow modes, the sigmoid methods,
-// and the narrowing arithmetic (quantise first, then overflow) written once as functions.
+// the weight RAM styles and elaboration helpers. The narrowing arithmetic itself (quantise first,
+// then overflow) is in carmen_narrow.svh, at the width each module needs.
 //
 // Mode codes are those of golden_model/quant (quant::Quant, quant::Overflow,
 // quant::SigmoidMethod, in declaration order), so that a manifest's mode names map to the same
@@ -12,9 +13,9 @@ package carmen_pkg;
   // ---------------------------------------------------------------------------------------------
   /// step issued -> its product in the accumulator (weight read, multiply, accumulate)
   localparam int unsigned MacDepth = 3;
-  /// accumulator -> h written (capture, narrowing + sigmoid read, symmetry + write)
+  /// accumulator -> h written (rescale, overflow + sigmoid read, symmetry + write)
   localparam int unsigned ActDepth = 3;
-  /// reduced sum -> Zernike valid (bias, narrowing into the output FIFO)
+  /// reduced sum -> Zernike valid (rescale, overflow into the output FIFO)
   localparam int unsigned OutDepth = 2;
 
   // ---------------------------------------------------------------------------------------------
@@ -69,6 +70,11 @@ package carmen_pkg;
     max2 = a > b ? a : b;
   endfunction
 
+  /// max2 of signed values (fraction-bit differences may be negative).
+  function automatic int max_int(int a, int b);
+    max_int = a > b ? a : b;
+  endfunction
+
   /// Nodes at a level of a binary adder tree over n inputs (level 0: the inputs).
   function automatic int unsigned tree_nodes(int unsigned n, int unsigned level);
     tree_nodes = 32'((64'(n) + (64'd1 << level) - 64'd1) >> level);
@@ -98,98 +104,6 @@ package carmen_pkg;
     if (n < 10) image_name = {16'd0, prefix, d0, ".mem"};
     else if (n < 100) image_name = {8'd0, prefix, d1, d0, ".mem"};
     else image_name = {prefix, d2, d1, d0, ".mem"};
-  endfunction
-
-  // ---------------------------------------------------------------------------------------------
-  // Narrowing: raw * 2^-from_frac to a W-bit format with to_frac fraction bits
-  // ---------------------------------------------------------------------------------------------
-  /// Every value the data path narrows (accumulators of at most 62 bits, the PLAN segment
-  /// value, the interpolation) fits in 64 signed bits with room to spare.
-  localparam int WideWidth = 64;
-  typedef logic signed [WideWidth-1:0] wide_t;
-
-  /// A narrowed value: bit Overflowed says the quantised value did not fit the format (whatever
-  /// the overflow mode then did about it), bits [WideWidth-1:0] are its raw word, sign- or
-  /// zero-extended to 64 bits. (A plain vector: Yosys 0.23 cannot return a struct.)
-  localparam int Overflowed = WideWidth;
-  typedef logic [WideWidth:0] narrowed_t;
-
-  /// v / 2^k in target LSBs, rounded by mode q (a Quant* code). Preconditions: 0 <= k <= 62,
-  /// |v| < 2^62.
-  function automatic logic signed [WideWidth-1:0] quantise(logic signed [WideWidth-1:0] v,
-                                                           int unsigned k, logic [2:0] q);
-    logic signed [WideWidth-1:0] floor_v, rem, half;
-    logic                        negative, exact, up;
-    floor_v  = v >>> k;                 // arithmetic shift: floor for negatives too
-    rem      = v - (floor_v <<< k);     // in [0, 2^k)
-    half     = k == 0 ? 64'sd0 : 64'sd1 <<< (k - 1);
-    negative = v[WideWidth-1];
-    exact    = rem == '0;
-    if (k == 0 || q == QuantTrn) begin
-      up = 1'b0;
-    end else if (q == QuantTrnZero) begin
-      up = negative && !exact;
-    end else if (rem != half) begin
-      up = rem > half;
-    end else begin
-      // A tie: exactly halfway between floor_v and floor_v + 1.
-      unique case (q)
-        QuantRnd:       up = 1'b1;
-        QuantRndZero:   up = negative;
-        QuantRndInf:    up = !negative;
-        QuantRndConv:   up = floor_v[0];
-        QuantRndMinInf: up = 1'b0;
-        default:        up = 1'b0;  // not a rounding mode (the manifest reader refuses it)
-      endcase
-    end
-    quantise = up ? floor_v + 1 : floor_v;
-  endfunction
-
-  /// A value already in target LSBs into a w-bit word (1 <= w <= 62) by overflow mode o (an Ovf*
-  /// code). `huge` marks a value whose true magnitude exceeds 64 bits (a left shift lost bits; v
-  /// holds its low 64 bits): it overflows every format, towards `huge_negative`.
-  function automatic logic [WideWidth:0] saturate(logic signed [WideWidth-1:0] v, logic huge,
-                                                  logic huge_negative, int unsigned w,
-                                                  logic is_signed, logic [1:0] o);
-    logic signed [WideWidth-1:0] lo, hi, modulus, wrapped, raw;
-    logic                        negative, overflow;
-    modulus  = 64'sd1 <<< w;
-    lo       = is_signed ? -(64'sd1 <<< (w - 1)) : 64'sd0;
-    hi       = is_signed ? (64'sd1 <<< (w - 1)) - 1 : modulus - 1;
-    wrapped  = v & (modulus - 1);
-    if (is_signed && wrapped > hi) wrapped = wrapped - modulus;
-    negative = huge ? huge_negative : v < 0;
-    overflow = huge || v < lo || v > hi;
-    if (!overflow) begin
-      raw = v;
-    end else begin
-      unique case (o)
-        OvfSat:     raw = negative ? lo : hi;
-        OvfSatZero: raw = '0;
-        OvfSatSym:  raw = negative ? (is_signed ? -hi : lo) : hi;
-        OvfWrap:    raw = wrapped;
-      endcase
-    end
-    saturate = {overflow, raw};
-  endfunction
-
-  /// ap_fixed narrowing of raw v at fraction from_frac to (w, to_frac, is_signed, q, o):
-  /// quantisation first, then overflow. Fractions may be negative; |v| < 2^62.
-  function automatic logic [WideWidth:0] narrow(logic signed [WideWidth-1:0] v, int from_frac,
-                                                int unsigned w, int to_frac, logic is_signed,
-                                                logic [2:0] q, logic [1:0] o);
-    int                          s;
-    logic signed [WideWidth-1:0] shifted;
-    logic                        huge;
-    s = to_frac - from_frac;
-    if (s >= 0) begin
-      shifted = v <<< s;
-      huge    = s >= WideWidth - 1 ? v != '0 : (shifted >>> s) != v;
-    end else begin
-      shifted = quantise(v, -s > 62 ? 62 : -s, q);
-      huge    = 1'b0;
-    end
-    narrow = saturate(shifted, huge, v < 0, w, is_signed, o);
   endfunction
 
 endpackage

@@ -1,3 +1,4 @@
++incdir+.
 carmen_pkg.sv
 carmen_bank.sv
 carmen_spram.sv
@@ -6,3 +7,4 @@ carmen_act.sv
 carmen_lane.sv
 carmen_adder_tree.sv
 carmen_core.sv
+carmen_ice40_top.sv

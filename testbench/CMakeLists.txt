@@ -6,9 +6,12 @@
 #   carmen quantize          -> rtl_nets/<name>/manifest.json, *.mem images
 #   manifest_to_vc.cmake     -> rtl_nets/<name>.vc          (-G parameters from the manifest)
 #   verilate(... -f <name>.vc)-> Vcarmen_<name>             (the core with those parameters)
-# verilate() runs Verilator once at configure time to learn the generated file names; with
-# --output-split 0 they do not depend on the parameters, so the first configure uses a bootstrap
-# command file (the RTL's defaults) and the build replaces it before the real verilation.
+# verilate() runs Verilator once at configure time to learn the generated file names, but the
+# parameters come from a manifest that only the build writes, so the first configure verilates a
+# bootstrap command file (the RTL's defaults). The generated file list can differ with the real
+# parameters (a constant pool appears or not), and CMake learns the new list only by
+# reconfiguring: target carmen_rtl_verilate runs every real verilation, after which the next
+# build reconfigures by itself (scripts/build.sh builds it first, then everything).
 
 if(NOT verilator_FOUND)
   message(STATUS "testbench: Verilator not found, RTL benches skipped")
@@ -18,7 +21,7 @@ endif()
 # The RTL's sources in compilation order: rtl/files.f (also read by Verilator -F and by the
 # synthesis scripts), then the simulation model of the iCE40 SPRAM primitive.
 set(CARMEN_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
-file(STRINGS ${CARMEN_RTL_DIR}/files.f _rtl_files REGEX "^[^#]")
+file(STRINGS ${CARMEN_RTL_DIR}/files.f _rtl_files REGEX "\\.sv$")
 set(CARMEN_RTL_SOURCES "")
 foreach(_f IN LISTS _rtl_files)
   list(APPEND CARMEN_RTL_SOURCES ${CARMEN_RTL_DIR}/${_f})
@@ -29,7 +32,7 @@ list(APPEND CARMEN_RTL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/sv/SB_SPRAM256KA.sv)
 # Verilated code is built optimised whatever the build type (the benches simulate ~10^9
 # lane-cycles); assertions on, FST tracing compiled in (written only when CARMEN_FST=1).
 set(CARMEN_VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --assert --trace-fst
-    --output-split 0)
+    --output-split 0 -I${CARMEN_RTL_DIR})
 set(CARMEN_VERILATED_OPT -O2)
 
 add_executable(carmen_rtl_make_net tools/make_rtl_test_net.cpp)
@@ -59,7 +62,19 @@ target_include_directories(test_rtl_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tes
   ${CARMEN_RTL_NETS})
 target_include_directories(test_rtl_core SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
 
+# Benchmark (not a test: throughput figures never gate a test run on a noisy machine): the
+# simulation speed of every configuration, cycles per second on one core. core_bench.cpp for the
+# bench's slopes and the weight-load words; GTest only for the headers (rtl_configs.h, the
+# fixture), nothing of it runs.
+add_executable(bench_rtl_speed tests/bench_rtl_speed.cpp tests/core_bench.cpp)
+target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::host carmen::quant
+  GTest::gtest benchmark::benchmark carmen::warnings)
+target_include_directories(bench_rtl_speed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+  ${CARMEN_RTL_NETS})
+target_include_directories(bench_rtl_speed SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+
 set(CARMEN_RTL_CONFIG_INCLUDES "")
+set(CARMEN_RTL_VERILATED "")
 set(CARMEN_RTL_CONFIG_STRUCTS "")
 set(CARMEN_RTL_CONFIG_LIST "")
 
@@ -111,6 +126,8 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     OPT_FAST ${CARMEN_VERILATED_OPT}
     OPT_SLOW -O1
     OPT_GLOBAL -O2)
+  list(APPEND CARMEN_RTL_VERILATED
+    ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/carmen_rtl_models.dir/Vcarmen_${name}.dir/Vcarmen_${name}_copy.cmake)
   string(MAKE_C_IDENTIFIER ${name} _id)
   string(APPEND CARMEN_RTL_CONFIG_INCLUDES "#include \"Vcarmen_${name}.h\"\n")
   string(APPEND CARMEN_RTL_CONFIG_STRUCTS
@@ -128,7 +145,7 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
   # Lint: the core with exactly these parameters, -Wall clean.
   add_test(NAME rtl_lint_${name}
     COMMAND verilator --lint-only -Wall -f ${_vc} -GWeightRam=${_ram_code} --top-module carmen_core
-            ${CARMEN_RTL_SOURCES})
+            -I${CARMEN_RTL_DIR} ${CARMEN_RTL_SOURCES})
   set_tests_properties(rtl_lint_${name} PROPERTIES LABELS lint)
 endmacro()
 
@@ -162,13 +179,49 @@ using Configs = ::testing::Types<${_types}>;
 
 gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 
+# The UP5K top (carmen_ice40_top) with the up5k_l4 parameters: the device build of
+# scripts/hardware_report.py, weights in as bytes on the shared bus.
+if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
+  add_library(carmen_rtl_ice40_model STATIC)
+  verilate(carmen_rtl_ice40_model
+    SOURCES ${CARMEN_RTL_SOURCES}
+    TOP_MODULE carmen_ice40_top
+    PREFIX Vcarmen_ice40_top
+    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${CARMEN_RTL_NETS}/up5k_l4.vc -GWeightRam=1
+    OPT_FAST ${CARMEN_VERILATED_OPT}
+    OPT_SLOW -O1
+    OPT_GLOBAL -O2)
+  set_target_properties(carmen_rtl_ice40_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+    $<TARGET_PROPERTY:carmen_rtl_ice40_model,INTERFACE_INCLUDE_DIRECTORIES>)
+  add_executable(test_rtl_ice40_top tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)
+  target_link_libraries(test_rtl_ice40_top PRIVATE carmen_rtl_ice40_model carmen::host
+    carmen::quant GTest::gtest_main carmen::warnings)
+  target_include_directories(test_rtl_ice40_top PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_include_directories(test_rtl_ice40_top SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+  target_compile_definitions(test_rtl_ice40_top PRIVATE
+    CARMEN_ICE40_DIR="${CARMEN_RTL_NETS}/up5k_l4")
+  list(APPEND CARMEN_RTL_VERILATED ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/carmen_rtl_ice40_model.dir/Vcarmen_ice40_top.dir/Vcarmen_ice40_top_copy.cmake)
+  gtest_discover_tests(test_rtl_ice40_top DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
+  add_test(NAME rtl_lint_ice40_top
+    COMMAND verilator --lint-only -Wall -f ${CARMEN_RTL_NETS}/up5k_l4.vc -GWeightRam=1
+            --top-module carmen_ice40_top -I${CARMEN_RTL_DIR} ${CARMEN_RTL_SOURCES})
+  set_tests_properties(rtl_lint_ice40_top PROPERTIES LABELS lint)
+endif()
+
+# Every manifest-parameterised verilation, and the file lists it writes (see the top).
+add_custom_target(carmen_rtl_verilate DEPENDS ${CARMEN_RTL_VERILATED})
+add_dependencies(carmen_rtl_models carmen_rtl_verilate)
+if(TARGET carmen_rtl_ice40_model)
+  add_dependencies(carmen_rtl_ice40_model carmen_rtl_verilate)
+endif()
+
 # The package's narrowing functions against quant::convert, every mode.
 add_library(carmen_rtl_narrow_model STATIC)
 verilate(carmen_rtl_narrow_model
   SOURCES ${CARMEN_RTL_DIR}/carmen_pkg.sv ${CMAKE_CURRENT_SOURCE_DIR}/sv/carmen_narrow_tb.sv
   TOP_MODULE carmen_narrow_tb
   PREFIX Vcarmen_narrow_tb
-  VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --output-split 0
+  VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --output-split 0 -I${CARMEN_RTL_DIR}
   OPT_FAST -O2)
 set_target_properties(carmen_rtl_narrow_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   $<TARGET_PROPERTY:carmen_rtl_narrow_model,INTERFACE_INCLUDE_DIRECTORIES>)

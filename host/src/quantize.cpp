@@ -13,6 +13,7 @@
 #include "carmen/host/simulate.h"
 #include "carmen/host/weights.h"
 #include "carmen/quant/rom.h"
+#include "carmen_hls/latency.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -300,6 +301,20 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
                          {"max_error", quant::sigmoid_max_error(q)}};
   manifest["scaling"] = "folded into w1, b1, w2, b2: slopes in arcsec in, Zernikes in nm out";
   manifest["lanes"] = lanes;
+  // The cycle model the RTL is held to (carmen_hls/latency.h), for this shape and lane count:
+  // what a synthesis report turns into frames per second.
+  {
+    const carmen_hls::Shape shape{q.n_in(), q.n_hidden(), q.n_out(), lanes};
+    const carmen_hls::PipelineDepths d = carmen_hls::kRtlDepths;
+    manifest["schedule"] = {
+        {"model", "carmen_hls/latency.h, rtl/ pipeline depths"},
+        {"groups", carmen_hls::groups(shape)},
+        {"bubble_cycles", carmen_hls::bubble_cycles(shape, d)},
+        {"interval_cycles", carmen_hls::interval_cycles(shape, d)},
+        {"latency_cycles", carmen_hls::latency_cycles(shape, d)},
+        {"mac_bound_cycles", carmen_hls::mac_bound_cycles(shape)},
+        {"depths", {{"mac", d.mac}, {"act", d.act}, {"out", d.out}}}};
+  }
   manifest["bank_layout"] = {
       {"w1", "by output: neuron j on lane j mod L; bank_l[k n_in + i] = W1[k L + l][i]"},
       {"w2",

@@ -44,6 +44,14 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
   ASSERT_TRUE(fs::exists(dir_ / "q" / "manifest.json"));
   EXPECT_EQ(quant::sha256_file((dir_ / "q" / "carmen_weights.h").string()), m["header"]["sha256"]);
   EXPECT_EQ(m["lanes"], 4);
+  // The schedule of 4 lanes: G = 54 groups of 216 layer-1 and 27 layer-2 steps, no bubble
+  // (54 > MacDepth + ActDepth), then MAC 3 + tree log2(4) + output 2; 4 divides 216, so the
+  // interval is the MAC-bound (216 x 216 + 216 x 27) / 4.
+  EXPECT_EQ(m["schedule"]["groups"], 54);
+  EXPECT_EQ(m["schedule"]["bubble_cycles"], 0);
+  EXPECT_EQ(m["schedule"]["interval_cycles"], 54 * 243);
+  EXPECT_EQ(m["schedule"]["mac_bound_cycles"], (216 * 216 + 216 * 27) / 4);
+  EXPECT_EQ(m["schedule"]["latency_cycles"], 54 * 243 + 3 + 2 + 2);
   // Layer 1: 4 banks, layer 2: 4 banks, plus b1, b2 and the sigmoid table.
   ASSERT_EQ(m["images"].size(), 11u);
   const quant::QuantizedNetwork q =

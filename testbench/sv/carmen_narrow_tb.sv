@@ -1,5 +1,6 @@
-// carmen_narrow_tb: carmen_pkg::narrow with every argument a port, so that one model checks the
-// package's ap_fixed narrowing for every format and mode against quant::convert.
+// carmen_narrow_tb: narrow() of rtl/carmen_narrow.svh, at 64 bits, with every argument a port, so
+// that one model checks the RTL's ap_fixed narrowing for every format and mode against
+// quant::convert.
 module carmen_narrow_tb (
   /// raw value (|v| < 2^62)
   input  logic [63:0] v_i,
@@ -16,14 +17,17 @@ module carmen_narrow_tb (
   output logic        overflow_o
 );
 
-  carmen_pkg::narrowed_t r;
+  localparam int NarrowWidth = 64;
+`include "carmen_narrow.svh"
+
+  logic [NarrowWidth:0] r;  // {overflow, raw}
 
   always_comb begin
-    r = carmen_pkg::narrow(signed'(v_i), 32'(signed'(from_frac_i)), 32'(width_i),
-                           32'(signed'(to_frac_i)), is_signed_i, quant_i, overflow_i);
+    r = narrow(signed'(v_i), 32'(signed'(from_frac_i)), 32'(width_i), 32'(signed'(to_frac_i)),
+               is_signed_i, quant_i, overflow_i);
   end
 
-  assign raw_o      = r[carmen_pkg::WideWidth-1:0];
-  assign overflow_o = r[carmen_pkg::Overflowed];
+  assign raw_o      = r[NarrowWidth-1:0];
+  assign overflow_o = r[NarrowWidth];
 
 endmodule

@@ -1,6 +1,11 @@
 #include "core_bench.h"
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace carmen::testbench {
 
@@ -34,6 +39,37 @@ Eigen::MatrixXf bench_slopes(long frames, std::uint64_t seed) {
     }
   }
   return x;
+}
+
+std::vector<std::uint64_t> load_words(const std::string& dir, int lanes) {
+  const std::string path = dir + "/manifest.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the manifest");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  std::vector<std::string> order;
+  for (int l = 0; l < lanes; ++l) order.push_back("w1_lane" + std::to_string(l));
+  order.push_back("b1");
+  if (m.at("sigmoid").at("entries").get<int>() > 0) order.push_back("sigmoid");
+  for (int l = 0; l < lanes; ++l) order.push_back("w2_lane" + std::to_string(l));
+  order.push_back("b2");
+  const auto& images = m.at("images");
+  if (images.size() != order.size())
+    throw std::runtime_error(path + ": " + std::to_string(images.size()) +
+                             " images, the core loads " + std::to_string(order.size()));
+  std::vector<std::uint64_t> words;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& img = images[k];
+    const std::string name = img.at("name").get<std::string>();
+    if (name != order[k])
+      throw std::runtime_error(path + ": image " + std::to_string(k) + " is \"" + name +
+                               "\", the core loads " + order[k] + " there");
+    const int width = img.at("width");
+    const quant::RomImage rom =
+        quant::read_rom(dir + "/" + img.at("files").at("mem").at("file").get<std::string>(),
+                        quant::RomFormat::kMem, width, img.at("depth"), false);
+    for (std::int64_t w : rom.words) words.push_back(static_cast<std::uint64_t>(w));
+  }
+  return words;
 }
 
 }  // namespace carmen::testbench

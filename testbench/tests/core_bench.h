@@ -12,9 +12,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -87,6 +86,13 @@ struct StreamResult {
 /// then sigma 0.3 frames with every tenth scaled by 20 (saturating the input and act_in, and
 /// the strong output rows).
 Eigen::MatrixXf bench_slopes(long frames, std::uint64_t seed);
+
+/// The words of a quantised network's images (the `carmen quantize` directory `dir`), in the
+/// order of its manifest, which must be the order the weight-load port takes: each lane's W1
+/// bank, b1, the sigmoid table (unless PLAN), each lane's W2 bank, b2. Throws std::runtime_error
+/// naming the directory when the manifest is missing or lists other images; a free function, so
+/// that the speed benchmark (bench_rtl_speed.cpp) loads the SPRAM configuration without a test.
+std::vector<std::uint64_t> load_words(const std::string& dir, int lanes);
 
 /// The cycle model of latency.h for a lane count.
 inline carmen_hls::Shape shape_for(int lanes) { return carmen_hls::kCarmenShape(lanes); }
@@ -249,38 +255,15 @@ class CoreBench : public ::testing::Test {
     return r;
   }
 
-  /// The words of a quantised network's images, in the order of its manifest, which must be
-  /// the order the weight-load port takes: each lane's W1 bank, b1, the sigmoid table (unless
-  /// PLAN), each lane's W2 bank, b2.
+  /// The free load_words(), its errors a failure of the test (and nothing to load) instead of
+  /// an exception.
   std::vector<std::uint64_t> load_words(const std::string& dir, int lanes) const {
-    std::ifstream in(dir + "/manifest.json");
-    const nlohmann::json m = nlohmann::json::parse(in);
-    std::vector<std::string> order;
-    for (int l = 0; l < lanes; ++l) order.push_back("w1_lane" + std::to_string(l));
-    order.push_back("b1");
-    if (m.at("sigmoid").at("entries").get<int>() > 0) order.push_back("sigmoid");
-    for (int l = 0; l < lanes; ++l) order.push_back("w2_lane" + std::to_string(l));
-    order.push_back("b2");
-    std::vector<std::uint64_t> words;
-    const auto& images = m.at("images");
-    if (images.size() != order.size()) {
-      ADD_FAILURE() << dir << ": " << images.size() << " images, the core loads " << order.size();
-      return words;
+    try {
+      return testbench::load_words(dir, lanes);
+    } catch (const std::runtime_error& e) {
+      ADD_FAILURE() << e.what();
+      return {};
     }
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      const auto& img = images[k];
-      if (img.at("name").get<std::string>() != order[k]) {
-        ADD_FAILURE() << dir << ": image " << k << " is " << img.at("name") << ", the core loads "
-                      << order[k] << " there";
-        return {};
-      }
-      const int width = img.at("width");
-      const quant::RomImage rom =
-          quant::read_rom(dir + "/" + img.at("files").at("mem").at("file").get<std::string>(),
-                          quant::RomFormat::kMem, width, img.at("depth"), false);
-      for (std::int64_t w : rom.words) words.push_back(static_cast<std::uint64_t>(w));
-    }
-    return words;
   }
 
   /// Streams the words into the weight-load port (offered from the first cycle, one a cycle),

@@ -1,0 +1,185 @@
+// bench_rtl_speed: Verilator simulation speed of carmen_core, one benchmark per verilated
+// configuration (rtl_configs.h), on one core. Frames stream back to back (s_valid_i and m_ready_i
+// always high) from a block of slopes quantised beforehand; the stimulus is timed with the model,
+// the Zernikes are counted but compared with nothing, nothing is traced. One iteration is one
+// clock cycle. Target (issue 6): the UP5K configuration, up5k_l4, at >= 3 million cycles/s.
+#include <benchmark/benchmark.h>
+#include <verilated.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "carmen/host/quantize.h"
+#include "carmen/quant/network.h"
+#include "core_bench.h"
+#include "rtl_configs.h"
+
+namespace carmen::testbench {
+namespace {
+
+/// Frames streamed round and round: bench_slopes' mild, extreme and saturating frames, so that
+/// the narrowing and saturation paths run as often as in the bit-exact bench.
+constexpr long kFrames = 200;
+
+/// Setup (not timed): reset, the weights through the load port where no image initialises them
+/// (SPRAM), the slopes as the port's raw words. Timed: the cycles, each inputs set, clk_i low
+/// and eval, clk_i high and eval, as CoreBench::stream() clocks the core.
+template <class Config>
+void BM_CoreSpeed(benchmark::State& state) {
+  using Model = typename Config::Model;
+  using InWord = std::remove_reference_t<decltype(std::declval<Model&>().s_data_i)>;
+  using WeightWord = std::remove_reference_t<decltype(std::declval<Model&>().w_data_i)>;
+
+  const quant::QuantizedNetwork net = host::load_quantized(Config::kDir);
+  const quant::RawMatrix raw = quant::quantize_inputs(net, bench_slopes(kFrames, 11));
+  const int in_width = net.precision.input.width;
+  const std::uint64_t in_mask =
+      in_width >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << in_width) - 1;
+  std::vector<InWord> in(static_cast<std::size_t>(raw.size()));
+  for (std::size_t k = 0; k < in.size(); ++k)
+    in[k] = static_cast<InWord>(static_cast<std::uint64_t>(raw.data()[k]) & in_mask);
+
+  VerilatedContext ctx;
+  ctx.fatalOnError(false);  // an RTL error skips the benchmark (checked below), not abort()
+  ctx.randReset(0);
+  const auto model = std::make_unique<Model>(&ctx, "core");
+  Model& m = *model;
+  if (m.threads() != 1) {
+    state.SkipWithError("the verilated model is multi-threaded: the figure is per core");
+    return;
+  }
+  const auto half = [&](bool clk) {
+    m.clk_i = clk;
+    m.eval();
+    ctx.timeInc(1);
+  };
+  const auto wait_ready = [&] {
+    half(false);
+    for (int n = 0; !m.s_ready_o && n < Config::kLanes + 4; ++n) {
+      half(true);
+      half(false);
+    }
+    return m.s_ready_o != 0;
+  };
+
+  // CoreBench's power-up and reset(): rst_ni falls (asynchronously) after a first evaluation.
+  m.clk_i = 0;
+  m.rst_ni = 1;
+  m.s_valid_i = 0;
+  m.s_data_i = 0;
+  m.s_last_i = 0;
+  m.m_ready_i = 0;
+  m.w_valid_i = 0;
+  m.w_data_i = 0;
+  m.w_last_i = 0;
+  half(false);
+  m.rst_ni = 0;
+  half(false);
+  for (int c = 0; c < 3; ++c) {
+    half(true);
+    half(false);
+  }
+  m.rst_ni = 1;
+  if (!wait_ready()) {
+    state.SkipWithError("s_ready_o did not rise after reset");
+    return;
+  }
+  if constexpr (Config::kWeightsByPort) {
+    std::vector<std::uint64_t> words;
+    try {
+      words = load_words(Config::kDir, Config::kLanes);
+    } catch (const std::runtime_error& e) {
+      state.SkipWithError(e.what());
+      return;
+    }
+    // One word a cycle, as CoreBench::load() offers them.
+    std::size_t k = 0;
+    for (std::size_t n = 0; k < words.size() && n < 2 * words.size() + 100; ++n) {
+      m.w_valid_i = 1;
+      m.w_data_i = static_cast<WeightWord>(words[k]);
+      m.w_last_i = k + 1 == words.size();
+      half(false);
+      if (m.w_ready_o) ++k;
+      half(true);
+    }
+    m.w_valid_i = 0;
+    m.w_last_i = 0;
+    if (k < words.size() || m.load_err_o) {
+      state.SkipWithError("the weight load did not finish, or load_err_o");
+      return;
+    }
+    if (!wait_ready()) {
+      state.SkipWithError("s_ready_o did not rise after the weight load");
+      return;
+    }
+  }
+  if (ctx.gotError()) {
+    state.SkipWithError("the RTL reported an error during the setup");
+    return;
+  }
+
+  m.s_valid_i = 1;
+  m.m_ready_i = 1;
+  std::size_t next = 0;
+  int slope = 0;  // next % 216 (the block holds whole frames)
+  long long zernikes = 0;
+  for (auto _ : state) {
+    m.s_data_i = in[next];
+    m.s_last_i = slope == 215;
+    m.clk_i = 0;
+    m.eval();
+    ctx.timeInc(1);
+    const bool accepted = m.s_ready_o;
+    zernikes += m.m_valid_o;  // m_ready_i high: every valid Zernike is taken at this edge
+    m.clk_i = 1;
+    m.eval();
+    ctx.timeInc(1);
+    if (accepted) {
+      if (++next == in.size()) next = 0;
+      if (++slope == 216) slope = 0;
+    }
+  }
+  m.final();
+  if (ctx.gotError()) {
+    state.SkipWithError("the RTL reported an error while streaming");
+    return;
+  }
+
+  const double cycles = static_cast<double>(state.iterations());
+  const double frames = static_cast<double>(zernikes) / 27.0;
+  state.counters["cycles/s"] = benchmark::Counter(cycles, benchmark::Counter::kIsRate);
+  state.counters["frames/s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
+  // The pipeline's fill included: tends to the cycle model's interval_cycles as the run grows.
+  state.counters["cycles_per_frame"] = frames > 0 ? cycles / frames : 0.0;
+}
+
+/// Registers BM_CoreSpeed for each configuration of a ::testing::Types list (rtl_configs.h's
+/// Configs: the list follows CARMEN_RTL_ONLY, so no name is typed in here).
+template <class List>
+struct RegisterAll;
+template <class... Config>
+struct RegisterAll<::testing::Types<Config...>> {
+  static void run() {
+    (benchmark::RegisterBenchmark((std::string("BM_CoreSpeed/") + Config::kName).c_str(),
+                                  BM_CoreSpeed<Config>),
+     ...);
+  }
+};
+
+}  // namespace
+}  // namespace carmen::testbench
+
+int main(int argc, char** argv) {
+  carmen::testbench::RegisterAll<carmen::testbench::Configs>::run();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
