@@ -208,6 +208,23 @@ if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
   set_tests_properties(rtl_lint_ice40_top PROPERTIES LABELS lint)
 endif()
 
+# Synthesis checks (label synth, not in the default run: ctest --test-dir build -L synth): the
+# UP5K build placed and routed, fitting the device with every MAC in a DSP, the weights in SPRAM
+# and at least the 150 Hz loop rate at nextpnr's Fmax (about 1 minute); the 8-lane Xilinx
+# synthesis with every MAC in a DSP48E1 (about 1 minute). scripts/hardware_report.sh writes the
+# full report.
+find_program(CARMEN_YOSYS yosys)
+find_program(CARMEN_NEXTPNR nextpnr-ice40)
+if(CARMEN_YOSYS AND CARMEN_NEXTPNR)
+  foreach(_cfg up5k_l4 xc7_l8)
+    add_test(NAME synth_${_cfg}
+      COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/hardware_report.py
+              --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/synth_check/${_cfg}
+              --only ${_cfg} --check)
+    set_tests_properties(synth_${_cfg} PROPERTIES LABELS synth TIMEOUT 900)
+  endforeach()
+endif()
+
 # Every manifest-parameterised verilation, and the file lists it writes (see the top).
 add_custom_target(carmen_rtl_verilate DEPENDS ${CARMEN_RTL_VERILATED})
 add_dependencies(carmen_rtl_models carmen_rtl_verilate)

@@ -1,0 +1,339 @@
+#!/usr/bin/python3
+"""Synthesises the CARMEN data path (rtl/) and writes docs/results/hardware.md and hardware.json.
+
+Builds, for each configuration, a quantised network with `carmen quantize` (precision file, lane
+count), turns its manifest into carmen_core parameters with testbench/cmake/manifest_to_vc.cmake
+(the same parameters the Verilator benches are built with), and runs
+
+  iCE40 UP5K  yosys synth_ice40 -dsp -spram on carmen_ice40_top (weights in SPRAM), then
+              nextpnr-ice40 --up5k --package sg48: LUT/FF/DSP/SPRAM/EBR use and routed Fmax;
+  Xilinx xc7  yosys synth_xilinx -family xc7 on carmen_core (weights in block RAM): LUT, FF,
+              DSP48E1, RAMB18/36 counts (synthesis only; no timing, the clock is stated).
+
+Cycles per frame and latency come from each manifest's `schedule` (carmen_hls/latency.h, which
+the RTL benches hold the RTL to, cycle for cycle). Frames per second = Fmax / interval cycles.
+
+The network is the RTL benches' random CARMEN-shaped one (carmen_rtl_make_net, seed 11): with
+the weights in SPRAM (loaded at run time) or in block RAM the resource counts do not depend on
+the weight values, only on the formats, which are configs/precision/default.yaml's.
+
+Usage: scripts/hardware_report.py --build BUILD [--out docs/results] [--only up5k,xc7_l8,...]
+       [--check]   (exit 1 unless every checked configuration meets its requirement; the ctest
+                    label `synth` runs this on the UP5K build)
+"""
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent.parent
+RTL = HERE / "rtl"
+DEFAULT_PRECISION = HERE / "configs" / "precision" / "default.yaml"
+# The loop rate the paper's CANARY experiment runs at (Osborn et al. 2012, section 5).
+LOOP_RATE_HZ = 150.0
+# The clock the Xilinx estimate states its latency at (not a timing result: Yosys does no
+# timing analysis for xc7).
+XC7_CLOCK_MHZ = 200.0
+UP5K = {"LC": 5280, "DSP": 8, "SPRAM": 4, "EBR": 30, "IO": 39}
+
+
+class ReportError(Exception):
+    pass
+
+
+def run(cmd, log, cwd=None, timeout=None):
+    """Runs cmd, its output into log; raises ReportError naming the log on failure."""
+    t0 = time.monotonic()
+    with open(log, "w") as f:
+        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, cwd=cwd, timeout=timeout)
+    if r.returncode != 0:
+        tail = Path(log).read_text(errors="replace").splitlines()[-15:]
+        raise ReportError(f"{cmd[0]} failed (exit {r.returncode}), see {log}:\n" + "\n".join(tail))
+    return time.monotonic() - t0
+
+
+def rtl_sources():
+    """rtl/files.f: the sources in compilation order (lines ending in .sv)."""
+    files = []
+    for line in (RTL / "files.f").read_text().splitlines():
+        line = line.strip()
+        if line.endswith(".sv"):
+            files.append(str(RTL / line))
+    return files
+
+
+def yosys_params(vc_file, extra):
+    """carmen_core parameters (-G lines of a manifest_to_vc.cmake command file) as a Yosys
+    chparam argument list."""
+    args = []
+    for line in Path(vc_file).read_text().splitlines():
+        if not line.startswith("-G"):
+            continue
+        name, value = line[2:].split("=", 1)
+        m = re.fullmatch(r'"\\"(.*)\\""', value)
+        if m:
+            args += ["-set", name, '"' + m.group(1) + '"']
+            continue
+        m = re.fullmatch(r"1'b([01])", value)
+        n = int(m.group(1)) if m else int(value)
+        # chparam takes no negative decimal: a 32-bit two's complement word for int parameters
+        args += ["-set", name, f"32'h{n & 0xFFFFFFFF:08x}" if n < 0 else str(n)]
+    for name, value in extra.items():
+        args += ["-set", name, str(value)]
+    return args
+
+
+def cell_counts(stat_json, top):
+    """Cell type -> count of the flattened top in a `stat -json` file."""
+    data = json.loads(Path(stat_json).read_text())
+    mods = data["modules"]
+    key = "\\" + top if "\\" + top in mods else top
+    if key not in mods:
+        raise ReportError(f"{stat_json}: no module {top} (have {', '.join(mods)})")
+    return {k.lstrip("\\"): v for k, v in mods[key]["num_cells_by_type"].items()}
+
+
+def prepare(cfg, args, work):
+    """Quantises the network for cfg and writes its parameter file; returns (manifest, vc)."""
+    net = work / "net.json"
+    if not net.exists():
+        run([str(args.build / "testbench" / "carmen_rtl_make_net"), str(net), "11"],
+            work / "make_net.log")
+    qdir = work / cfg["name"]
+    if qdir.exists():
+        shutil.rmtree(qdir)
+    run([str(args.build / "host" / "carmen"), "quantize", "--weights", str(net), "--precision",
+         str(cfg["precision"]), "--lanes", str(cfg["lanes"]), "--out", str(qdir)],
+        work / f"{cfg['name']}_quantize.log")
+    vc = work / f"{cfg['name']}.vc"
+    run(["cmake", f"-DMANIFEST={qdir / 'manifest.json'}", f"-DOUTPUT={vc}", "-P",
+         str(HERE / "testbench" / "cmake" / "manifest_to_vc.cmake")], work / f"{cfg['name']}_vc.log")
+    return json.loads((qdir / "manifest.json").read_text()), vc
+
+
+def synthesise(cfg, args, work):
+    manifest, vc = prepare(cfg, args, work)
+    name, top = cfg["name"], cfg["top"]
+    stat = work / f"{name}_stat.json"
+    netlist = work / f"{name}.json"
+    chparam = " ".join(yosys_params(vc, {"WeightRam": cfg["weight_ram"]}))
+    if cfg["target"] == "ice40":
+        synth = f"synth_ice40 -dsp -spram -top {top} -json {netlist}"
+    else:
+        synth = f"synth_xilinx -family xc7 -flatten -top {top}"
+    script = work / f"{name}.ys"
+    script.write_text(
+        f"read_verilog -defer -sv -I{RTL} {' '.join(rtl_sources())}\n"
+        f"chparam {chparam} {top}\n"
+        f"hierarchy -top {top}\n"
+        f"{synth}\n"
+        f"tee -q -o {stat} stat -json\n")
+    print(f"  {name}: yosys ({cfg['target']}, {cfg['lanes']} lanes) ...", flush=True)
+    t_syn = run(["yosys", "-q", "-l", str(work / f"{name}_yosys.log"), str(script)],
+                work / f"{name}_yosys.out")
+    cells = cell_counts(stat, top)
+    sched = manifest["schedule"]
+    result = {
+        "name": name, "target": cfg["target"], "top": top, "lanes": cfg["lanes"],
+        "weight_ram": "SPRAM" if cfg["weight_ram"] == 1 else "block RAM",
+        "precision": os.path.relpath(cfg["precision"], HERE), "formats": manifest["formats"],
+        "schedule": sched, "cells": cells, "yosys_seconds": round(t_syn, 1),
+    }
+    if cfg["target"] == "ice40":
+        print(f"  {name}: nextpnr-ice40 --up5k ...", flush=True)
+        log = work / f"{name}_pnr.log"
+        t_pnr = run(["nextpnr-ice40", "--up5k", "--package", "sg48", "--json", str(netlist),
+                     "--asc", str(work / f"{name}.asc"), "--freq", str(cfg["target_mhz"]),
+                     "--seed", "1", "--timing-allow-fail", "--log", str(log)],
+                    work / f"{name}_pnr.out")
+        text = log.read_text()
+        fmax = re.findall(r"Max frequency for clock '[^']*': ([0-9.]+) MHz", text)
+        if not fmax:
+            raise ReportError(f"{log}: no 'Max frequency' line")
+        used = {}
+        # The last utilisation block is the placed design's.
+        for kind, n, total in re.findall(r"Info:\s+(ICESTORM_\w+|SB_IO):\s+(\d+)/\s*(\d+)", text):
+            used[kind] = (int(n), int(total))
+        result.update({"fmax_mhz": float(fmax[-1]), "device_use": used,
+                       "nextpnr_seconds": round(t_pnr, 1)})
+        result["frames_per_second"] = result["fmax_mhz"] * 1e6 / sched["interval_cycles"]
+    else:
+        result["clock_mhz"] = XC7_CLOCK_MHZ
+    return result
+
+
+def checks(r):
+    """The requirements a configuration must meet: (description, passed)."""
+    c = r["cells"]
+    out = []
+    if r["target"] == "ice40":
+        u = r["device_use"]
+        out.append((f"{r['lanes']} MACs in SB_MAC16 (DSP)", c.get("SB_MAC16", 0) == r["lanes"]))
+        out.append(("weights in SB_SPRAM256KA", c.get("SB_SPRAM256KA", 0) == r["lanes"]))
+        for kind, limit in (("ICESTORM_LC", UP5K["LC"]), ("ICESTORM_DSP", UP5K["DSP"]),
+                            ("ICESTORM_SPRAM", UP5K["SPRAM"]), ("ICESTORM_RAM", UP5K["EBR"])):
+            n = u.get(kind, (0, 0))[0]
+            out.append((f"{kind} {n} <= {limit}", n <= limit))
+        out.append((f"{r['frames_per_second']:.0f} frames/s >= {LOOP_RATE_HZ:.0f} Hz loop rate",
+                    r["frames_per_second"] >= LOOP_RATE_HZ))
+    else:
+        out.append((f"{r['lanes']} MACs in DSP48E1", c.get("DSP48E1", 0) == r["lanes"]))
+    return out
+
+
+def configurations(only):
+    cfgs = [{"name": "up5k_l4", "target": "ice40", "top": "carmen_ice40_top", "lanes": 4,
+             "weight_ram": 1, "precision": DEFAULT_PRECISION, "target_mhz": 12}]
+    for lanes in (8, 27, 216):
+        cfgs.append({"name": f"xc7_l{lanes}", "target": "xc7", "top": "carmen_core",
+                     "lanes": lanes, "weight_ram": 0, "precision": DEFAULT_PRECISION})
+    if only:
+        names = set(only.split(","))
+        unknown = names - {c["name"] for c in cfgs}
+        if unknown:
+            raise ReportError(f"--only: unknown configuration(s) {', '.join(sorted(unknown))} "
+                              f"(have {', '.join(c['name'] for c in cfgs)})")
+        cfgs = [c for c in cfgs if c["name"] in names]
+    return cfgs
+
+
+def tool_versions():
+    v = {}
+    for tool, flag in (("yosys", "-V"), ("nextpnr-ice40", "--version")):
+        r = subprocess.run([tool, flag], capture_output=True, text=True)
+        v[tool] = (r.stdout + r.stderr).strip().splitlines()[0]
+    return v
+
+
+def markdown(results, versions):
+    ice = [r for r in results if r["target"] == "ice40"]
+    xc7 = [r for r in results if r["target"] == "xc7"]
+    L = []
+    L.append("# CARMEN on FPGAs: synthesis results")
+    L.append("")
+    L.append("Generated by `bash scripts/hardware_report.sh` (scripts/hardware_report.py); do "
+             "not edit.")
+    L.append(f"Tools: {versions['yosys']}; {versions['nextpnr-ice40']}.")
+    L.append("Formats: configs/precision/default.yaml (the quantisation study's 0.5 nm set); "
+             "network: the RTL benches' random CARMEN-shaped 216-216-27 network. Cycles come "
+             "from the cycle model (carmen_hls/latency.h), which the Verilator benches hold the "
+             "RTL to exactly; 52,488 multiply-accumulates per frame.")
+    L.append("")
+    if ice:
+        L.append("## Lattice iCE40 UltraPlus UP5K (SG48): the whole network on a 5-dollar FPGA")
+        L.append("")
+        L.append("`carmen_ice40_top` (slopes and weight bytes share one input bus: the SG48 has 39 "
+                 "I/O pins), each lane's W1 and W2 banks in one SB_SPRAM256KA filled through the "
+                 "weight-load port after power-up (the bitstream cannot initialise SPRAM), the "
+                 "sigmoid table, b1 and the slope buffer in EBR. Placed and routed by nextpnr "
+                 "(seed 1); Fmax is nextpnr's post-route estimate.")
+        L.append("")
+        L.append("| config | lanes | logic cells | SB_LUT4 | flip-flops | DSP (SB_MAC16) | SPRAM | "
+                 "EBR | I/O | Fmax (MHz) | cycles/frame | latency (cycles) | latency at Fmax "
+                 "(us) | frames/s at Fmax |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in ice:
+            u, c, s = r["device_use"], r["cells"], r["schedule"]
+            ff = sum(v for k, v in c.items() if k.startswith("SB_DFF"))
+            cell = lambda k: f"{u.get(k, (0, 0))[0]} / {u.get(k, (0, 0))[1]}"
+            L.append(f"| {r['name']} | {r['lanes']} | {cell('ICESTORM_LC')} | {c.get('SB_LUT4', 0)} "
+                     f"| {ff} | {cell('ICESTORM_DSP')} | {cell('ICESTORM_SPRAM')} | "
+                     f"{cell('ICESTORM_RAM')} | {cell('SB_IO')} | {r['fmax_mhz']:.2f} | "
+                     f"{s['interval_cycles']} | {s['latency_cycles']} | "
+                     f"{s['latency_cycles'] / r['fmax_mhz']:.0f} | "
+                     f"{r['frames_per_second']:.0f} |")
+        L.append("")
+        for r in ice:
+            L.append(f"{r['name']}: {r['frames_per_second']:.0f} frames/s is "
+                     f"{r['frames_per_second'] / LOOP_RATE_HZ:.1f} times CANARY's "
+                     f"{LOOP_RATE_HZ:.0f} Hz loop rate; a reconstruction takes "
+                     f"{r['schedule']['latency_cycles'] / r['fmax_mhz'] / 1000:.2f} ms of the "
+                     f"{1000 / LOOP_RATE_HZ:.2f} ms frame.")
+        L.append("")
+    if xc7:
+        L.append("## Xilinx 7-series estimate (synth_xilinx -family xc7, synthesis only)")
+        L.append("")
+        L.append(f"`carmen_core`, weights in block RAM initialised from the images. Yosys does "
+                 f"no timing analysis for 7-series: the latency is stated at an assumed "
+                 f"{XC7_CLOCK_MHZ:.0f} MHz clock, not measured.")
+        L.append("")
+        L.append("| config | lanes | LUT | FF | CARRY4 | DSP48E1 | RAMB36E1 | RAMB18E1 | "
+                 "cycles/frame | MAC-bound | latency (cycles) | latency at "
+                 f"{XC7_CLOCK_MHZ:.0f} MHz (us) | frames/s at {XC7_CLOCK_MHZ:.0f} MHz |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for r in xc7:
+            c, s = r["cells"], r["schedule"]
+            lut = sum(v for k, v in c.items() if re.fullmatch(r"LUT[1-6]", k))
+            ff = sum(v for k, v in c.items() if re.fullmatch(r"FD[CPRSE]+", k))
+            L.append(f"| {r['name']} | {r['lanes']} | {lut} | {ff} | {c.get('CARRY4', 0)} | "
+                     f"{c.get('DSP48E1', 0)} | {c.get('RAMB36E1', 0)} | {c.get('RAMB18E1', 0)} | "
+                     f"{s['interval_cycles']} | {s['mac_bound_cycles']} | {s['latency_cycles']} "
+                     f"| {s['latency_cycles'] / XC7_CLOCK_MHZ:.2f} | "
+                     f"{XC7_CLOCK_MHZ * 1e6 / s['interval_cycles']:.0f} |")
+        L.append("")
+    L.append("## Checks")
+    L.append("")
+    for r in results:
+        for text, ok in checks(r):
+            L.append(f"- {r['name']}: {text}: {'yes' if ok else 'NO'}")
+    L.append("")
+    L.append("Run times: " + ", ".join(
+        f"{r['name']} yosys {r['yosys_seconds']:.0f} s" +
+        (f" + nextpnr {r['nextpnr_seconds']:.0f} s" if "nextpnr_seconds" in r else "")
+        for r in results) + ".")
+    L.append("")
+    return "\n".join(L)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--build", type=Path, required=True, help="a configured and built carmen tree")
+    ap.add_argument("--out", type=Path, default=HERE / "docs" / "results",
+                    help="where hardware.md and hardware.json go (default docs/results)")
+    ap.add_argument("--work", type=Path, help="scratch directory (default BUILD/hardware)")
+    ap.add_argument("--only", help="comma-separated configurations (default: all)")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 1 unless every configuration meets its requirements; writes no report")
+    args = ap.parse_args()
+    args.build = args.build.resolve()
+    work = (args.work or args.build / "hardware").resolve()
+    work.mkdir(parents=True, exist_ok=True)
+    for tool in ("yosys", "nextpnr-ice40", "cmake"):
+        if shutil.which(tool) is None:
+            raise ReportError(f"{tool} not found (scripts/setup.sh installs it)")
+    for exe in (args.build / "host" / "carmen", args.build / "testbench" / "carmen_rtl_make_net"):
+        if not exe.exists():
+            raise ReportError(f"{exe} not found: build carmen first (scripts/build.sh)")
+    results = []
+    for cfg in configurations(args.only):
+        results.append(synthesise(cfg, args, work))
+    failed = [(r["name"], t) for r in results for t, ok in checks(r) if not ok]
+    for r in results:
+        for text, ok in checks(r):
+            print(f"{r['name']}: {text}: {'ok' if ok else 'FAILED'}")
+    if args.check:
+        return 1 if failed else 0
+    versions = tool_versions()
+    args.out.mkdir(parents=True, exist_ok=True)
+    md, js = args.out / "hardware.md", args.out / "hardware.json"
+    tmp_md, tmp_js = md.with_suffix(".md.tmp"), js.with_suffix(".json.tmp")
+    tmp_md.write_text(markdown(results, versions))
+    tmp_js.write_text(json.dumps({"tools": versions, "results": results}, indent=1) + "\n")
+    os.replace(tmp_md, md)
+    os.replace(tmp_js, js)
+    print(f"wrote {md} and {js}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except ReportError as e:
+        print(f"hardware_report: {e}", file=sys.stderr)
+        sys.exit(2)
