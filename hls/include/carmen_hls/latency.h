@@ -21,7 +21,7 @@ constexpr int clog2(int n) {
 struct PipelineDepths {
   int mac;  ///< step issued -> its product in the accumulator (weight read, multiply, add)
   int act;  ///< accumulator -> h written (narrowing, sigmoid read, symmetry)
-  int out;  ///< reduced sum -> Zernike valid (bias, narrowing, output register)
+  int out;  ///< reduced sum -> Zernike valid (rescale and round; overflow, output register)
 };
 
 /// The depths of rtl/ (its package mirrors them).
