@@ -78,9 +78,9 @@ module carmen_act #(
   // ---------------------------------------------------------------------------------------------
   // A: rescale and round (only for a valid sum: the simulation does not narrow every cycle)
   // ---------------------------------------------------------------------------------------------
-  logic                  valid_qa;
+  logic                   valid_qa;
   logic [NarrowWidth+1:0] scaled, scaled_qa;  // carmen_narrow.svh rescale(): {negative, huge, v}
-  logic [GroupWidth-1:0] grp_qa;
+  logic [GroupWidth-1:0]  grp_qa;
 
   always_comb begin
     scaled = '0;
