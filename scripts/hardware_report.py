@@ -18,8 +18,8 @@ the weights in SPRAM (loaded at run time) or in block RAM the resource counts do
 the weight values, only on the formats, which are configs/precision/default.yaml's.
 
 Usage: scripts/hardware_report.py --build BUILD [--out docs/results] [--only up5k,xc7_l8,...]
-       [--check]   (exit 1 unless every checked configuration meets its requirement; the ctest
-                    label `synth` runs this on the UP5K build)
+       [--check]   (exit 1 unless every configuration meets its requirements, and write no
+                    report; the ctest label `synth` runs this on up5k_l4 and xc7_l8)
 """
 
 import argparse
@@ -40,6 +40,7 @@ LOOP_RATE_HZ = 150.0
 # The clock the Xilinx estimate states its latency at (not a timing result: Yosys does no
 # timing analysis for xc7).
 XC7_CLOCK_MHZ = 200.0
+# The UP5K's resources; IO: the SG48 package's user pins (nextpnr counts the die's 96).
 UP5K = {"LC": 5280, "DSP": 8, "SPRAM": 4, "EBR": 30, "IO": 39}
 
 
@@ -177,7 +178,8 @@ def checks(r):
         out.append((f"{r['lanes']} MACs in SB_MAC16 (DSP)", c.get("SB_MAC16", 0) == r["lanes"]))
         out.append(("weights in SB_SPRAM256KA", c.get("SB_SPRAM256KA", 0) == r["lanes"]))
         for kind, limit in (("ICESTORM_LC", UP5K["LC"]), ("ICESTORM_DSP", UP5K["DSP"]),
-                            ("ICESTORM_SPRAM", UP5K["SPRAM"]), ("ICESTORM_RAM", UP5K["EBR"])):
+                            ("ICESTORM_SPRAM", UP5K["SPRAM"]), ("ICESTORM_RAM", UP5K["EBR"]),
+                            ("SB_IO", UP5K["IO"])):
             n = u.get(kind, (0, 0))[0]
             out.append((f"{kind} {n} <= {limit}", n <= limit))
         out.append((f"{r['frames_per_second']:.0f} frames/s >= {LOOP_RATE_HZ:.0f} Hz loop rate",

@@ -4,9 +4,11 @@
 // must be the integer reference's word for word, with random stalls on both sides.
 #include <gtest/gtest.h>
 #include <verilated.h>
+#include <verilated_fst_c.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -37,27 +39,44 @@ class Ice40Top : public ::testing::Test {
     ctx_ = std::make_unique<VerilatedContext>();
     ctx_->fatalOnError(false);
     ctx_->randReset(0);
+    // CARMEN_FST=1: a waveform named after the test, as CoreBench writes one.
+    const char* fst = std::getenv("CARMEN_FST");
+    const bool trace = fst != nullptr && std::string(fst) == "1";
+    if (trace) ctx_->traceEverOn(true);
     top_ = std::make_unique<Vcarmen_ice40_top>(ctx_.get(), "top");
+    if (trace) {
+      const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+      trace_ = std::make_unique<VerilatedFstC>();
+      top_->trace(trace_.get(), 99);
+      trace_->open((std::string(info->test_suite_name()) + "." + info->name() + ".fst").c_str());
+    }
     top_->clk_i = 0;
     top_->rst_ni = 0;
     top_->in_valid_i = 0;
     top_->out_ready_i = 0;
-    top_->eval();
+    eval();
     for (int c = 0; c < 3; ++c) tick();
     top_->rst_ni = 1;
-    top_->eval();
+    eval();
   }
   void TearDown() override {
     top_->final();
+    if (trace_) trace_->close();
+    trace_.reset();
     top_.reset();
     ctx_.reset();
   }
+  /// The model evaluated, the waveform (if any) dumped, time advanced by half a cycle.
+  void eval() {
+    top_->eval();
+    if (trace_) trace_->dump(ctx_->time());
+    ctx_->timeInc(1);
+  }
   void tick() {
     top_->clk_i = 0;
-    top_->eval();
+    eval();
     top_->clk_i = 1;
-    top_->eval();
-    ctx_->timeInc(1);
+    eval();
   }
 
   /// The load words as bytes, least significant first, in_last on the last word's last byte.
@@ -100,7 +119,7 @@ class Ice40Top : public ::testing::Test {
       }
       top_->out_ready_i = rng.percent(ready_percent);
       top_->clk_i = 0;
-      top_->eval();
+      eval();
       if (offered && top_->in_ready_o) {
         offered = false;
         ++next;
@@ -112,8 +131,7 @@ class Ice40Top : public ::testing::Test {
         EXPECT_EQ(static_cast<bool>(top_->out_last_o), z.size() % 27 == 0);
       }
       top_->clk_i = 1;
-      top_->eval();
-      ctx_->timeInc(1);
+      eval();
       if (ctx_->gotError()) {
         ADD_FAILURE() << "the RTL reported an error (above) at cycle " << c;
         break;
@@ -129,6 +147,7 @@ class Ice40Top : public ::testing::Test {
   quant::QuantizedNetwork net_;
   std::unique_ptr<VerilatedContext> ctx_;
   std::unique_ptr<Vcarmen_ice40_top> top_;
+  std::unique_ptr<VerilatedFstC> trace_;
 };
 
 // Weights in through the byte bus after power-up (SPRAM starts empty), then 200 frames, a tenth
@@ -156,7 +175,7 @@ TEST_F(Ice40Top, LastFlagInsideAWordIsAnError) {
   std::vector<Beat> beats = {{true, 0x12, false}, {true, 0x34, true}};
   run(beats, 0, 100, 100, 20);
   top_->clk_i = 0;
-  top_->eval();
+  eval();
   EXPECT_TRUE(top_->err_o);
 }
 
