@@ -237,7 +237,7 @@ def markdown(results, versions):
                  "(seed 1); Fmax is nextpnr's post-route estimate.")
         L.append("")
         L.append("| config | lanes | logic cells | SB_LUT4 | flip-flops | DSP (SB_MAC16) | SPRAM | "
-                 "EBR | I/O | Fmax (MHz) | cycles/frame | latency (cycles) | latency at Fmax "
+                 "EBR | I/O (SG48 pins) | Fmax (MHz) | cycles/frame | latency (cycles) | latency at Fmax "
                  "(us) | frames/s at Fmax |")
         L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in ice:
@@ -246,7 +246,8 @@ def markdown(results, versions):
             cell = lambda k: f"{u.get(k, (0, 0))[0]} / {u.get(k, (0, 0))[1]}"
             L.append(f"| {r['name']} | {r['lanes']} | {cell('ICESTORM_LC')} | {c.get('SB_LUT4', 0)} "
                      f"| {ff} | {cell('ICESTORM_DSP')} | {cell('ICESTORM_SPRAM')} | "
-                     f"{cell('ICESTORM_RAM')} | {cell('SB_IO')} | {r['fmax_mhz']:.2f} | "
+                     f"{cell('ICESTORM_RAM')} | {u.get('SB_IO', (0, 0))[0]} / {UP5K['IO']} | "
+                     f"{r['fmax_mhz']:.2f} | "
                      f"{s['interval_cycles']} | {s['latency_cycles']} | "
                      f"{s['latency_cycles'] / r['fmax_mhz']:.0f} | "
                      f"{r['frames_per_second']:.0f} |")

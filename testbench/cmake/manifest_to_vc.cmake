@@ -6,8 +6,8 @@
 #   cmake -DMANIFEST=<dir>/manifest.json -DOUTPUT=<file>.vc -P manifest_to_vc.cmake
 #
 # The command file is rewritten only when its contents change, so re-quantising an unchanged
-# network does not re-verilate the core. Mode codes follow rtl/carmen_pkg.sv (quant_e,
-# overflow_e, sigmoid_e), which follow golden_model/quant's enums.
+# network does not re-verilate the core. Mode codes follow rtl/carmen_pkg.sv (Quant*, Ovf*,
+# Sigmoid*), which follow golden_model/quant's enums.
 cmake_minimum_required(VERSION 3.20)
 
 if(NOT MANIFEST OR NOT OUTPUT)

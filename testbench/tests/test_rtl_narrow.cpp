@@ -1,7 +1,8 @@
-// rtl/carmen_pkg.sv's ap_fixed narrowing (carmen_pkg::narrow) against the golden model's
-// quant::convert: every quantisation and overflow mode, signed and unsigned targets, narrowing
-// and widening shifts (within the package's stated range: at most 62 bits dropped, |v| < 2^62),
-// on random values of every magnitude and on every tie and range edge near them.
+// The RTL's ap_fixed narrowing (narrow() of rtl/carmen_narrow.svh, at 64 bits) against the
+// golden model's quant::convert: every quantisation and overflow mode, signed and unsigned
+// targets, narrowing and widening shifts (within its stated range at 64 bits: at most 62 bits
+// dropped, |v| < 2^62), on random values of every magnitude and on every tie and range edge near
+// them.
 #include <gtest/gtest.h>
 #include <verilated.h>
 
