@@ -14,6 +14,7 @@
 // bytes). The parameters are carmen_core's, passed through unchanged; the defaults are too, but
 // for 4 lanes with their weights in SPRAM (each lane's 54 x 243 words fill 13,122 of 16,384).
 module carmen_ice40_top #(
+  /// carmen_core's parameters, one for one (documented there)
   parameter int unsigned NumLanes         = 4,
   parameter int unsigned NumInputs        = 216,
   parameter int unsigned NumHidden        = 216,
@@ -68,16 +69,24 @@ module carmen_ice40_top #(
   input  logic                clk_i,
   /// asynchronous, active low
   input  logic                rst_ni,
+  // The shared input bus (AXI4-Stream-style slave)
   input  logic                in_valid_i,
   output logic                in_ready_o,
+  /// 0: a slope, 1: a weight byte
   input  logic                in_sel_i,
+  /// a slope in the low InWidth bits, or a byte in the low 8
   input  logic [BusWidth-1:0] in_data_i,
+  /// the frame's last slope, or the load's last byte
   input  logic                in_last_i,
+  // Zernikes out (AXI4-Stream-style master): carmen_core's m_* stream
   output logic                out_valid_o,
   input  logic                out_ready_i,
   output logic [OutWidth-1:0] out_data_o,
   output logic                out_last_o,
+  // Status, sticky until reset
+  /// act_in or an output saturated
   output logic                sat_o,
+  /// a last flag off its count: slopes, load words, or a byte that does not end a word
   output logic                err_o
 );
 

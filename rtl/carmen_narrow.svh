@@ -63,6 +63,7 @@ function automatic logic [NarrowWidth:0] saturate(logic signed [NarrowWidth-1:0]
       carmen_pkg::OvfSatZero: raw = '0;
       carmen_pkg::OvfSatSym:  raw = negative ? (is_signed ? -hi : lo) : hi;
       carmen_pkg::OvfWrap:    raw = wrapped;
+      // No default: the four items are every value of the 2-bit code.
     endcase
   end
   saturate = {overflow, raw};

@@ -6,6 +6,9 @@
 // Mode codes are those of golden_model/quant (quant::Quant, quant::Overflow,
 // quant::SigmoidMethod, in declaration order), so that a manifest's mode names map to the same
 // integers in the testbench and here.
+//
+// Not imported: modules name its items carmen_pkg::x, because Yosys 0.23 parses no `import`
+// (rtl/README.md lists the SystemVerilog both Yosys 0.23 and Verilator 5 read).
 package carmen_pkg;
 
   // ---------------------------------------------------------------------------------------------
