@@ -81,8 +81,7 @@ module carmen_core #(
   // Derived (not to be overridden)
   /// the weight-load port's word: the widest image word
   localparam int unsigned LoadWidth       =
-      carmen_pkg::max2(carmen_pkg::max2(W1Width, W2Width),
-                       carmen_pkg::max2(carmen_pkg::max2(B1Width, B2Width), ActOutWidth))
+      carmen_pkg::load_width(W1Width, W2Width, B1Width, B2Width, ActOutWidth)
 ) (
   input  logic                clk_i,
   /// asynchronous, active low

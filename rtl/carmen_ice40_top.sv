@@ -61,8 +61,7 @@ module carmen_ice40_top #(
   // Derived (not to be overridden)
   /// the core's weight-load word (carmen_core's LoadWidth), and the bytes that carry one
   localparam int unsigned LoadWidth       =
-      carmen_pkg::max2(carmen_pkg::max2(W1Width, W2Width),
-                       carmen_pkg::max2(carmen_pkg::max2(B1Width, B2Width), ActOutWidth)),
+      carmen_pkg::load_width(W1Width, W2Width, B1Width, B2Width, ActOutWidth),
   localparam int unsigned LoadBytes       = carmen_pkg::ceil_div(LoadWidth, 8),
   localparam int unsigned BusWidth        = carmen_pkg::max2(InWidth, 8)
 ) (

@@ -73,6 +73,12 @@ package carmen_pkg;
     max2 = a > b ? a : b;
   endfunction
 
+  /// The weight-load port's word: the widest image word (W1, W2, b1, b2, the sigmoid table).
+  function automatic int unsigned load_width(int unsigned w1, int unsigned w2, int unsigned b1,
+                                             int unsigned b2, int unsigned act_out);
+    load_width = max2(max2(w1, w2), max2(max2(b1, b2), act_out));
+  endfunction
+
   /// max2 of signed values (fraction-bit differences may be negative).
   function automatic int max_int(int a, int b);
     max_int = a > b ? a : b;

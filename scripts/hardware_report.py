@@ -316,10 +316,11 @@ def main():
     results = []
     for cfg in configurations(args.only):
         results.append(synthesise(cfg, args, work))
-    failed = [(r["name"], t) for r in results for t, ok in checks(r) if not ok]
+    failed = False
     for r in results:
         for text, ok in checks(r):
             print(f"{r['name']}: {text}: {'ok' if ok else 'FAILED'}")
+            failed = failed or not ok
     if args.check:
         return 1 if failed else 0
     versions = tool_versions()
