@@ -19,7 +19,6 @@ add_library(carmen_host
   src/qstudy.cpp
   src/simulate.cpp
   src/train.cpp
-  src/weights.cpp
   ${CARMEN_EMBED_HEADER})
 add_library(carmen::host ALIAS carmen_host)
 target_include_directories(carmen_host
@@ -45,7 +44,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
-    tests/test_weights.cpp tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp
+    tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -2,8 +2,8 @@
 """Synthesises the CARMEN data path (rtl/) and writes docs/results/hardware.md and hardware.json.
 
 Builds, for each configuration, a quantised network with `carmen quantize` (precision file, lane
-count), turns its manifest into carmen_core parameters with testbench/cmake/manifest_to_vc.cmake
-(the same parameters the Verilator benches are built with), and runs
+count), whose carmen_core.vc holds carmen_core's parameters, generated from the data path's
+contract (the same file the Verilator benches are built with), and runs
 
   iCE40 UP5K  yosys synth_ice40 -dsp -spram on carmen_ice40_top (weights in SPRAM), then
               nextpnr-ice40 --up5k --package sg48: LUT/FF/DSP/SPRAM/EBR use and routed Fmax;
@@ -70,8 +70,9 @@ def rtl_sources():
 
 
 def yosys_params(vc_file, extra):
-    """carmen_core parameters (-G lines of a manifest_to_vc.cmake command file) as a Yosys
-    chparam argument list."""
+    """carmen_core's parameters as a Yosys chparam argument list: the -G<Name>=<value> lines of
+    the Verilator command file `carmen quantize` writes, a value a decimal, a bit (1'b0, 1'b1)
+    or a string quoted for Verilator's -f reader."""
     args = []
     for line in Path(vc_file).read_text().splitlines():
         if not line.startswith("-G"):
@@ -101,7 +102,7 @@ def cell_counts(stat_json, top):
 
 
 def prepare(cfg, args, work):
-    """Quantises the network for cfg and writes its parameter file; returns (manifest, vc)."""
+    """Quantises the network for cfg; returns (manifest, its parameter file)."""
     net = work / "net.json"
     if not net.exists():
         run([str(args.build / "testbench" / "carmen_rtl_make_net"), str(net), "11"],
@@ -112,10 +113,8 @@ def prepare(cfg, args, work):
     run([str(args.build / "host" / "carmen"), "quantize", "--weights", str(net), "--precision",
          str(cfg["precision"]), "--lanes", str(cfg["lanes"]), "--out", str(qdir)],
         work / f"{cfg['name']}_quantize.log")
-    vc = work / f"{cfg['name']}.vc"
-    run(["cmake", f"-DMANIFEST={qdir / 'manifest.json'}", f"-DOUTPUT={vc}", "-P",
-         str(HERE / "testbench" / "cmake" / "manifest_to_vc.cmake")], work / f"{cfg['name']}_vc.log")
-    return json.loads((qdir / "manifest.json").read_text()), vc
+    manifest = json.loads((qdir / "manifest.json").read_text())
+    return manifest, qdir / manifest["rtl_parameters"]["file"]
 
 
 def synthesise(cfg, args, work):

@@ -3,12 +3,15 @@
 #
 # Build chain per configuration (a precision file and a lane count), nothing numeric typed in:
 #   carmen_rtl_make_net      -> rtl_nets/test_net.json      (random CARMEN-shaped network, seeded)
-#   carmen quantize          -> rtl_nets/<name>/manifest.json, *.mem images
-#   manifest_to_vc.cmake     -> rtl_nets/<name>.vc          (-G parameters from the manifest)
+#   carmen quantize          -> rtl_nets/<name>/manifest.json, *.mem images, carmen_core.vc
+#                               (carmen_core's -G parameters, generated from the contract)
+#   copy_if_different        -> rtl_nets/<name>.vc          (the same file, its time stamp kept
+#                               when re-quantising changed nothing, so the core is not
+#                               re-verilated)
 #   verilate(... -f <name>.vc)-> Vcarmen_<name>             (the core with those parameters)
 # verilate() runs Verilator once at configure time to learn the generated file names, but the
-# parameters come from a manifest that only the build writes, so the first configure verilates a
-# bootstrap command file (the RTL's defaults). The generated file list can differ with the real
+# parameters come from a directory that only the build writes, so the first configure verilates
+# a bootstrap command file (the RTL's defaults). The generated file list can differ with the real
 # parameters (a constant pool appears or not), and CMake learns the new list only by
 # reconfiguring: target carmen_rtl_verilate runs every real verilation, after which the next
 # build reconfigures by itself (scripts/build.sh builds it first, then everything).
@@ -35,9 +38,6 @@ set(CARMEN_VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --assert --trace-
     --output-split 0 -I${CARMEN_RTL_DIR})
 set(CARMEN_VERILATED_OPT -O2)
 
-add_executable(carmen_rtl_make_net tools/make_rtl_test_net.cpp)
-target_link_libraries(carmen_rtl_make_net PRIVATE carmen::host carmen::warnings)
-
 set(CARMEN_RTL_NETS ${CMAKE_CURRENT_BINARY_DIR}/rtl_nets)
 set(CARMEN_RTL_NET_SEED 11)
 set(CARMEN_RTL_NET ${CARMEN_RTL_NETS}/test_net.json)
@@ -56,7 +56,7 @@ add_library(carmen::rtl_models ALIAS carmen_rtl_models)
 
 # The core benches.
 add_executable(test_rtl_core tests/test_rtl_core.cpp tests/core_bench.cpp)
-target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::host carmen::quant
+target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::quant
   GTest::gtest_main carmen::warnings)
 target_include_directories(test_rtl_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
   ${CARMEN_RTL_NETS})
@@ -64,10 +64,9 @@ target_include_directories(test_rtl_core SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hl
 
 # Benchmark (not a test: throughput figures never gate a test run on a noisy machine): the
 # simulation speed of every configuration, cycles per second on one core. core_bench.cpp for the
-# bench's slopes and the weight-load words; GTest only for the headers (rtl_configs.h, the
-# fixture), nothing of it runs.
+# bench's slopes; GTest only for the headers (rtl_configs.h, the fixture), nothing of it runs.
 add_executable(bench_rtl_speed tests/bench_rtl_speed.cpp tests/core_bench.cpp)
-target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::host carmen::quant
+target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::quant
   GTest::gtest benchmark::benchmark carmen::warnings)
 target_include_directories(bench_rtl_speed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
   ${CARMEN_RTL_NETS})
@@ -111,12 +110,11 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     DEPENDS carmen ${CARMEN_RTL_NET} ${CARMEN_RTL_ALT_NET} ${precision}
     COMMENT "RTL benches: quantising for ${name}")
   if(NOT EXISTS ${_vc})
-    file(WRITE ${_vc} "// bootstrap: replaced at build time from ${_dir}/manifest.json\n")
+    file(WRITE ${_vc} "// bootstrap: replaced at build time by ${_dir}/carmen_core.vc\n")
   endif()
   add_custom_command(OUTPUT ${_vc}
-    COMMAND ${CMAKE_COMMAND} -DMANIFEST=${_dir}/manifest.json -DOUTPUT=${_vc}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/manifest_to_vc.cmake
-    DEPENDS ${_dir}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/cmake/manifest_to_vc.cmake
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_dir}/carmen_core.vc ${_vc}
+    DEPENDS ${_dir}/manifest.json
     COMMENT "RTL benches: carmen_core parameters for ${name}")
   verilate(carmen_rtl_models
     SOURCES ${CARMEN_RTL_SOURCES}
@@ -194,8 +192,8 @@ if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
   set_target_properties(carmen_rtl_ice40_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
     $<TARGET_PROPERTY:carmen_rtl_ice40_model,INTERFACE_INCLUDE_DIRECTORIES>)
   add_executable(test_rtl_ice40_top tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)
-  target_link_libraries(test_rtl_ice40_top PRIVATE carmen_rtl_ice40_model carmen::host
-    carmen::quant GTest::gtest_main carmen::warnings)
+  target_link_libraries(test_rtl_ice40_top PRIVATE carmen_rtl_ice40_model carmen::quant
+    GTest::gtest_main carmen::warnings)
   target_include_directories(test_rtl_ice40_top PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_include_directories(test_rtl_ice40_top SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
   target_compile_definitions(test_rtl_ice40_top PRIVATE

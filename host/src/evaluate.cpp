@@ -13,10 +13,10 @@
 #include <memory>
 #include <sstream>
 
-#include "atomic_file.h"
+#include "carmen/recon/atomic_file.h"
 #include "carmen/host/fits.h"
 #include "carmen/host/simulate.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 #include "carmen/recon/reconstructor.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
@@ -494,7 +494,7 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
   if (!cfg.carmen_weights.empty())
     carmen = std::make_shared<recon::MlpReconstructor>(
-        load_mlp(cfg.carmen_weights, probe.nslopes(), probe.nmodes()));
+        recon::load_mlp(cfg.carmen_weights, probe.nslopes(), probe.nmodes()));
   if (cfg.carmen_linear) {
     const Scenario tr = load_scenario(cfg.carmen_linear->training);
     log("carmen_linear: simulating " + std::to_string(cfg.carmen_linear->frames_per_altitude) +
@@ -583,9 +583,9 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
     jcase["reconstructors"] = jrec;
     results["cases"].push_back(jcase);
   }
-  detail::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
-  detail::write_file_atomically(dir / "results.csv", csv);
-  detail::write_file_atomically(dir / "results.md", md);
+  recon::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
+  recon::write_file_atomically(dir / "results.csv", csv);
+  recon::write_file_atomically(dir / "results.md", md);
   return results;
 }
 

@@ -15,8 +15,10 @@
 #include "carmen/host/quantize.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
+#include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
+#include "carmen/quant/vectors.h"
 
 namespace {
 
@@ -319,7 +321,13 @@ int main(int argc, char** argv) {
   } catch (const carmen::quant::RomError& e) {
     std::fprintf(stderr, "carmen: ROM image error: %s\n", e.what());
     return kExitBadInput;
-  } catch (const carmen::host::WeightsError& e) {
+  } catch (const carmen::quant::ManifestError& e) {
+    std::fprintf(stderr, "carmen: quantised network error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const carmen::quant::VectorsError& e) {
+    std::fprintf(stderr, "carmen: test vectors error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const carmen::recon::WeightsError& e) {
     std::fprintf(stderr, "carmen: weight file error: %s\n", e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {

@@ -9,10 +9,10 @@
 #include <functional>
 #include <sstream>
 
-#include "atomic_file.h"
+#include "carmen/recon/atomic_file.h"
 #include "carmen/host/quantize.h"
 #include "carmen/host/simulate.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
 #include "yaml_section.h"
@@ -391,7 +391,7 @@ nlohmann::json point_json(const Point& p, const std::vector<CaseData>& cases) {
 
 nlohmann::json run_qstudy(const QstudyOptions& opt) {
   const QstudyConfig cfg = load_qstudy(opt.config);
-  const recon::Mlp net = load_mlp(opt.weights);
+  const recon::Mlp net = recon::load_mlp(opt.weights);
   const long frames = opt.frames.value_or(cfg.frames);
   if (frames < 100) throw ConfigError("--frames must be >= 100");
   if (cfg.psf_frames > frames) throw ConfigError(cfg.source + ": psf_frames: must be <= frames");
@@ -691,15 +691,15 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
   const fs::path dir(opt.out_dir);
   fs::create_directories(dir);
   for (std::size_t k = 0; k < choices.size(); ++k)
-    detail::write_file_atomically(
+    recon::write_file_atomically(
         dir / fname[k], precision_yaml(choices[k].precision,
                                        {"Chosen by the quantisation study: smallest formats with " +
                                             choices[k].criterion + " on every case (+2 sigma),",
                                         "measured by: " + opt.command,
                                         "source revision " CARMEN_SOURCE_REVISION
                                         " (docs/results/quantisation.md)"}));
-  detail::write_file_atomically(dir / "quantisation.json", j.dump(1) + "\n");
-  detail::write_file_atomically(dir / "quantisation.md", md.str());
+  recon::write_file_atomically(dir / "quantisation.json", j.dump(1) + "\n");
+  recon::write_file_atomically(dir / "quantisation.md", md.str());
   return j;
 }
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <sstream>
 
-#include "atomic_file.h"
+#include "carmen/recon/atomic_file.h"
 #include "carmen/host/dataset.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 
 namespace carmen::host {
 
@@ -24,7 +24,7 @@ void write_curve(const std::string& path, const recon::TrainResult& r) {
   for (const auto& e : r.curve)
     out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
         << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
-  detail::write_file_atomically(path, out.str());
+  recon::write_file_atomically(path, out.str());
 }
 
 }  // namespace
@@ -83,7 +83,7 @@ TrainSummary run_train(const TrainOptions& opt) {
       {"dataset_noise", d.header.meta.value("noise", false)},
       {"command", opt.command},
       {"carmen_version", CARMEN_VERSION}};
-  save_mlp(opt.out, net, record);
+  recon::save_mlp(opt.out, net, record);
   std::string curve_path = opt.curve;
   if (curve_path.empty()) {
     std::filesystem::path p(opt.out);

@@ -8,7 +8,7 @@
 
 #include "carmen/host/evaluate.h"
 #include "carmen/host/simulate.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 
 namespace carmen::host {
 namespace {
@@ -36,7 +36,7 @@ class ShortEvaluation : public ::testing::Test {
     recon::TrainConfig tc;
     tc.max_epochs = 40;
     recon::train(net, s.slopes, s.zernikes, tc);
-    save_mlp((*dir_ / "carmen.json").string(), net, {});
+    recon::save_mlp((*dir_ / "carmen.json").string(), net, {});
     std::ofstream(*dir_ / "eval.yaml")
         << "name: short\nframes: 300\nseed: 77\ncases: [" << configs << "/sim/atm2.yaml]\n"
         << "reconstructors:\n  la: {learn_frames: 3000}\n"

@@ -9,7 +9,7 @@
 #include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
 #include "carmen/host/simulate.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 
 namespace carmen::host {
 namespace {
@@ -35,7 +35,7 @@ class ShortStudy : public ::testing::Test {
     recon::TrainConfig tc;
     tc.max_epochs = 20;
     recon::train(net, s.slopes, s.zernikes, tc);
-    save_mlp((*dir_ / "carmen.json").string(), net, {});
+    recon::save_mlp((*dir_ / "carmen.json").string(), net, {});
     std::ofstream(*dir_ / "study.yaml")
         << "name: short\ncases: [" << configs << "/sim/atm1.yaml, " << configs
         << "/sim/atm3.yaml]\n"
@@ -118,7 +118,7 @@ TEST_F(ShortStudy, ChosenFormatsPassTheirThresholdAndTheirFilesQuantiseTheSame) 
     const quant::Precision p =
         load_precision((*dir_ / "out" / c["precision_file"].get<std::string>()).string());
     const quant::QuantizedNetwork q =
-        quant::quantize(load_mlp((*dir_ / "carmen.json").string()), p);
+        quant::quantize(recon::load_mlp((*dir_ / "carmen.json").string()), p);
     EXPECT_EQ(q.precision.input.name(), c["formats"]["input"]);
     EXPECT_EQ(q.precision.w2.name(), c["formats"]["w2"]);
     EXPECT_EQ(q.acc1.width, c["accumulators"][0]);

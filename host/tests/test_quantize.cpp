@@ -7,8 +7,9 @@
 
 #include "carmen/host/config.h"
 #include "carmen/host/quantize.h"
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 #include "carmen/quant/rom.h"
+#include "carmen/quant/vectors.h"
 
 namespace carmen::host {
 namespace {
@@ -24,7 +25,7 @@ class QuantizeRun : public ::testing::Test {
     recon::Mlp net(216, 216, 27, 3);
     net.scaling.in_scale.setConstant(5.0f);
     net.scaling.out_scale = 1.0f / 180.0f;
-    save_mlp((dir_ / "w.json").string(), net, {});
+    recon::save_mlp((dir_ / "w.json").string(), net, {});
   }
   void TearDown() override { fs::remove_all(dir_); }
   QuantizeOptions options(int lanes) const {
@@ -42,7 +43,10 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
   const QuantizeOptions opt = options(4);
   const nlohmann::json m = run_quantize(opt);
   ASSERT_TRUE(fs::exists(dir_ / "q" / "manifest.json"));
-  EXPECT_EQ(quant::sha256_file((dir_ / "q" / "carmen_weights.h").string()), m["header"]["sha256"]);
+  for (const char* generated : {"hls_header", "rtl_parameters"})
+    EXPECT_EQ(quant::sha256_file((dir_ / "q" / m[generated]["file"].get<std::string>()).string()),
+              m[generated]["sha256"])
+        << generated;
   EXPECT_EQ(m["lanes"], 4);
   // The schedule of 4 lanes: G = 54 groups of 216 layer-1 and 27 layer-2 steps, no bubble
   // (54 > MacDepth + ActDepth), then MAC 3 + tree log2(4) + output 2; 4 divides 216, so the
@@ -55,7 +59,7 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
   // Layer 1: 4 banks, layer 2: 4 banks, plus b1, b2 and the sigmoid table.
   ASSERT_EQ(m["images"].size(), 11u);
   const quant::QuantizedNetwork q =
-      quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
+      quant::quantize(recon::load_mlp(opt.weights), load_precision(opt.precision));
   const auto banks = quant::weight_banks(q.w1, 4);
   for (const auto& img : m["images"]) {
     for (const auto& [ext, file] : img["files"].items()) {
@@ -63,14 +67,11 @@ TEST_F(QuantizeRun, ImagesMatchTheirChecksumsAndReadBackAsTheQuantisedWeights) {
       EXPECT_EQ(quant::sha256_file(path), file["sha256"]) << path;
     }
     if (img["name"] == "w1_lane2") {
-      for (const char* ext : {"mem", "coe", "mif", "bin"}) {
-        const quant::RomFormat fmt = std::string(ext) == "mem"   ? quant::RomFormat::kMem
-                                     : std::string(ext) == "coe" ? quant::RomFormat::kCoe
-                                     : std::string(ext) == "mif" ? quant::RomFormat::kMif
-                                                                 : quant::RomFormat::kBin;
+      for (const quant::RomFormatSpelling& r : quant::kRomFormats) {
+        const char* ext = r.extension;
         const quant::RomImage back =
             quant::read_rom((dir_ / "q" / img["files"][ext]["file"].get<std::string>()).string(),
-                            fmt, img["width"], img["depth"], true);
+                            r.format, img["width"], img["depth"], true);
         ASSERT_EQ(back.words.size(), static_cast<std::size_t>(banks[2].size())) << ext;
         for (std::size_t i = 0; i < back.words.size(); ++i)
           ASSERT_EQ(back.words[i], banks[2](static_cast<Eigen::Index>(i))) << ext << " word " << i;
@@ -83,8 +84,8 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
   const QuantizeOptions opt = options(3);
   run_quantize(opt);
   const quant::QuantizedNetwork a =
-      quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
-  const quant::QuantizedNetwork b = load_quantized(opt.out_dir);
+      quant::quantize(recon::load_mlp(opt.weights), load_precision(opt.precision));
+  const quant::QuantizedNetwork b = quant::read_network(opt.out_dir).q;
   EXPECT_TRUE(a.w1 == b.w1 && a.w2 == b.w2 && a.b1_raw == b.b1_raw && a.b2_raw == b.b2_raw &&
               a.sigmoid == b.sigmoid);
   EXPECT_EQ(a.acc1.name(), b.acc1.name());
@@ -92,26 +93,14 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
   const auto v =
       write_vectors(opt.out_dir, default_scenario(), 50, 3, (dir_ / "v.txt").string(), "test");
   EXPECT_GT(v.saturation.input, 0);  // the last 5 frames saturate
-  std::ifstream vf(dir_ / "v.txt");
-  std::string line;
-  int frames = 0;
-  auto word = [](const std::string& h, int width) {
-    std::uint64_t u = std::stoull(h, nullptr, 16);
-    if ((u >> (width - 1)) & 1) u |= ~((std::uint64_t{1} << width) - 1);  // sign-extend
-    return static_cast<std::int64_t>(u);
-  };
-  while (std::getline(vf, line)) {
-    if (line.rfind("//", 0) == 0) continue;
-    std::istringstream ls(line);
-    std::vector<std::int64_t> in(216), want(27), got(27);
-    std::string h;
-    for (auto& x : in) ls >> h, x = word(h, b.precision.input.width);
-    for (auto& x : want) ls >> h, x = word(h, b.precision.output.width);
-    quant::reference_frame(b, in.data(), got.data());
-    ASSERT_EQ(got, want) << "vector line " << frames;
-    ++frames;
+  const quant::TestVectors tv = quant::read_vectors((dir_ / "v.txt").string(), b);
+  ASSERT_EQ(tv.inputs.cols(), 50);
+  for (Eigen::Index k = 0; k < tv.inputs.cols(); ++k) {
+    std::vector<std::int64_t> got(27);
+    quant::reference_frame(b, tv.inputs.col(k).data(), got.data());
+    ASSERT_TRUE(Eigen::Map<const quant::RawVector>(got.data(), 27) == tv.outputs.col(k))
+        << "vector frame " << k;
   }
-  EXPECT_EQ(frames, 50);
   // One changed byte in one image: refused by its checksum.
   {
     std::fstream f(dir_ / "q" / "w1_lane1.bin", std::ios::in | std::ios::out | std::ios::binary);
@@ -119,39 +108,10 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
     f.put('\x5a');
   }
   try {
-    load_quantized(opt.out_dir);
+    quant::read_network(opt.out_dir);
     FAIL() << "a damaged image was accepted";
   } catch (const quant::RomError& e) {
     EXPECT_NE(std::string(e.what()).find("w1_lane1.bin"), std::string::npos) << e.what();
-  }
-}
-
-TEST_F(QuantizeRun, TheGeneratedHeaderCompilesAsCAndCpp14AndHoldsTheWeights) {
-  const QuantizeOptions opt = options(1);
-  run_quantize(opt);
-  const quant::QuantizedNetwork q = load_quantized(opt.out_dir);
-  // A program that prints a checksum of the arrays, compiled with the system's compilers.
-  std::ofstream(dir_ / "probe.c")
-      << "#include <stdio.h>\n#include \"carmen_weights.h\"\nint main(void) {\n"
-         "  long long s = 0; int j, i;\n"
-         "  for (j = 0; j < CARMEN_HIDDEN; ++j) for (i = 0; i < CARMEN_INPUTS; ++i)\n"
-         "    s += carmen_w1[j][i] * (j + 1) + i;\n"
-         "  for (j = 0; j < CARMEN_OUTPUTS; ++j) s += carmen_b2[j];\n"
-         "  printf(\"%lld\\n\", s); return 0; }\n";
-  long long want = 0;
-  for (int j = 0; j < q.n_hidden(); ++j)
-    for (int i = 0; i < q.n_in(); ++i) want += q.w1(j, i) * (j + 1) + i;
-  for (int j = 0; j < q.n_out(); ++j) want += q.b2_raw(j);
-  for (const std::string cc : {"cc -std=c99 -x c", "c++ -std=c++14 -x c++"}) {
-    const std::string exe = (dir_ / "probe").string();
-    const std::string cmd = cc + " -Wall -Werror -I" + opt.out_dir + " " +
-                            (dir_ / "probe.c").string() + " -o " + exe + " && " + exe + " > " +
-                            (dir_ / "probe.out").string();
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-    std::ifstream out(dir_ / "probe.out");
-    long long got = 0;
-    out >> got;
-    EXPECT_EQ(got, want) << cc;
   }
 }
 
@@ -202,9 +162,9 @@ TEST_F(QuantizeRun, MalformedManifestIsRefusedNamingTheManifest) {
   auto refused = [&](const nlohmann::json& bad, const std::string& what) {
     std::ofstream(mf) << bad.dump();
     try {
-      load_quantized(opt.out_dir);
+      quant::read_network(opt.out_dir);
       ADD_FAILURE() << what << ": accepted";
-    } catch (const ConfigError& e) {
+    } catch (const quant::ManifestError& e) {
       EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
     }
   };
@@ -220,8 +180,14 @@ TEST_F(QuantizeRun, MalformedManifestIsRefusedNamingTheManifest) {
   bad = m;
   bad["images"].erase(bad["images"].size() - 1);  // b2 gone
   refused(bad, "missing image");
+  bad = m;
+  bad["formats"]["w1"] = "ap_fixed<13,4,AP_RND_CONV,AP_SAT>";  // not the images' words
+  refused(bad, "format of another width than the images");
+  bad = m;
+  std::swap(bad["images"][0], bad["images"][1]);
+  refused(bad, "images out of the load order");
   std::ofstream(mf) << "{ not json";
-  EXPECT_THROW(load_quantized(opt.out_dir), ConfigError);
+  EXPECT_THROW(quant::read_network(opt.out_dir), quant::ManifestError);
 }
 
 TEST_F(QuantizeRun, PlanSigmoidNeedsNoTableAndLoadsBack) {
@@ -232,12 +198,12 @@ TEST_F(QuantizeRun, PlanSigmoidNeedsNoTableAndLoadsBack) {
   const nlohmann::json m = run_quantize(opt);
   EXPECT_EQ(m["sigmoid"]["entries"], 0);
   for (const auto& img : m["images"]) EXPECT_NE(img["name"], "sigmoid");
-  const quant::QuantizedNetwork b = load_quantized(opt.out_dir);
+  const quant::QuantizedNetwork b = quant::read_network(opt.out_dir).q;
   EXPECT_EQ(b.precision.sigmoid.method, quant::SigmoidMethod::kPlan);
   EXPECT_EQ(b.acc1.width, 30);
   EXPECT_GT(b.acc1_drop, 0);
   const quant::QuantizedNetwork a =
-      quant::quantize(load_mlp(opt.weights), load_precision(opt.precision));
+      quant::quantize(recon::load_mlp(opt.weights), load_precision(opt.precision));
   EXPECT_EQ(a.acc1_drop, b.acc1_drop);
   EXPECT_TRUE(a.w1 == b.w1 && a.b1_raw == b.b1_raw);
 }

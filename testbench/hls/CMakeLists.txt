@@ -1,11 +1,8 @@
-# testbench/hls: the HLS kernel in C simulation against the golden integer reference.
-# At build time a CARMEN-shaped network is written (carmen_rtl_make_net) and quantised by the carmen
-# executable for each configuration below; each configuration's bench is this directory's test
-# source compiled against that configuration's generated carmen_net.h (C++14, -Werror: what an
-# HLS flow compiles).
-
-# The RTL benches' network writer (testbench/tools/make_rtl_test_net.cpp): random weights, the
-# scaling of a trained CARMEN, biases and offsets, and output rows strong enough to saturate.
+# testbench/hls: the HLS kernel in C simulation against the golden integer reference, with or
+# without Verilator. At build time a CARMEN-shaped network is written (carmen_rtl_make_net,
+# testbench/tools) and quantised by the carmen executable for each configuration below; each
+# configuration's bench is this directory's test source compiled against that configuration's
+# generated carmen_net.h (C++14, -Werror: what an HLS flow compiles).
 set(net_json ${CMAKE_CURRENT_BINARY_DIR}/test_net.json)
 add_custom_command(OUTPUT ${net_json}
   COMMAND carmen_rtl_make_net ${net_json} 7
@@ -22,7 +19,7 @@ function(carmen_hls_csim name precision lanes)
     COMMENT "Quantising the bench network: ${name}")
   add_custom_target(carmen_net_${name} DEPENDS ${dir}/carmen_net.h)
   set(target test_hls_csim_${name})
-  carmen_add_gtest(${target} SOURCES test_hls_csim.cpp LIBS carmen::hls carmen::host)
+  carmen_add_gtest(${target} SOURCES test_hls_csim.cpp LIBS carmen::hls carmen::quant)
   add_dependencies(${target} carmen_net_${name})
   target_include_directories(${target} PRIVATE ${dir})
   target_compile_definitions(${target} PRIVATE CARMEN_NET_DIR="${dir}")

@@ -1,14 +1,14 @@
 // The HLS kernel (hls/include/carmen_hls/mlp.h) in C simulation against the golden integer
 // reference, bit for bit. Built once per configuration: CARMEN_NET_DIR names a directory that
 // `carmen quantize` wrote at build time, whose carmen_net.h this file includes and whose images
-// the reference reads back (host::load_quantized), so both sides see the same network.
+// the reference reads back (quant::read_network), so both sides see the same network.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <vector>
 
-#include "carmen/host/quantize.h"
-#include "carmen/quant/network.h"
+#include "carmen/quant/contract.h"
+#include "carmen/quant/manifest.h"
 #include "carmen/sim/rng.h"
 #include "carmen_hls/latency.h"
 #include "carmen_hls/mlp.h"
@@ -42,7 +42,7 @@ long long raw_of(const T& v) {
 
 class HlsCsim : public ::testing::Test {
  protected:
-  void SetUp() override { q_ = host::load_quantized(CARMEN_NET_DIR); }
+  void SetUp() override { q_ = quant::read_network(CARMEN_NET_DIR).q; }
   quant::QuantizedNetwork q_;
 };
 
@@ -51,6 +51,7 @@ TEST_F(HlsCsim, TheGeneratedConfigurationIsTheManifestsNetwork) {
   EXPECT_EQ(Cfg::n_hidden, q_.n_hidden());
   EXPECT_EQ(Cfg::n_out, q_.n_out());
   EXPECT_EQ(Cfg::acc1_drop, q_.acc1_drop);
+  EXPECT_EQ(Cfg::sigmoid_method, quant::code(q_.precision.sigmoid.method));
   EXPECT_EQ(Cfg::acc2_drop, q_.acc2_drop);
   EXPECT_EQ(int(Cfg::acc1_t::width), q_.acc1.width);
   EXPECT_EQ(int(Cfg::acc2_t::width), q_.acc2.width);

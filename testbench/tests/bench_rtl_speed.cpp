@@ -9,14 +9,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
-#include "carmen/host/quantize.h"
-#include "carmen/quant/network.h"
+#include "carmen/quant/manifest.h"
 #include "core_bench.h"
 #include "rtl_configs.h"
 
@@ -36,8 +34,9 @@ void BM_CoreSpeed(benchmark::State& state) {
   using InWord = std::remove_reference_t<decltype(std::declval<Model&>().s_data_i)>;
   using WeightWord = std::remove_reference_t<decltype(std::declval<Model&>().w_data_i)>;
 
-  const quant::QuantizedNetwork net = host::load_quantized(Config::kDir);
-  const quant::RawMatrix raw = quant::quantize_inputs(net, bench_slopes(kFrames, 11));
+  const quant::LaidOutNetwork dir = quant::read_network(Config::kDir);
+  const quant::QuantizedNetwork& net = dir.q;
+  const quant::RawMatrix raw = quant::quantize_inputs(net, bench_slopes(net.n_in(), kFrames, 11));
   const int in_width = net.precision.input.width;
   const std::uint64_t in_mask =
       in_width >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << in_width) - 1;
@@ -91,13 +90,7 @@ void BM_CoreSpeed(benchmark::State& state) {
     return;
   }
   if constexpr (Config::kWeightsByPort) {
-    std::vector<std::uint64_t> words;
-    try {
-      words = load_words(Config::kDir, Config::kLanes);
-    } catch (const std::runtime_error& e) {
-      state.SkipWithError(e.what());
-      return;
-    }
+    const std::vector<std::uint64_t> words = quant::load_words(net, dir.lanes);
     // One word a cycle, as CoreBench::load() offers them.
     std::size_t k = 0;
     for (std::size_t n = 0; k < words.size() && n < 2 * words.size() + 100; ++n) {
@@ -127,11 +120,11 @@ void BM_CoreSpeed(benchmark::State& state) {
   m.s_valid_i = 1;
   m.m_ready_i = 1;
   std::size_t next = 0;
-  int slope = 0;  // next % 216 (the block holds whole frames)
+  int slope = 0;  // next % n_in (the block holds whole frames)
   long long zernikes = 0;
   for (auto _ : state) {
     m.s_data_i = in[next];
-    m.s_last_i = slope == 215;
+    m.s_last_i = slope == net.n_in() - 1;
     m.clk_i = 0;
     m.eval();
     ctx.timeInc(1);
@@ -142,7 +135,7 @@ void BM_CoreSpeed(benchmark::State& state) {
     ctx.timeInc(1);
     if (accepted) {
       if (++next == in.size()) next = 0;
-      if (++slope == 216) slope = 0;
+      if (++slope == net.n_in()) slope = 0;
     }
   }
   m.final();
@@ -152,7 +145,7 @@ void BM_CoreSpeed(benchmark::State& state) {
   }
 
   const double cycles = static_cast<double>(state.iterations());
-  const double frames = static_cast<double>(zernikes) / 27.0;
+  const double frames = static_cast<double>(zernikes) / net.n_out();
   state.counters["cycles/s"] = benchmark::Counter(cycles, benchmark::Counter::kIsRate);
   state.counters["frames/s"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
   // The pipeline's fill included: tends to the cycle model's interval_cycles as the run grows.

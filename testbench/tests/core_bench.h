@@ -18,8 +18,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "carmen/host/quantize.h"
-#include "carmen/quant/network.h"
+#include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen_hls/latency.h"
 
@@ -81,21 +80,14 @@ struct StreamResult {
   bool frame_err = false;               ///< frame_err_o at the end
 };
 
-/// Slopes (arcsec, frames as columns) for the benches: frames 0-99 mild (sigma 0.02: nothing
+/// Slopes (arcsec, n_in x frames) for the benches: frames 0-99 mild (sigma 0.02: nothing
 /// saturates), four extreme frames (all at the input's maximum, minimum, zero, alternating),
 /// then sigma 0.3 frames with every tenth scaled by 20 (saturating the input and act_in, and
 /// the strong output rows).
-Eigen::MatrixXf bench_slopes(long frames, std::uint64_t seed);
+Eigen::MatrixXf bench_slopes(int n_in, long frames, std::uint64_t seed);
 
-/// The words of a quantised network's images (the `carmen quantize` directory `dir`), in the
-/// order of its manifest, which must be the order the weight-load port takes: each lane's W1
-/// bank, b1, the sigmoid table (unless PLAN), each lane's W2 bank, b2. Throws std::runtime_error
-/// naming the directory when the manifest is missing or lists other images; a free function, so
-/// that the speed benchmark (bench_rtl_speed.cpp) loads the SPRAM configuration without a test.
-std::vector<std::uint64_t> load_words(const std::string& dir, int lanes);
-
-/// The cycle model of latency.h for a lane count.
-inline carmen_hls::Shape shape_for(int lanes) { return carmen_hls::kCarmenShape(lanes); }
+/// The cycle model's shape of a network on its lanes (latency.h), read from the network.
+carmen_hls::Shape model_shape(const quant::LaidOutNetwork& net);
 
 template <class Config>
 class CoreBench : public ::testing::Test {
@@ -103,10 +95,13 @@ class CoreBench : public ::testing::Test {
   using Model = typename Config::Model;
 
   void SetUp() override {
-    net_ = host::load_quantized(Config::kDir);
-    ASSERT_EQ(net_.n_in(), 216);
-    ASSERT_EQ(net_.n_hidden(), 216);
-    ASSERT_EQ(net_.n_out(), 27);
+    const quant::LaidOutNetwork dir = quant::read_network(Config::kDir);
+    net_ = dir.q;
+    lanes_ = dir.lanes;
+    ASSERT_EQ(lanes_, Config::kLanes) << Config::kDir << ": not the configuration's lane count";
+    shape_ = model_shape(dir);
+    n_in_ = shape_.n_in;
+    n_out_ = shape_.n_out;
     ctx_ = std::make_unique<VerilatedContext>();
     ctx_->fatalOnError(false);  // RTL errors end the run here, failing the test, not abort()
     ctx_->randReset(0);
@@ -186,7 +181,7 @@ class CoreBench : public ::testing::Test {
     StreamResult r;
     Rng rng(opt.seed);
     const long total = static_cast<long>(in.size());
-    const long want = in.cols() * 27;
+    const long want = in.cols() * n_out_;
     const std::uint64_t in_mask = mask(net_.precision.input.width);
     long next = 0;
     bool offered = false;
@@ -200,7 +195,7 @@ class CoreBench : public ::testing::Test {
         offered = true;
         model_->s_data_i = static_cast<std::remove_reference_t<decltype(model_->s_data_i)>>(
             static_cast<std::uint64_t>(in.data()[next]) & in_mask);
-        model_->s_last_i = (next % 216) == 215;
+        model_->s_last_i = (next % n_in_) == n_in_ - 1;
       }
       model_->s_valid_i = offered;
       bool ready = rng.percent(opt.ready_percent);
@@ -255,17 +250,6 @@ class CoreBench : public ::testing::Test {
     return r;
   }
 
-  /// The free load_words(), its errors a failure of the test (and nothing to load) instead of
-  /// an exception.
-  std::vector<std::uint64_t> load_words(const std::string& dir, int lanes) const {
-    try {
-      return testbench::load_words(dir, lanes);
-    } catch (const std::runtime_error& e) {
-      ADD_FAILURE() << e.what();
-      return {};
-    }
-  }
-
   /// Streams the words into the weight-load port (offered from the first cycle, one a cycle),
   /// taking Zernikes meanwhile; w_last_i on word last_at (-1: the last word). Call it between
   /// frames: with no frame partly sent, a pending load must hold every slope off.
@@ -317,18 +301,18 @@ class CoreBench : public ::testing::Test {
     long bad = 0;
     std::string first;
     for (std::size_t k = 0; k < r.zernikes.size(); ++k) {
-      const long frame = static_cast<long>(k / 27);
-      const int mode = static_cast<int>(k % 27);
+      const long frame = static_cast<long>(k) / n_out_;
+      const int mode = static_cast<int>(static_cast<long>(k) % n_out_);
       if (frame >= want.cols()) break;
       const Zernike& z = r.zernikes[k];
       const std::int64_t ref = want(mode, frame);
-      const bool last_ok = z.last == (mode == 26);
+      const bool last_ok = z.last == (mode == n_out_ - 1);
       if (z.raw != ref || !last_ok) {
         if (bad == 0) {
           first = "frame " + std::to_string(frame) + " mode " + std::to_string(mode) + " cycle " +
                   std::to_string(z.cycle) + ": rtl 0x" + quant::to_hex(z.raw, width) +
                   (z.last ? " (last)" : "") + ", reference 0x" + quant::to_hex(ref, width) +
-                  (mode == 26 ? " (last)" : "");
+                  (mode == n_out_ - 1 ? " (last)" : "");
         }
         ++bad;
       }
@@ -340,10 +324,17 @@ class CoreBench : public ::testing::Test {
 
   /// Input raws of the bench frames.
   quant::RawMatrix bench_inputs(long frames, std::uint64_t seed) const {
-    return quant::quantize_inputs(net_, bench_slopes(frames, seed));
+    return quant::quantize_inputs(net_, bench_slopes(n_in_, frames, seed));
   }
 
+  /// Index of frame f's last Zernike in a StreamResult.
+  long last_of(long f) const { return f * n_out_ + n_out_ - 1; }
+  carmen_hls::Shape shape() const { return shape_; }
+
   quant::QuantizedNetwork net_;
+  int lanes_ = 0;
+  carmen_hls::Shape shape_{};
+  int n_in_ = 0, n_out_ = 0;  ///< the frame: slopes in, Zernikes out
   std::unique_ptr<VerilatedContext> ctx_;
   std::unique_ptr<Model> model_;
   std::unique_ptr<VerilatedFstC> trace_;

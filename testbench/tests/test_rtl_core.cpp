@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "carmen/quant/artefacts.h"
 #include "core_bench.h"
 #include "rtl_configs.h"
 
@@ -22,15 +23,16 @@ struct ConfigNames {
 template <class Config>
 class Core : public CoreBench<Config> {
  protected:
-  carmen_hls::Shape shape() const { return shape_for(Config::kLanes); }
   long long interval() const {
-    return carmen_hls::interval_cycles(shape(), carmen_hls::kRtlDepths);
+    return carmen_hls::interval_cycles(this->shape(), carmen_hls::kRtlDepths);
   }
-  long long latency() const { return carmen_hls::latency_cycles(shape(), carmen_hls::kRtlDepths); }
+  long long latency() const {
+    return carmen_hls::latency_cycles(this->shape(), carmen_hls::kRtlDepths);
+  }
   /// Zernike m of frame f, back to back from cycle 0 and never stalled: its last layer-2 step
   /// (m, G - 1) issues at G n_in + B + (m + 1) G, then the MAC, the tree and the output stage.
   long long zernike_cycle(long f, int m) const {
-    const auto s = shape();
+    const auto s = this->shape();
     const auto d = carmen_hls::kRtlDepths;
     return f * interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
            (m + 1) * carmen_hls::groups(s) + d.mac + carmen_hls::reduce_depth(s) + d.out;
@@ -41,8 +43,7 @@ class Core : public CoreBench<Config> {
     this->reset();
     ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after reset";
     if (Config::kWeightsByPort && !loaded_) {
-      const std::vector<std::uint64_t> words = this->load_words(Config::kDir, Config::kLanes);
-      ASSERT_FALSE(words.empty());
+      const std::vector<std::uint64_t> words = quant::load_words(this->net_, this->lanes_);
       const LoadResult l = this->load(words, 2 * static_cast<long long>(words.size()) + 100);
       ASSERT_FALSE(l.load_err);
       loaded_ = true;
@@ -63,12 +64,12 @@ TYPED_TEST(Core, BitExactOn10000FramesWithSaturation) {
   const long frames = 10000;
   quant::Counters input_sat;
   const quant::RawMatrix in =
-      quant::quantize_inputs(this->net_, bench_slopes(frames, 11), &input_sat);
+      quant::quantize_inputs(this->net_, bench_slopes(this->n_in_, frames, 11), &input_sat);
   const quant::RawMatrix want = quant::reference_batch(this->net_, in);
   // The oracle frame by frame: cumulative saturations, what the sticky flags must show.
   std::vector<char> act_by(frames), out_by(frames);
   quant::Counters cum;
-  std::vector<std::int64_t> out(27);
+  std::vector<std::int64_t> out(static_cast<std::size_t>(this->n_out_));
   for (long f = 0; f < frames; ++f) {
     quant::reference_frame(this->net_, in.col(f).data(), out.data(), &cum);
     act_by[f] = cum.act_in > 0;
@@ -82,8 +83,8 @@ TYPED_TEST(Core, BitExactOn10000FramesWithSaturation) {
   EXPECT_TRUE(this->matches(r, want));
   EXPECT_FALSE(r.frame_err);
   long flag_errors = 0;
-  for (long f = 0; f < frames && (f + 1) * 27 <= static_cast<long>(r.zernikes.size()); ++f) {
-    const Zernike& z = r.zernikes[f * 27 + 26];
+  for (long f = 0; f < frames && this->last_of(f) < static_cast<long>(r.zernikes.size()); ++f) {
+    const Zernike& z = r.zernikes[this->last_of(f)];
     if (z.act_sat != (act_by[f] != 0) || z.out_sat != (out_by[f] != 0)) {
       if (flag_errors == 0)
         ADD_FAILURE() << "frame " << f << " (cycle " << z.cycle << "): act_sat_o " << z.act_sat
@@ -101,28 +102,32 @@ TYPED_TEST(Core, LatencyAndIntervalEqualTheCycleModel) {
   const long frames = 6;
   const quant::RawMatrix in = this->bench_inputs(frames, 5);
   const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 1000);
-  ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * 27);
+  ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * this->n_out_);
   EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
   // Double buffering: the first two frames go in without a stall.
-  for (long long k = 0; k < 2 * 216; ++k) ASSERT_EQ(r.slope_cycles[k], k) << "slope " << k;
-  EXPECT_EQ(r.zernikes[26].cycle, this->latency())
-      << "first slope accepted at cycle 0, last Zernike valid at cycle " << r.zernikes[26].cycle;
+  for (long long k = 0; k < 2 * this->n_in_; ++k) ASSERT_EQ(r.slope_cycles[k], k) << "slope " << k;
+  EXPECT_EQ(r.zernikes[this->last_of(0)].cycle, this->latency())
+      << "first slope accepted at cycle 0, last Zernike valid at cycle "
+      << r.zernikes[this->last_of(0)].cycle;
   for (long f = 1; f < frames; ++f)
-    EXPECT_EQ(r.zernikes[f * 27 + 26].cycle - r.zernikes[(f - 1) * 27 + 26].cycle, this->interval())
+    EXPECT_EQ(r.zernikes[this->last_of(f)].cycle - r.zernikes[this->last_of(f - 1)].cycle,
+              this->interval())
         << "frames " << f - 1 << " -> " << f;
   long wrong = 0;
   for (long f = 0; f < frames; ++f)
-    for (int m = 0; m < 27; ++m)
-      if (r.zernikes[f * 27 + m].cycle != this->zernike_cycle(f, m)) {
+    for (int m = 0; m < this->n_out_; ++m)
+      if (r.zernikes[f * this->n_out_ + m].cycle != this->zernike_cycle(f, m)) {
         if (wrong++ == 0)
           ADD_FAILURE() << "frame " << f << " mode " << m << " valid at cycle "
-                        << r.zernikes[f * 27 + m].cycle << ", the model says "
+                        << r.zernikes[f * this->n_out_ + m].cycle << ", the model says "
                         << this->zernike_cycle(f, m);
       }
   EXPECT_EQ(wrong, 0);
-  ::testing::Test::RecordProperty("latency_cycles", static_cast<int>(r.zernikes[26].cycle));
+  ::testing::Test::RecordProperty("latency_cycles",
+                                  static_cast<int>(r.zernikes[this->last_of(0)].cycle));
   ::testing::Test::RecordProperty("interval_cycles",
-                                  static_cast<int>(r.zernikes[53].cycle - r.zernikes[26].cycle));
+                                  static_cast<int>(r.zernikes[this->last_of(1)].cycle -
+                                                   r.zernikes[this->last_of(0)].cycle));
 }
 
 // (c) Random valid/ready on both sides, with long output stalls that back-pressure the input.
@@ -133,7 +138,7 @@ TYPED_TEST(Core, RandomStallsLoseDuplicateOrReorderNothing) {
   StreamOptions opt;
   opt.valid_percent = 60;
   opt.ready_percent = 40;
-  opt.long_stall_every = 27 * 250 + 5;  // mid-frame, every 250 frames
+  opt.long_stall_every = this->n_out_ * 250 + 5;  // mid-frame, every 250 frames
   opt.long_stall_cycles = 3 * this->interval();
   opt.seed = 99;
   const StreamResult r = this->stream(in, opt, 2 * frames * this->interval() + 100000);
@@ -168,7 +173,7 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
             static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
                 static_cast<std::uint64_t>(strong.data()[next]) &
                 ((std::uint64_t{1} << this->net_.precision.input.width) - 1));
-        this->model_->s_last_i = next % 216 == 215;
+        this->model_->s_last_i = next % this->n_in_ == this->n_in_ - 1;
       }
       this->model_->m_ready_i = 0;
       this->model_->clk_i = 0;
@@ -181,7 +186,7 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
     // What the reset must clear is there: saturation seen, Zernikes waiting in the FIFO.
     this->model_->clk_i = 0;
     this->model_->eval();
-    if (at > 216 + 10) {
+    if (at > this->n_in_ + 10) {
       EXPECT_TRUE(this->model_->act_sat_o) << "the strong frame saturated nothing";
     }
     if (at > this->latency()) {
@@ -202,9 +207,10 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
     EXPECT_FALSE(this->model_->m_valid_o) << "a Zernike survived the reset";
     const StreamResult r = this->stream(fresh, StreamOptions{}, 3 * this->interval() + 1000);
     EXPECT_TRUE(this->matches(r, want));
-    ASSERT_EQ(r.zernikes.size(), 81u);
-    EXPECT_EQ(r.zernikes[26].cycle, this->latency());
-    EXPECT_EQ(r.zernikes[53].cycle - r.zernikes[26].cycle, this->interval());
+    ASSERT_EQ(static_cast<long>(r.zernikes.size()), 3 * this->n_out_);
+    EXPECT_EQ(r.zernikes[this->last_of(0)].cycle, this->latency());
+    EXPECT_EQ(r.zernikes[this->last_of(1)].cycle - r.zernikes[this->last_of(0)].cycle,
+              this->interval());
     EXPECT_FALSE(r.frame_err);
   }
 }
@@ -214,28 +220,15 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
 // frames are exactly the new network's; loading the first network back restores it.
 TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
   this->start();
-  const quant::QuantizedNetwork alt = host::load_quantized(TypeParam::kAltDir);
-  // The core's parameters are the first manifest's: the variant must have the same formats.
-  const auto& p = this->net_.precision;
-  const auto& pa = alt.precision;
-  for (const auto& [a, b] :
-       std::vector<std::pair<quant::Format, quant::Format>>{{p.input, pa.input},
-                                                            {p.w1, pa.w1},
-                                                            {this->net_.b1, alt.b1},
-                                                            {this->net_.acc1, alt.acc1},
-                                                            {p.act_in, pa.act_in},
-                                                            {p.act_out, pa.act_out},
-                                                            {p.w2, pa.w2},
-                                                            {this->net_.b2, alt.b2},
-                                                            {this->net_.acc2, alt.acc2},
-                                                            {p.output, pa.output}})
-    ASSERT_EQ(a.name(), b.name()) << "the variant network needs other parameters";
-  ASSERT_EQ(this->net_.acc1_drop, alt.acc1_drop);
-  ASSERT_EQ(this->net_.acc2_drop, alt.acc2_drop);
-  const std::vector<std::uint64_t> base_words =
-      this->load_words(TypeParam::kDir, TypeParam::kLanes);
-  const std::vector<std::uint64_t> alt_words =
-      this->load_words(TypeParam::kAltDir, TypeParam::kLanes);
+  const quant::LaidOutNetwork alt_dir = quant::read_network(TypeParam::kAltDir);
+  const quant::QuantizedNetwork& alt = alt_dir.q;
+  // The core's parameters are the first directory's: the variant must have the same ones.
+  ASSERT_EQ(quant::verilator_parameter_file(quant::rtl_parameters(alt, alt_dir.lanes, ""), {}),
+            quant::verilator_parameter_file(
+                quant::rtl_parameters(this->net_, this->lanes_, ""), {}))
+      << "the variant network needs other parameters";
+  const std::vector<std::uint64_t> base_words = quant::load_words(this->net_, this->lanes_);
+  const std::vector<std::uint64_t> alt_words = quant::load_words(alt, alt_dir.lanes);
   ASSERT_EQ(base_words.size(), alt_words.size());
   const quant::RawMatrix in = this->bench_inputs(130, 31).rightCols(30);
   const quant::RawMatrix want_base = quant::reference_batch(this->net_, in);
@@ -255,8 +248,8 @@ TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
   for (long k = 0; k < two.size(); ++k) {
     this->model_->s_valid_i = 1;
     this->model_->s_data_i = static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
-        static_cast<std::uint64_t>(two.data()[k]) & ((std::uint64_t{1} << p.input.width) - 1));
-    this->model_->s_last_i = k % 216 == 215;
+        static_cast<std::uint64_t>(two.data()[k]) & ((std::uint64_t{1} << this->net_.precision.input.width) - 1));
+    this->model_->s_last_i = k % this->n_in_ == this->n_in_ - 1;
     this->model_->clk_i = 0;
     this->model_->eval();
     ASSERT_TRUE(this->model_->s_ready_o);
@@ -268,11 +261,11 @@ TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
   EXPECT_FALSE(l.load_err);
   StreamResult during;
   during.zernikes = l.zernikes;
-  ASSERT_EQ(during.zernikes.size(), 54u);
+  ASSERT_EQ(static_cast<long>(during.zernikes.size()), 2 * this->n_out_);
   EXPECT_TRUE(this->matches(during, want_base.leftCols(2))) << "frames in flight saw new weights";
   StreamResult r = this->stream(in, StreamOptions{}, 40 * this->interval());
   EXPECT_TRUE(this->matches(r, want_alt));
-  EXPECT_EQ(r.zernikes[26].cycle, this->latency());
+  EXPECT_EQ(r.zernikes[this->last_of(0)].cycle, this->latency());
 
   // 3. Back to the first network, with a w_last_i one word early (flagged, loaded by count).
   l = this->load(base_words, limit, static_cast<long>(base_words.size()) - 2);
@@ -284,13 +277,13 @@ TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
 TYPED_TEST(Core, LastFlagOffTheCountIsFlagged) {
   this->start();
   quant::RawMatrix in = this->bench_inputs(2, 8);
-  // Drive by hand: frame 0 with s_last_i on slope 100 instead of 215.
+  // Drive by hand: frame 0 with s_last_i on slope 100 instead of its last.
   for (long k = 0; k < in.size(); ++k) {
     this->model_->s_valid_i = 1;
     this->model_->s_data_i = static_cast<std::remove_reference_t<decltype(this->model_->s_data_i)>>(
         static_cast<std::uint64_t>(in.data()[k]) &
         ((std::uint64_t{1} << this->net_.precision.input.width) - 1));
-    this->model_->s_last_i = k == 100 || k == 431;
+    this->model_->s_last_i = k == 100 || k == 2 * this->n_in_ - 1;
     this->model_->m_ready_i = 1;
     this->model_->clk_i = 0;
     this->model_->eval();

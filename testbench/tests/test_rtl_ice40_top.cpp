@@ -6,7 +6,6 @@
 #include <verilated.h>
 #include <verilated_fst_c.h>
 
-#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -15,8 +14,7 @@
 #include <vector>
 
 #include "Vcarmen_ice40_top.h"
-#include "carmen/host/quantize.h"
-#include "carmen/quant/network.h"
+#include "carmen/quant/manifest.h"
 #include "core_bench.h"
 
 namespace carmen::testbench {
@@ -32,10 +30,10 @@ struct Beat {
 class Ice40Top : public ::testing::Test {
  protected:
   void SetUp() override {
-    net_ = host::load_quantized(CARMEN_ICE40_DIR);
-    const int load_width = std::max({net_.precision.w1.width, net_.precision.w2.width,
-                                     net_.b1.width, net_.b2.width, net_.precision.act_out.width});
-    load_bytes_ = (load_width + 7) / 8;
+    const quant::LaidOutNetwork dir = quant::read_network(CARMEN_ICE40_DIR);
+    net_ = dir.q;
+    lanes_ = dir.lanes;
+    load_bytes_ = (quant::load_width(net_) + 7) / 8;
     ctx_ = std::make_unique<VerilatedContext>();
     ctx_->fatalOnError(false);
     ctx_->randReset(0);
@@ -81,7 +79,7 @@ class Ice40Top : public ::testing::Test {
 
   /// The load words as bytes, least significant first, in_last on the last word's last byte.
   std::vector<Beat> weight_beats() const {
-    const std::vector<std::uint64_t> words = load_words(CARMEN_ICE40_DIR, kLanes);
+    const std::vector<std::uint64_t> words = quant::load_words(net_, lanes_);
     std::vector<Beat> beats;
     for (std::size_t k = 0; k < words.size(); ++k)
       for (int b = 0; b < load_bytes_; ++b)
@@ -94,7 +92,8 @@ class Ice40Top : public ::testing::Test {
     std::vector<Beat> beats;
     const std::uint32_t mask = (1u << net_.precision.input.width) - 1;
     for (long k = 0; k < in.size(); ++k)
-      beats.push_back({false, static_cast<std::uint32_t>(in.data()[k]) & mask, k % 216 == 215});
+      beats.push_back({false, static_cast<std::uint32_t>(in.data()[k]) & mask,
+                       k % net_.n_in() == net_.n_in() - 1});
     return beats;
   }
 
@@ -128,7 +127,7 @@ class Ice40Top : public ::testing::Test {
         std::int64_t raw = top_->out_data_o & ((1 << w) - 1);
         if (raw >> (w - 1)) raw -= std::int64_t{1} << w;
         z.push_back(raw);
-        EXPECT_EQ(static_cast<bool>(top_->out_last_o), z.size() % 27 == 0);
+        EXPECT_EQ(static_cast<bool>(top_->out_last_o), z.size() % net_.n_out() == 0);
       }
       top_->clk_i = 1;
       eval();
@@ -141,7 +140,7 @@ class Ice40Top : public ::testing::Test {
     return z;
   }
 
-  static constexpr int kLanes = 4;
+  int lanes_ = 0;
   /// bytes per load word: ceil(the core's LoadWidth, the widest image word, / 8)
   int load_bytes_ = 0;
   quant::QuantizedNetwork net_;
@@ -154,14 +153,17 @@ class Ice40Top : public ::testing::Test {
 // of them saturating, with both sides stalling at random: word for word the reference's, and
 // the status pins as the reference's saturation says.
 TEST_F(Ice40Top, WeightBytesThenFramesMatchTheReference) {
-  const quant::RawMatrix in = quant::quantize_inputs(net_, bench_slopes(200, 5));
+  const quant::RawMatrix in = quant::quantize_inputs(net_, bench_slopes(net_.n_in(), 200, 5));
   const quant::RawMatrix want = quant::reference_batch(net_, in);
   std::vector<Beat> beats = weight_beats();
   const std::size_t n_weight_beats = beats.size();
   const std::vector<Beat> slopes = slope_beats(in);
   beats.insert(beats.end(), slopes.begin(), slopes.end());
-  const std::vector<std::int64_t> z =
-      run(beats, static_cast<std::size_t>(want.size()), 70, 70, 40 * (n_weight_beats + 200L * 14000));
+  const long long interval =
+      carmen_hls::interval_cycles(model_shape({net_, lanes_}), carmen_hls::kRtlDepths);
+  const std::vector<std::int64_t> z = run(beats, static_cast<std::size_t>(want.size()), 70, 70,
+                                          40 * (static_cast<long long>(n_weight_beats) +
+                                                200 * interval));
   ASSERT_EQ(z.size(), static_cast<std::size_t>(want.size()));
   long bad = 0;
   for (long k = 0; k < want.size(); ++k) bad += z[k] != want.data()[k];

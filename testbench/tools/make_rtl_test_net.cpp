@@ -17,8 +17,8 @@
 #include <random>
 #include <string>
 
-#include "carmen/host/weights.h"
 #include "carmen/recon/mlp.h"
+#include "carmen/recon/weights_file.h"
 
 namespace {
 
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                             {"seed", seed},
                             {"variant", alt ? "alt" : "base"},
                             {"what", "random CARMEN-shaped network for the RTL benches"}};
-    carmen::host::save_mlp(argv[1], net, record);
+    carmen::recon::save_mlp(argv[1], net, record);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_rtl_test_net: %s\n", e.what());
     return 1;

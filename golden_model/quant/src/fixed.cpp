@@ -1,5 +1,7 @@
 #include "carmen/quant/fixed.h"
 
+#include "carmen/quant/contract.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -65,39 +67,19 @@ std::int64_t Format::raw_max() const {
 
 double Format::lsb() const { return std::ldexp(1.0, -frac_bits()); }
 
-std::string to_string(Quant q) {
-  switch (q) {
-    case Quant::kTrn:
-      return "AP_TRN";
-    case Quant::kTrnZero:
-      return "AP_TRN_ZERO";
-    case Quant::kRnd:
-      return "AP_RND";
-    case Quant::kRndZero:
-      return "AP_RND_ZERO";
-    case Quant::kRndInf:
-      return "AP_RND_INF";
-    case Quant::kRndMinInf:
-      return "AP_RND_MIN_INF";
-    case Quant::kRndConv:
-      return "AP_RND_CONV";
-  }
+namespace {
+
+template <class Mode, std::size_t N>
+const char* spelling(const std::array<ModeSpelling<Mode>, N>& table, Mode m) {
+  for (const auto& e : table)
+    if (e.mode == m) return e.name;
   return "?";
 }
 
-std::string to_string(Overflow o) {
-  switch (o) {
-    case Overflow::kWrap:
-      return "AP_WRAP";
-    case Overflow::kSat:
-      return "AP_SAT";
-    case Overflow::kSatZero:
-      return "AP_SAT_ZERO";
-    case Overflow::kSatSym:
-      return "AP_SAT_SYM";
-  }
-  return "?";
-}
+}  // namespace
+
+std::string to_string(Quant q) { return spelling(kQuantModes, q); }
+std::string to_string(Overflow o) { return spelling(kOverflowModes, o); }
 
 std::string Format::name() const {
   return std::string(is_signed ? "ap_fixed<" : "ap_ufixed<") + std::to_string(width) + "," +
@@ -217,19 +199,18 @@ Format parse_format(const std::string& text, bool allow_auto, bool* is_auto) {
   f.overflow = Overflow::kWrap;
   if (parts.size() > 2) {
     bool found = false;
-    for (Quant q : {Quant::kTrn, Quant::kTrnZero, Quant::kRnd, Quant::kRndZero, Quant::kRndInf,
-                    Quant::kRndMinInf, Quant::kRndConv})
-      if (to_string(q) == parts[2]) {
-        f.quant = q;
+    for (const auto& e : kQuantModes)
+      if (e.name == parts[2]) {
+        f.quant = e.mode;
         found = true;
       }
     if (!found) return fail("unknown quantisation mode '" + parts[2] + "'");
   }
   if (parts.size() > 3) {
     bool found = false;
-    for (Overflow o : {Overflow::kWrap, Overflow::kSat, Overflow::kSatZero, Overflow::kSatSym})
-      if (to_string(o) == parts[3]) {
-        f.overflow = o;
+    for (const auto& e : kOverflowModes)
+      if (e.name == parts[3]) {
+        f.overflow = e.mode;
         found = true;
       }
     if (!found) return fail("unknown overflow mode '" + parts[3] + "'");

@@ -1,5 +1,7 @@
 #include "carmen/quant/network.h"
 
+#include "carmen/quant/contract.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -171,23 +173,18 @@ RawMatrix layer_sums(const RawMatrix& w, const RawVector& b, const RawMatrix& x,
 }  // namespace
 
 std::string to_string(SigmoidMethod m) {
-  switch (m) {
-    case SigmoidMethod::kTable:
-      return "table";
-    case SigmoidMethod::kInterp:
-      return "interp";
-    case SigmoidMethod::kPlan:
-      return "plan";
-  }
+  for (const auto& e : kSigmoidMethods)
+    if (e.mode == m) return e.name;
   return "?";
 }
 
 SigmoidMethod parse_sigmoid_method(const std::string& s) {
-  if (s == "table") return SigmoidMethod::kTable;
-  if (s == "interp") return SigmoidMethod::kInterp;
-  if (s == "plan") return SigmoidMethod::kPlan;
-  throw std::invalid_argument("unknown sigmoid method '" + s +
-                              "' (expected table, interp or plan)");
+  std::string names;
+  for (const auto& e : kSigmoidMethods) {
+    if (e.name == s) return e.mode;
+    names += (names.empty() ? "" : ", ") + std::string(e.name);
+  }
+  throw std::invalid_argument("unknown sigmoid method '" + s + "' (expected one of " + names + ")");
 }
 
 Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::MatrixXf* calibration) {

@@ -1,5 +1,7 @@
 #include "carmen/quant/rom.h"
 
+#include "carmen/recon/atomic_file.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -101,16 +103,11 @@ void write_rom(const std::string& path, RomFormat format, const RomImage& rom,
       break;
     }
   }
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << os.str();
-    if (!out) {
-      std::filesystem::remove(tmp);
-      throw RomError(path + ": write failed");
-    }
+  try {
+    recon::write_file_atomically(path, os.str());
+  } catch (const std::runtime_error& e) {
+    throw RomError(e.what());
   }
-  std::filesystem::rename(tmp, path);
 }
 
 RomImage read_rom(const std::string& path, RomFormat format, int width, std::size_t depth,

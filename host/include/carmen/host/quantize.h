@@ -1,12 +1,13 @@
-// `carmen quantize`: float weights + precision -> the quantised network's ROM images, a C++
-// header for hls/, and a manifest (formats, lanes, bank sizes, checksums, provenance).
+// `carmen quantize`: float weights + precision -> a quantised-network directory
+// (carmen/quant/manifest.h: ROM images, hls/'s carmen_net.h, the RTL's carmen_core.vc, the
+// manifest with the cycle model's schedule and provenance); `carmen vectors`.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "carmen/host/config.h"
-#include "carmen/quant/network.h"
+#include "carmen/quant/manifest.h"
 
 namespace carmen::host {
 
@@ -22,17 +23,16 @@ struct QuantizeOptions {
   std::string command;  ///< for provenance
 };
 
-/// Writes DIR/manifest.json and the images; returns the manifest.
+/// Writes the directory (quant::write_network); returns the manifest.
 nlohmann::json run_quantize(const QuantizeOptions& opt);
 
-/// Reads a quantised network back from DIR: the manifest, then every image in every format,
-/// each checked against its SHA-256, its width and its depth (quant::RomError naming the file
-/// otherwise); all four formats must hold the same integers.
-quant::QuantizedNetwork load_quantized(const std::string& dir);
+/// Slopes (arcsec, frames as columns) that exercise the whole data path: `frames` frames of a
+/// one-case scenario, the last tenth scaled by 20 so that they saturate the input and the
+/// sigmoid input. What `carmen vectors` and `carmen cosim --frames` run.
+Eigen::MatrixXf saturating_slopes(const Scenario& scenario, long frames, std::uint64_t seed);
 
-/// `carmen vectors`: test vectors for the testbenches. `frames` frames of the scenario, the last
-/// tenth with their slopes scaled by 20 so that they saturate the input and the sigmoid input;
-/// each line: the input raws then the integer reference's output raws, in hex.
+/// `carmen vectors`: test vectors (carmen/quant/vectors.h) of saturating_slopes and the integer
+/// reference's outputs for them.
 struct VectorsSummary {
   long frames = 0;
   quant::Counters saturation;

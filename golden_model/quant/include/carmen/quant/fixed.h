@@ -11,23 +11,24 @@
 
 namespace carmen::quant {
 
-/// Quantisation modes, ap_fixed's exact meanings (v = the exact value in target LSBs):
+/// Quantisation modes, ap_fixed's exact meanings (v = the exact value in target LSBs). The
+/// values are the data path's mode codes (carmen/quant/contract.h spells them).
 enum class Quant {
-  kTrn,        ///< AP_TRN: floor(v), towards minus infinity (the default)
-  kTrnZero,    ///< AP_TRN_ZERO: towards zero
-  kRnd,        ///< AP_RND: nearest, ties towards plus infinity
-  kRndZero,    ///< AP_RND_ZERO: nearest, ties towards zero
-  kRndInf,     ///< AP_RND_INF: nearest, ties away from zero
-  kRndMinInf,  ///< AP_RND_MIN_INF: nearest, ties towards minus infinity
-  kRndConv,    ///< AP_RND_CONV: nearest, ties to even (convergent)
+  kTrn = 0,        ///< AP_TRN: floor(v), towards minus infinity (the default)
+  kTrnZero = 1,    ///< AP_TRN_ZERO: towards zero
+  kRnd = 2,        ///< AP_RND: nearest, ties towards plus infinity
+  kRndZero = 3,    ///< AP_RND_ZERO: nearest, ties towards zero
+  kRndInf = 4,     ///< AP_RND_INF: nearest, ties away from zero
+  kRndMinInf = 5,  ///< AP_RND_MIN_INF: nearest, ties towards minus infinity
+  kRndConv = 6,    ///< AP_RND_CONV: nearest, ties to even (convergent)
 };
 
-/// Overflow modes:
+/// Overflow modes (values: the mode codes, as for Quant):
 enum class Overflow {
-  kWrap,     ///< AP_WRAP: keep the low W bits (the default)
-  kSat,      ///< AP_SAT: clamp to [min, max]
-  kSatZero,  ///< AP_SAT_ZERO: 0 on overflow
-  kSatSym,   ///< AP_SAT_SYM: clamp to [-max, max] (signed); as AP_SAT for unsigned
+  kWrap = 0,     ///< AP_WRAP: keep the low W bits (the default)
+  kSat = 1,      ///< AP_SAT: clamp to [min, max]
+  kSatZero = 2,  ///< AP_SAT_ZERO: 0 on overflow
+  kSatSym = 3,   ///< AP_SAT_SYM: clamp to [-max, max] (signed); as AP_SAT for unsigned
 };
 
 /// ap_fixed<W, I, Q, O> (is_signed) or ap_ufixed<W, I, Q, O>. 1 <= W <= 62.

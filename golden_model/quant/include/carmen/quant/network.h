@@ -25,16 +25,17 @@ namespace carmen::quant {
 using RawMatrix = Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic>;
 using RawVector = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
 
-/// How the hidden activation sigmoid(u) is made from u in act_in (docs/datapath.md):
+/// How the hidden activation sigmoid(u) is made from u in act_in (docs/datapath.md). The values
+/// are the data path's codes (carmen/quant/contract.h spells them).
 enum class SigmoidMethod {
   /// `size` entries over |u| in [0, range): entry k is sigmoid at the bin centre
   /// (k + 0.5) range / size; u reads entry min(|u| div step, size - 1).
-  kTable,
+  kTable = 0,
   /// `size` + 1 entries at the bin edges k range / size; linear interpolation between the two
   /// entries around |u|, the product rounded half up (AP_RND); |u| >= range reads the last.
-  kInterp,
+  kInterp = 1,
   /// PLAN (Amin, Curtis & Hayes-Gill 1997): four segments with power-of-two slopes, no table.
-  kPlan,
+  kPlan = 2,
 };
 
 /// Every method computes |u| and uses sigmoid(-u) = 1 - sigmoid(u) for u < 0. Indexing the

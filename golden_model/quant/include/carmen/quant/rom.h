@@ -15,6 +15,23 @@ namespace carmen::quant {
 
 enum class RomFormat { kMem, kCoe, kMif, kBin };
 
+/// Every format with its file extension, in the order a manifest lists them.
+struct RomFormatSpelling {
+  RomFormat format;
+  const char* extension;
+};
+inline constexpr RomFormatSpelling kRomFormats[] = {{RomFormat::kMem, "mem"},
+                                                    {RomFormat::kCoe, "coe"},
+                                                    {RomFormat::kMif, "mif"},
+                                                    {RomFormat::kBin, "bin"}};
+
+/// The file extension of a format ("mem").
+constexpr const char* extension(RomFormat f) {
+  for (const RomFormatSpelling& s : kRomFormats)
+    if (s.format == f) return s.extension;
+  return "";
+}
+
 /// A user error in a ROM image: names the file and what is wrong.
 class RomError : public std::runtime_error {
  public:

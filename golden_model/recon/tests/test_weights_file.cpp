@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 
-namespace carmen::host {
+namespace carmen::recon {
 namespace {
 
 namespace fs = std::filesystem;
@@ -14,20 +14,20 @@ class WeightsFile : public ::testing::Test {
  protected:
   void SetUp() override {
     path_ = (fs::temp_directory_path() / "carmen_test_weights.json").string();
-    net_ = recon::Mlp(6, 5, 3, 99);
+    net_ = Mlp(6, 5, 3, 99);
     net_.b1.setLinSpaced(-0.3f, 0.7f);
     net_.scaling.in_scale.setConstant(3.3333333f);
     net_.scaling.out_scale = 0.0123456789f;
   }
   void TearDown() override { fs::remove(path_); }
   std::string path_;
-  recon::Mlp net_;
+  Mlp net_;
 };
 
 TEST_F(WeightsFile, RoundTripIsExact) {
   save_mlp(path_, net_, {{"training", {{"optimizer", "adam"}}}});
   nlohmann::json record;
-  const recon::Mlp back = load_mlp(path_, 6, 3, &record);
+  const Mlp back = load_mlp(path_, 6, 3, &record);
   EXPECT_TRUE(back.w1 == net_.w1);
   EXPECT_TRUE(back.b1 == net_.b1);
   EXPECT_TRUE(back.w2 == net_.w2);
@@ -70,4 +70,4 @@ TEST_F(WeightsFile, GarbageIsRejected) {
 }
 
 }  // namespace
-}  // namespace carmen::host
+}  // namespace carmen::recon

@@ -1,23 +1,23 @@
-#include "carmen/host/weights.h"
+#include "carmen/recon/weights_file.h"
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include "atomic_file.h"
+#include "carmen/recon/atomic_file.h"
 
-namespace carmen::host {
+namespace carmen::recon {
 
 namespace {
 
 using nlohmann::json;
 
-json vec(const Eigen::Ref<const recon::VectorXf>& v) {
+json vec(const Eigen::Ref<const VectorXf>& v) {
   return json(std::vector<float>(v.data(), v.data() + v.size()));
 }
 
-json mat(const recon::MatrixXf& m) {
+json mat(const MatrixXf& m) {
   json rows = json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(vec(m.row(i).transpose()));
   return rows;
@@ -38,12 +38,12 @@ class Reader {
     if (!v.is_number_integer() || v.get<long>() < 1) fail(field, "expected a positive integer");
     return v.get<int>();
   }
-  recon::VectorXf vector(const json& v, Eigen::Index n, const std::string& field) const {
+  VectorXf vector(const json& v, Eigen::Index n, const std::string& field) const {
     if (!v.is_array()) fail(field, "expected an array");
     if (static_cast<Eigen::Index>(v.size()) != n)
       fail(field, "has " + std::to_string(v.size()) + " values, the architecture needs " +
                       std::to_string(n));
-    recon::VectorXf out(n);
+    VectorXf out(n);
     for (Eigen::Index i = 0; i < n; ++i) {
       const json& x = v[static_cast<std::size_t>(i)];
       if (!x.is_number() || !std::isfinite(x.get<double>()))
@@ -52,14 +52,14 @@ class Reader {
     }
     return out;
   }
-  recon::MatrixXf matrix(const json& v, Eigen::Index rows, Eigen::Index cols,
+  MatrixXf matrix(const json& v, Eigen::Index rows, Eigen::Index cols,
                          const std::string& field) const {
     if (!v.is_array()) fail(field, "expected an array of rows");
     if (static_cast<Eigen::Index>(v.size()) != rows)
       fail(field, "has " + std::to_string(v.size()) + " rows, the architecture needs " +
                       std::to_string(rows) + " (" + std::to_string(rows) + " x " +
                       std::to_string(cols) + ")");
-    recon::MatrixXf m(rows, cols);
+    MatrixXf m(rows, cols);
     for (Eigen::Index i = 0; i < rows; ++i)
       m.row(i) = vector(v[static_cast<std::size_t>(i)], cols, field + "[" + std::to_string(i) + "]")
                      .transpose();
@@ -73,7 +73,7 @@ class Reader {
 
 }  // namespace
 
-void save_mlp(const std::string& path, const recon::Mlp& net, const nlohmann::json& record) {
+void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& record) {
   net.check();
   json j;
   j["format"] = "carmen-mlp";
@@ -94,13 +94,13 @@ void save_mlp(const std::string& path, const recon::Mlp& net, const nlohmann::js
   for (const auto& [k, v] : record.items()) j[k] = v;
   try {
     // nlohmann writes floats with the shortest representation that round-trips.
-    detail::write_file_atomically(path, j.dump(1) + "\n");
+    write_file_atomically(path, j.dump(1) + "\n");
   } catch (const std::runtime_error& e) {
     throw WeightsError(e.what());
   }
 }
 
-recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outputs,
+Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outputs,
                     nlohmann::json* record) {
   std::ifstream in(path);
   if (!in) throw WeightsError(path + ": cannot open the weight file");
@@ -128,7 +128,7 @@ recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outpu
                                        std::to_string(expect_outputs) + " needed");
   const json& w = r.at(j, "weights", "weights");
   const json& s = r.at(j, "scaling", "scaling");
-  recon::Mlp net;
+  Mlp net;
   net.w1 = r.matrix(r.at(w, "w1", "weights.w1"), n_hid, n_in, "weights.w1");
   net.b1 = r.vector(r.at(w, "b1", "weights.b1"), n_hid, "weights.b1");
   net.w2 = r.matrix(r.at(w, "w2", "weights.w2"), n_out, n_hid, "weights.w2");
@@ -152,4 +152,4 @@ recon::Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outpu
   return net;
 }
 
-}  // namespace carmen::host
+}  // namespace carmen::recon

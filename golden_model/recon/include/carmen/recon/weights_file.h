@@ -17,7 +17,7 @@
 
 #include "carmen/recon/mlp.h"
 
-namespace carmen::host {
+namespace carmen::recon {
 
 /// A user error in a weight file: names the file and the field.
 class WeightsError : public std::runtime_error {
@@ -27,11 +27,11 @@ class WeightsError : public std::runtime_error {
 
 /// Writes atomically (temporary file, then rename). `record` holds "training" and
 /// "provenance" objects, stored verbatim.
-void save_mlp(const std::string& path, const recon::Mlp& net, const nlohmann::json& record);
+void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& record);
 
 /// Reads and checks a weight file: format, version, every tensor's shape against the
 /// architecture, finite values. `expect_inputs` / `expect_outputs` (if > 0) must match too.
-recon::Mlp load_mlp(const std::string& path, int expect_inputs = 0, int expect_outputs = 0,
+Mlp load_mlp(const std::string& path, int expect_inputs = 0, int expect_outputs = 0,
                     nlohmann::json* record = nullptr);
 
-}  // namespace carmen::host
+}  // namespace carmen::recon

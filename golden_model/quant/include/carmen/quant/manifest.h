@@ -1,0 +1,54 @@
+// A quantised network as a directory: the ROM images (each in the four formats of
+// carmen/quant/rom.h), hls/'s configuration header, the RTL parameter file and the manifest
+// that lists them with their checksums. Written and read by this module only.
+//
+//   DIR/manifest.json     format "carmen-quantized", version 1: architecture, formats,
+//                         accumulator bounds and dropped bits, sigmoid, lanes, bank layout,
+//                         images (name, tensor, format, width, signedness, depth, files with
+//                         SHA-256), the generated files, and what the writer adds (schedule,
+//                         provenance)
+//   DIR/<image>.mem/.coe/.mif/.bin   one per image of contract.h's images(), in load order
+//   DIR/carmen_net.h      hls/'s configuration (artefacts.h)
+//   DIR/carmen_core.vc    carmen_core's parameters, a Verilator command file (artefacts.h)
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "carmen/quant/contract.h"
+
+namespace carmen::quant {
+
+/// A user error in a quantised-network directory: names the file and the field.
+class ManifestError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A quantised network laid out on its MAC lanes: what a directory holds.
+struct LaidOutNetwork {
+  QuantizedNetwork q;
+  int lanes = 1;
+};
+
+/// The generated files beside the images.
+inline constexpr char kManifestFile[] = "manifest.json";
+inline constexpr char kHlsConfigFile[] = "carmen_net.h";
+inline constexpr char kRtlParameterFile[] = "carmen_core.vc";
+
+/// Writes the directory (created if absent): every image in every format, carmen_net.h,
+/// carmen_core.vc, then manifest.json last (so that a directory with a manifest is complete).
+/// `comments` (what made it) head every generated text file; `extra` is merged into the
+/// manifest (the schedule, the command, the inputs' checksums). Returns the manifest.
+nlohmann::json write_network(const std::string& dir, const LaidOutNetwork& net,
+                             const std::vector<std::string>& comments,
+                             const nlohmann::json& extra);
+
+/// Reads a directory back: the manifest, then every image in every format, each checked
+/// against its SHA-256, its width and its depth (RomError naming the file otherwise); all four
+/// formats must hold the same integers. A malformed manifest is a ManifestError naming it and
+/// the field. `manifest`, if given, receives the manifest.
+LaidOutNetwork read_network(const std::string& dir, nlohmann::json* manifest = nullptr);
+
+}  // namespace carmen::quant

@@ -1,0 +1,114 @@
+// A quantised-network directory and test vectors: written, read back, refused when damaged.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "carmen/quant/artefacts.h"
+#include "carmen/quant/manifest.h"
+#include "carmen/quant/rom.h"
+#include "carmen/quant/vectors.h"
+#include "test_nets.h"
+
+namespace carmen::quant {
+namespace {
+
+namespace fs = std::filesystem;
+
+class NetworkDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("carmen_test_manifest_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    Precision p;
+    p.sigmoid = {SigmoidMethod::kInterp, 64, 3};
+    net_.q = quantize(test_network(11), p);
+    net_.lanes = 6;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string dir() const { return (dir_ / "net").string(); }
+  fs::path dir_;
+  LaidOutNetwork net_;
+};
+
+TEST_F(NetworkDir, WritesEveryArtefactAndReadsBackTheSameNetwork) {
+  const nlohmann::json m = write_network(dir(), net_, {"made by a test"}, {{"command", "test"}});
+  EXPECT_EQ(m["command"], "test");
+  EXPECT_EQ(m["images"].size(), 2u * 6 + 3);
+  EXPECT_EQ(m["images"][0]["tensor"], "w1");
+  for (const char* f : {kManifestFile, kHlsConfigFile, kRtlParameterFile})
+    EXPECT_TRUE(fs::exists(fs::path(dir()) / f)) << f;
+  nlohmann::json back_manifest;
+  const LaidOutNetwork back = read_network(dir(), &back_manifest);
+  EXPECT_EQ(back_manifest, m);
+  EXPECT_EQ(back.lanes, 6);
+  const QuantizedNetwork& a = net_.q;
+  const QuantizedNetwork& b = back.q;
+  EXPECT_TRUE(a.w1 == b.w1 && a.w2 == b.w2 && a.b1_raw == b.b1_raw && a.b2_raw == b.b2_raw &&
+              a.sigmoid == b.sigmoid);
+  for (const TensorSpec& s : kTensors)
+    EXPECT_EQ(format(a, s.id).name(), format(b, s.id).name()) << s.name;
+  EXPECT_EQ(a.acc1_drop, b.acc1_drop);
+  EXPECT_EQ(a.acc2_bound, b.acc2_bound);
+  // The generated files are what the generators give for the network read back.
+  std::ifstream vc(fs::path(dir()) / kRtlParameterFile);
+  const std::string text((std::istreambuf_iterator<char>(vc)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, verilator_parameter_file(
+                      rtl_parameters(b, 6, fs::absolute(dir()).string()), {"made by a test"}));
+  EXPECT_EQ(m["hls_header"]["sha256"],
+            sha256(hls_config_header(b, 6, {"made by a test"})));
+}
+
+TEST_F(NetworkDir, ANetworkTheRtlCannotTakeWritesNothing) {
+  net_.q.precision.output.is_signed = true;
+  net_.q.precision.act_out.is_signed = true;  // the sigmoid's output must be unsigned
+  try {
+    write_network(dir(), net_, {}, {});
+    FAIL() << "a signed act_out was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("formats.act_out"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir()));
+}
+
+TEST_F(NetworkDir, VectorsRoundTripAndRefuseAnotherNetworksFormats) {
+  TestVectors v;
+  v.inputs = quantize_inputs(net_.q, slopes(7, 3.0, 1));
+  v.outputs = reference_batch(net_.q, v.inputs);
+  v.comments = {"seven frames"};
+  fs::create_directories(dir_);
+  const std::string path = (dir_ / "v.txt").string();
+  write_vectors(path, net_.q, v);
+  const TestVectors back = read_vectors(path, net_.q);
+  EXPECT_TRUE(back.inputs == v.inputs && back.outputs == v.outputs);
+  EXPECT_EQ(back.comments, v.comments);
+
+  QuantizedNetwork other = net_.q;
+  other.precision.output.width += 1;
+  try {
+    read_vectors(path, other);
+    FAIL() << "vectors of another output format were accepted";
+  } catch (const VectorsError& e) {
+    EXPECT_NE(std::string(e.what()).find(":2:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("formats.output"), std::string::npos) << e.what();
+  }
+  // A truncated last line and a word too wide for its format, each named by line.
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(path) << text.substr(0, text.size() - 10) << "\n";
+  EXPECT_THROW(read_vectors(path, net_.q), VectorsError);
+  const std::size_t first_word = text.find('\n', text.find("seven frames")) + 1;
+  std::string wide = text;
+  wide.replace(first_word, 1, "fffffff");
+  std::ofstream(path) << wide;
+  try {
+    read_vectors(path, net_.q);
+    FAIL() << "a word wider than the input format was accepted";
+  } catch (const VectorsError& e) {
+    EXPECT_NE(std::string(e.what()).find(":4:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace carmen::quant
