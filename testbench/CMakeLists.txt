@@ -49,6 +49,11 @@ add_custom_command(OUTPUT ${CARMEN_RTL_NET} ${CARMEN_RTL_ALT_NET}
   DEPENDS carmen_rtl_make_net
   COMMENT "RTL benches: writing the test networks (seed ${CARMEN_RTL_NET_SEED})")
 
+# The driver every bench and the rtl backend's model clock the core with (header-only).
+add_library(carmen_tb_driver INTERFACE)
+add_library(carmen::tb_driver ALIAS carmen_tb_driver)
+target_include_directories(carmen_tb_driver INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 # Every configuration's Verilated model in one library (one copy of the Verilator runtime);
 # generated code is not held to the project's warnings, and its headers are system headers.
 add_library(carmen_rtl_models STATIC)
@@ -56,7 +61,7 @@ add_library(carmen::rtl_models ALIAS carmen_rtl_models)
 
 # The core benches.
 add_executable(test_rtl_core tests/test_rtl_core.cpp tests/core_bench.cpp)
-target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::quant
+target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
   GTest::gtest_main carmen::warnings)
 target_include_directories(test_rtl_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
   ${CARMEN_RTL_NETS})
@@ -66,7 +71,7 @@ target_include_directories(test_rtl_core SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hl
 # simulation speed of every configuration, cycles per second on one core. core_bench.cpp for the
 # bench's slopes; GTest only for the headers (rtl_configs.h, the fixture), nothing of it runs.
 add_executable(bench_rtl_speed tests/bench_rtl_speed.cpp tests/core_bench.cpp)
-target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::quant
+target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
   GTest::gtest benchmark::benchmark carmen::warnings)
 target_include_directories(bench_rtl_speed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
   ${CARMEN_RTL_NETS})
@@ -193,7 +198,7 @@ if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
     $<TARGET_PROPERTY:carmen_rtl_ice40_model,INTERFACE_INCLUDE_DIRECTORIES>)
   add_executable(test_rtl_ice40_top tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)
   target_link_libraries(test_rtl_ice40_top PRIVATE carmen_rtl_ice40_model carmen::quant
-    GTest::gtest_main carmen::warnings)
+    carmen::tb_driver GTest::gtest_main carmen::warnings)
   target_include_directories(test_rtl_ice40_top PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_include_directories(test_rtl_ice40_top SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
   target_compile_definitions(test_rtl_ice40_top PRIVATE

@@ -1,8 +1,10 @@
 // The carmen_core bench: a GoogleTest fixture that owns the VerilatedContext and one
-// configuration's Verilated model, clocks it (inputs settle before each rising edge), drives the
-// slope stream and takes the Zernike stream with optional random stalls, and writes an FST named
-// after the test when CARMEN_FST=1. Failed assertions and $fatal in the RTL end the run and fail
-// the test (the context does not abort: fatalOnError(false), gotError() checked every cycle).
+// configuration's Verilated model, clocks it through carmen_tb::CoreDriver (inputs settle before
+// each rising edge; the driver the rtl backend uses too), drives the slope stream and takes the
+// Zernike stream with optional random stalls, and writes an FST named after the test when
+// CARMEN_FST=1. Failed assertions and $fatal in the RTL end the run and fail the test (the
+// context does not abort: fatalOnError(false), gotError() checked every cycle), as does any
+// breach of the stream protocol the driver sees.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,75 +12,26 @@
 #include <verilated_fst_c.h>
 
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <memory>
-#include <stdexcept>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen_hls/latency.h"
+#include "carmen_tb/core_driver.h"
 
 namespace carmen::testbench {
 
-/// xorshift64*: stall patterns and test slopes (fast, seeded, no std distributions).
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed * 0x9e3779b97f4a7c15ULL + 1) {}
-  std::uint64_t next() {
-    s_ ^= s_ >> 12;
-    s_ ^= s_ << 25;
-    s_ ^= s_ >> 27;
-    return s_ * 0x2545f4914f6cdd1dULL;
-  }
-  /// true with probability percent / 100
-  bool percent(int percent) { return static_cast<int>(next() % 100) < percent; }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  /// Standard normal (Box-Muller; one of the pair).
-  double normal();
+using carmen_tb::LoadResult;
+using carmen_tb::Rng;
+using carmen_tb::StreamOptions;
+using carmen_tb::StreamResult;
+using carmen_tb::Zernike;
 
- private:
-  std::uint64_t s_;
-};
-
-/// One Zernike taken from the core.
-struct Zernike {
-  long long cycle;   ///< cycle it was valid and taken (0 = first slope accepted)
-  std::int64_t raw;  ///< sign-extended word
-  bool last;         ///< m_last_o
-  bool act_sat;      ///< sticky act_in saturation flag at that cycle
-  bool out_sat;      ///< sticky output saturation flag at that cycle
-};
-
-/// How the bench drives the two streams.
-struct StreamOptions {
-  int valid_percent = 100;  ///< chance per cycle that the next slope is offered
-  int ready_percent = 100;  ///< chance per cycle that m_ready_i is high
-  /// Every this many Zernikes taken, hold m_ready_i low for long_stall_cycles (0: never): long
-  /// enough to fill the output FIFO and back-pressure the input.
-  long long long_stall_every = 0;
-  long long long_stall_cycles = 0;
-  std::uint64_t seed = 1;
-};
-
-/// What a weight load took.
-struct LoadResult {
-  long long waited = 0;           ///< cycles w_valid_i was high before the first word went in
-  long long cycles = 0;           ///< cycles from the first word accepted to the last
-  std::vector<Zernike> zernikes;  ///< Zernikes taken meanwhile (frames still in flight)
-  bool load_err = false;          ///< load_err_o afterwards
-};
-
-struct StreamResult {
-  std::vector<Zernike> zernikes;
-  std::vector<long long> slope_cycles;  ///< cycle each slope was accepted
-  long long input_stalls = 0;           ///< cycles with s_valid_i && !s_ready_o
-  long long output_stalls = 0;          ///< cycles with m_valid_o && !m_ready_i
-  bool frame_err = false;               ///< frame_err_o at the end
-};
+/// Standard normal (Box-Muller; one of the pair).
+double normal(Rng& rng);
 
 /// Slopes (arcsec, n_in x frames) for the benches: frames 0-99 mild (sigma 0.02: nothing
 /// saturates), four extreme frames (all at the input's maximum, minimum, zero, alternating),
@@ -88,6 +41,9 @@ Eigen::MatrixXf bench_slopes(int n_in, long frames, std::uint64_t seed);
 
 /// The cycle model's shape of a network on its lanes (latency.h), read from the network.
 carmen_hls::Shape model_shape(const quant::LaidOutNetwork& net);
+
+/// The ports' view of a network's frame.
+carmen_tb::PortShape port_shape(const quant::QuantizedNetwork& q);
 
 template <class Config>
 class CoreBench : public ::testing::Test {
@@ -106,9 +62,10 @@ class CoreBench : public ::testing::Test {
     ctx_->fatalOnError(false);  // RTL errors end the run here, failing the test, not abort()
     ctx_->randReset(0);
     const char* fst = std::getenv("CARMEN_FST");
-    if (fst != nullptr && std::string(fst) == "1") ctx_->traceEverOn(true);
+    const bool trace = fst != nullptr && std::string(fst) == "1";
+    if (trace) ctx_->traceEverOn(true);
     model_ = std::make_unique<Model>(ctx_.get(), "core");
-    if (fst != nullptr && std::string(fst) == "1") {
+    if (trace) {
       const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
       std::string name = std::string(info->test_suite_name()) + "." + info->name() + ".fst";
       for (char& c : name)
@@ -117,180 +74,48 @@ class CoreBench : public ::testing::Test {
       model_->trace(trace_.get(), 99);
       trace_->open(name.c_str());
     }
-    model_->clk_i = 0;
-    model_->rst_ni = 1;
-    model_->s_valid_i = 0;
-    model_->s_data_i = 0;
-    model_->s_last_i = 0;
-    model_->m_ready_i = 0;
-    model_->w_valid_i = 0;
-    model_->w_data_i = 0;
-    model_->w_last_i = 0;
-    eval();
+    driver_ = std::make_unique<carmen_tb::CoreDriver<Model>>(*model_, *ctx_, port_shape(net_),
+                                                             trace_.get());
   }
 
   void TearDown() override {
     if (model_) model_->final();
     if (trace_) trace_->close();
+    driver_.reset();
     trace_.reset();
     model_.reset();
     ctx_.reset();
   }
 
-  /// Settle the inputs, then one rising edge. Fails the test on an RTL error.
-  void tick() {
-    model_->clk_i = 0;
-    eval();
-    model_->clk_i = 1;
-    eval();
-    ++cycle_;
-  }
-
-  /// Asserts rst_ni for `cycles` cycles (asynchronously, mid-cycle), then releases it and
-  /// waits for s_ready_o (the biases of group 0 load first).
-  void reset(int cycles = 3) {
-    model_->s_valid_i = 0;
-    model_->m_ready_i = 0;
-    model_->rst_ni = 0;
-    eval();
-    for (int c = 0; c < cycles; ++c) tick();
-    model_->rst_ni = 1;
-    eval();
-  }
-
+  /// Settle the inputs, then one rising edge.
+  void tick() { driver_->tick(); }
+  /// Asserts rst_ni for `cycles` cycles (asynchronously, mid-cycle), then releases it.
+  void reset(int cycles = 3) { driver_->reset(cycles); }
   /// Cycles until s_ready_o rises after reset, at most `limit`.
-  int wait_ready(int limit = 1000) {
-    int n = 0;
-    model_->clk_i = 0;
-    eval();
-    while (!model_->s_ready_o && n < limit) {
-      tick();
-      model_->clk_i = 0;
-      eval();
-      ++n;
-    }
-    return n;
-  }
-
+  int wait_ready(int limit = 1000) { return driver_->wait_ready(limit); }
   bool error() const { return ctx_->gotError(); }
 
   /// Streams the frames (input raws, frames as columns) through the core and takes every
-  /// Zernike; cycles count from the first slope accepted. Stops on an RTL error or when
-  /// max_cycles pass.
+  /// Zernike (CoreDriver::stream); a protocol breach, an RTL error or a missing Zernike fails
+  /// the test.
   StreamResult stream(const quant::RawMatrix& in, const StreamOptions& opt, long long max_cycles) {
-    StreamResult r;
-    Rng rng(opt.seed);
-    const long total = static_cast<long>(in.size());
-    const long want = in.cols() * n_out_;
-    const std::uint64_t in_mask = mask(net_.precision.input.width);
-    long next = 0;
-    bool offered = false;
-    long long t0 = -1, stall_left = 0;
-    bool prev_stalled = false;
-    std::uint64_t prev_data = 0;
-    bool prev_last = false;
-    long long n_cycles = 0;
-    while (static_cast<long>(r.zernikes.size()) < want && n_cycles < max_cycles && !error()) {
-      if (!offered && next < total && rng.percent(opt.valid_percent)) {
-        offered = true;
-        model_->s_data_i = static_cast<std::remove_reference_t<decltype(model_->s_data_i)>>(
-            static_cast<std::uint64_t>(in.data()[next]) & in_mask);
-        model_->s_last_i = (next % n_in_) == n_in_ - 1;
-      }
-      model_->s_valid_i = offered;
-      bool ready = rng.percent(opt.ready_percent);
-      if (stall_left > 0) {
-        ready = false;
-        --stall_left;
-      }
-      model_->m_ready_i = ready;
-      model_->clk_i = 0;
-      eval();
-      // What this cycle transfers (the edge below takes it).
-      const bool accepted = offered && model_->s_ready_o;
-      const bool taken = model_->m_valid_o && ready;
-      if (offered && !model_->s_ready_o && t0 >= 0) ++r.input_stalls;
-      if (model_->m_valid_o && !ready) ++r.output_stalls;
-      // AXI4-Stream, checked from outside as well: a stalled Zernike stays, unchanged.
-      if (prev_stalled) {
-        EXPECT_TRUE(model_->m_valid_o) << "m_valid_o dropped while stalled, cycle " << cycle_;
-        EXPECT_EQ(static_cast<std::uint64_t>(model_->m_data_o), prev_data)
-            << "m_data_o changed while stalled, cycle " << cycle_;
-        EXPECT_EQ(static_cast<bool>(model_->m_last_o), prev_last)
-            << "m_last_o changed while stalled, cycle " << cycle_;
-      }
-      prev_stalled = model_->m_valid_o && !ready;
-      prev_data = static_cast<std::uint64_t>(model_->m_data_o);
-      prev_last = model_->m_last_o;
-      if (accepted && t0 < 0) t0 = cycle_;
-      if (accepted) r.slope_cycles.push_back(cycle_ - t0);
-      if (taken) {
-        r.zernikes.push_back({cycle_ - t0, output_raw(model_->m_data_o), model_->m_last_o != 0,
-                              model_->act_sat_o != 0, model_->out_sat_o != 0});
-        if (opt.long_stall_every > 0 &&
-            static_cast<long long>(r.zernikes.size()) % opt.long_stall_every == 0)
-          stall_left = opt.long_stall_cycles;
-      }
-      model_->clk_i = 1;
-      eval();
-      ++cycle_;
-      ++n_cycles;
-      if (accepted) {
-        ++next;
-        offered = false;
-      }
-    }
-    model_->s_valid_i = 0;
-    model_->m_ready_i = 0;
-    r.frame_err = model_->frame_err_o != 0;
-    EXPECT_FALSE(error()) << "the RTL reported an error (above) at cycle " << cycle_;
-    EXPECT_EQ(static_cast<long>(r.zernikes.size()), want)
-        << "only " << r.zernikes.size() << " of " << want << " Zernikes in " << n_cycles
-        << " cycles";
+    StreamResult r = driver_->stream(in.data(), in.cols(), opt, max_cycles);
+    for (const std::string& v : r.violations) ADD_FAILURE() << v;
+    EXPECT_FALSE(r.rtl_error) << "the RTL reported an error (above) at cycle " << driver_->cycle();
+    EXPECT_EQ(static_cast<long>(r.zernikes.size()), in.cols() * n_out_)
+        << "only " << r.zernikes.size() << " of " << in.cols() * n_out_ << " Zernikes in "
+        << r.cycles << " cycles";
     return r;
   }
 
-  /// Streams the words into the weight-load port (offered from the first cycle, one a cycle),
-  /// taking Zernikes meanwhile; w_last_i on word last_at (-1: the last word). Call it between
-  /// frames: with no frame partly sent, a pending load must hold every slope off.
+  /// Streams the words into the weight-load port (CoreDriver::load); a breach, an RTL error or
+  /// an unfinished load fails the test.
   LoadResult load(const std::vector<std::uint64_t>& words, long long max_cycles,
                   long last_at = -1) {
-    const std::size_t last = last_at < 0 ? words.size() - 1 : static_cast<std::size_t>(last_at);
-    LoadResult r;
-    std::size_t k = 0;
-    long long n = 0, first = -1;
-    model_->s_valid_i = 0;
-    while (k < words.size() && n < max_cycles && !error()) {
-      model_->w_valid_i = 1;
-      model_->w_data_i = static_cast<std::remove_reference_t<decltype(model_->w_data_i)>>(words[k]);
-      model_->w_last_i = k == last;
-      model_->m_ready_i = 1;
-      model_->clk_i = 0;
-      eval();
-      // The core registers the request: from the cycle after w_valid_i rises, no new frame.
-      if (n > 0) {
-        EXPECT_FALSE(model_->s_ready_o) << "slopes open while a load is pending, cycle " << cycle_;
-      }
-      if (model_->m_valid_o)
-        r.zernikes.push_back({cycle_, output_raw(model_->m_data_o), model_->m_last_o != 0,
-                              model_->act_sat_o != 0, model_->out_sat_o != 0});
-      if (model_->w_ready_o) {
-        if (first < 0) first = cycle_;
-        ++k;
-      }
-      if (first < 0) ++r.waited;
-      model_->clk_i = 1;
-      eval();
-      ++cycle_;
-      ++n;
-    }
-    r.cycles = cycle_ - first;
-    model_->w_valid_i = 0;
-    model_->w_last_i = 0;
-    model_->m_ready_i = 0;
-    r.load_err = model_->load_err_o != 0;
-    EXPECT_EQ(k, words.size()) << "the load did not finish in " << max_cycles << " cycles";
-    EXPECT_FALSE(error()) << "the RTL reported an error (above) at cycle " << cycle_;
+    LoadResult r = driver_->load(words, max_cycles, last_at);
+    for (const std::string& v : r.violations) ADD_FAILURE() << v;
+    EXPECT_EQ(r.words, words.size()) << "the load did not finish in " << max_cycles << " cycles";
+    EXPECT_FALSE(r.rtl_error) << "the RTL reported an error (above) at cycle " << driver_->cycle();
     return r;
   }
 
@@ -338,23 +163,7 @@ class CoreBench : public ::testing::Test {
   std::unique_ptr<VerilatedContext> ctx_;
   std::unique_ptr<Model> model_;
   std::unique_ptr<VerilatedFstC> trace_;
-  long long cycle_ = 0;  ///< rising edges since construction
-
- private:
-  static std::uint64_t mask(int width) {
-    return width >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << width) - 1;
-  }
-  std::int64_t output_raw(std::uint64_t word) const {
-    const quant::Format& f = net_.precision.output;
-    word &= mask(f.width);
-    if (f.is_signed && ((word >> (f.width - 1)) & 1)) word |= ~mask(f.width);
-    return static_cast<std::int64_t>(word);
-  }
-  void eval() {
-    model_->eval();
-    if (trace_) trace_->dump(static_cast<std::uint64_t>(2 * cycle_ + model_->clk_i));
-    ctx_->timeInc(1);
-  }
+  std::unique_ptr<carmen_tb::CoreDriver<Model>> driver_;
 };
 
 }  // namespace carmen::testbench

@@ -101,7 +101,9 @@ TYPED_TEST(Core, LatencyAndIntervalEqualTheCycleModel) {
   this->start();
   const long frames = 6;
   const quant::RawMatrix in = this->bench_inputs(frames, 5);
-  const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 1000);
+  StreamOptions opt;
+  opt.record_slope_cycles = true;
+  const StreamResult r = this->stream(in, opt, frames * this->interval() + 1000);
   ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * this->n_out_);
   EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
   // Double buffering: the first two frames go in without a stall.
