@@ -1,32 +1,56 @@
 # host/: the carmen command line and its library (configs, datasets, FITS, pipelines).
 
-# The embedded default scenario, compiled in from configs/default.yaml.
-set(CARMEN_DEFAULT_CONFIG ${PROJECT_SOURCE_DIR}/configs/default.yaml)
-set(CARMEN_EMBED_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_default_config.h)
+# Files compiled into carmen (host/embed_files.cmake), so that a moved or installed carmen still
+# has them: the default scenario, the plot scripts, and everything it builds the hls and rtl
+# backends' models from (the RTL and its SPRAM model, the core driver, hls/'s headers and top,
+# the model shims). Paths relative to the source tree, which is the name each keeps.
+file(GLOB _rtl_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/rtl/*.sv ${PROJECT_SOURCE_DIR}/rtl/*.svh)
+file(GLOB_RECURSE _hls_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/hls/include/*.h)
+file(GLOB _model_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/host/models/*)
+set(CARMEN_EMBEDDED_FILES
+  configs/default.yaml scripts/plot_results.py scripts/plot_quantisation.py
+  rtl/files.f ${_rtl_files} testbench/sv/SB_SPRAM256KA.sv testbench/include/carmen_tb/core_driver.h
+  ${_hls_files} hls/src/carmen_top.cpp ${_model_files})
+set(_embedded_deps "")
+foreach(_f IN LISTS CARMEN_EMBEDDED_FILES)
+  list(APPEND _embedded_deps ${PROJECT_SOURCE_DIR}/${_f})
+endforeach()
+set(CARMEN_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_files.cpp)
+set(CARMEN_EMBEDDED_LIST ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_files.list)
+list(JOIN CARMEN_EMBEDDED_FILES "\n" _embedded_lines)
+file(CONFIGURE OUTPUT ${CARMEN_EMBEDDED_LIST} CONTENT "${_embedded_lines}\n")
 add_custom_command(
-  OUTPUT ${CARMEN_EMBED_HEADER}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${CARMEN_DEFAULT_CONFIG} -DOUTPUT=${CARMEN_EMBED_HEADER}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  DEPENDS ${CARMEN_DEFAULT_CONFIG} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding configs/default.yaml")
+  OUTPUT ${CARMEN_EMBEDDED_CPP}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DLIST=${CARMEN_EMBEDDED_LIST}
+          -DOUTPUT=${CARMEN_EMBEDDED_CPP} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  DEPENDS ${_embedded_deps} ${CARMEN_EMBEDDED_LIST} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Embedding the default scenario, the plot scripts and the model sources")
 
 add_library(carmen_host
+  src/backend.cpp
   src/config.cpp
   src/dataset.cpp
+  src/embedded_files.cpp
   src/evaluate.cpp
   src/fits.cpp
+  src/model_cache.cpp
+  src/process.cpp
   src/quantize.cpp
   src/qstudy.cpp
   src/simulate.cpp
   src/train.cpp
-  ${CARMEN_EMBED_HEADER})
+  ${CARMEN_EMBEDDED_CPP})
 add_library(carmen::host ALIAS carmen_host)
 target_include_directories(carmen_host
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(carmen_host
   PUBLIC carmen::sim carmen::recon carmen::quant nlohmann_json::nlohmann_json
-  PRIVATE carmen::hls yaml-cpp PkgConfig::CFITSIO Threads::Threads carmen::warnings)
+  PRIVATE carmen::hls yaml-cpp PkgConfig::CFITSIO Threads::Threads ${CMAKE_DL_LIBS}
+          carmen::warnings)
 # The revision the build was configured from (what generated artefacts record).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE CARMEN_SOURCE_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
@@ -36,6 +60,8 @@ if(NOT git_result EQUAL 0)
 endif()
 target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
   CARMEN_SOURCE_REVISION="${CARMEN_SOURCE_REVISION}")
+# The generated file is mostly string literals: no warnings of the project's own code apply.
+set_source_files_properties(${CARMEN_EMBEDDED_CPP} PROPERTIES COMPILE_OPTIONS "-w")
 
 add_executable(carmen src/main.cpp)
 target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
@@ -50,6 +76,29 @@ target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"
   CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 add_dependencies(test_host carmen)
+
+# The backends on a network trained by the ctest fixture trained_net (host/tests/
+# trained_net.cmake); the hls and rtl models are built once into the build tree's model cache,
+# which every test shares (the builder's lock keeps parallel tests from building one twice).
+set(CARMEN_TEST_NETS ${CMAKE_CURRENT_BINARY_DIR}/test_nets)
+set(CARMEN_TEST_MODEL_CACHE ${CMAKE_CURRENT_BINARY_DIR}/test_nets/model_cache)
+add_test(NAME trained_net
+  COMMAND ${CMAKE_COMMAND} -DCARMEN=$<TARGET_FILE:carmen> -DCONFIGS=${PROJECT_SOURCE_DIR}/configs
+          -DOUT=${CARMEN_TEST_NETS}/trained -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/trained_net.cmake)
+set_tests_properties(trained_net PROPERTIES FIXTURES_SETUP trained_net)
+add_executable(test_backends tests/test_backend.cpp)
+target_link_libraries(test_backends PRIVATE carmen::host carmen::hls GTest::gtest_main
+  carmen::warnings)
+target_compile_definitions(test_backends PRIVATE
+  CARMEN_EXE="$<TARGET_FILE:carmen>"
+  CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  CARMEN_TRAINED_NET="${CARMEN_TEST_NETS}/trained/net_l4"
+  CARMEN_TEST_MODEL_CACHE="${CARMEN_TEST_MODEL_CACHE}"
+  CARMEN_HAVE_VERILATOR=$<BOOL:${verilator_FOUND}>)
+add_dependencies(test_backends carmen)
+gtest_discover_tests(test_backends DISCOVERY_TIMEOUT 60 PROPERTIES
+  FIXTURES_REQUIRED trained_net LABELS backend
+  ENVIRONMENT CARMEN_MODEL_CACHE=${CARMEN_TEST_MODEL_CACHE})
 
 # Benchmarks (not tests: throughput figures never gate a test run on a noisy machine).
 add_executable(bench_sim bench/bench_sim.cpp)

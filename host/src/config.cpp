@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "embedded_default_config.h"
+#include "embedded_files.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -214,7 +214,7 @@ Scenario load_scenario(const std::string& path) {
 }
 
 const std::string& default_scenario_text() {
-  static const std::string text(kEmbeddedDefaultConfig);
+  static const std::string text(detail::embedded_file("configs/default.yaml"));
   return text;
 }
 

@@ -53,6 +53,7 @@ TEST(Contract, ModeCodesAreThoseOfTheRtlPackage) {
   expect_codes_in_package(kQuantModes, pkg);
   expect_codes_in_package(kOverflowModes, pkg);
   expect_codes_in_package(kSigmoidMethods, pkg);
+  expect_codes_in_package(kWeightRams, pkg);
 }
 
 TEST(Contract, ModeSpellingsRoundTripThroughTheFormatParser) {
@@ -93,9 +94,10 @@ TEST(Contract, TheGeneratedParametersAreExactlyCarmenCoresNetworkParameters) {
     }
     // Everything but the build's choice of weight RAM (and PLAN's unused table) comes from the
     // network.
-    for (const std::string& name : core)
-      if (name != "WeightRam" && !(m == SigmoidMethod::kPlan && name == "SigmoidImage"))
-        EXPECT_TRUE(generated.count(name)) << "carmen_core's " << name << " is not generated";
+    for (const std::string& name : core) {
+      if (name == "WeightRam" || (m == SigmoidMethod::kPlan && name == "SigmoidImage")) continue;
+      EXPECT_TRUE(generated.count(name)) << "carmen_core's " << name << " is not generated";
+    }
   }
 }
 

@@ -49,6 +49,18 @@ inline constexpr std::array<ModeSpelling<SigmoidMethod>, 3> kSigmoidMethods = {{
     {SigmoidMethod::kPlan, "plan", "SigmoidPlan"},
 }};
 
+/// Where the RTL's lanes keep their weights (carmen_core's WeightRam): a choice of the build,
+/// not of the network.
+enum class WeightRam {
+  kBanks = 0,       ///< two block-RAM banks per lane, initialised from the images
+  kIce40Spram = 1,  ///< one iCE40 UltraPlus SPRAM per lane, filled by the weight-load port only
+};
+
+inline constexpr std::array<ModeSpelling<WeightRam>, 2> kWeightRams = {{
+    {WeightRam::kBanks, "banks", "WeightRamBanks"},
+    {WeightRam::kIce40Spram, "spram", "WeightRamIce40Spram"},
+}};
+
 /// The code of a mode (what the RTL parameters and carmen_net.h carry).
 template <class Mode>
 constexpr int code(Mode m) {

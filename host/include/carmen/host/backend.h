@@ -1,0 +1,88 @@
+// The four implementations of CARMEN behind one interface (recon::Reconstructor: slopes in
+// arcsec in, on-axis Zernikes in nm out):
+//   float  the golden MLP (recon::MlpReconstructor, from float weights);
+//   fixed  the integer reference (quant::reference_batch);
+//   hls    the synthesis top carmen_top of hls/ in C simulation;
+//   rtl    the Verilated carmen_core, fed cycle by cycle through its streaming ports, its weights
+//          streamed in through the weight-load port from the ROM images, the cycles counted.
+// The three fixed-point ones run a `carmen quantize` directory; slopes go to and Zernikes come
+// from fixed point exactly as docs/datapath.md says (quant::quantize_inputs, quant::output_nm).
+// hls and rtl run models carmen builds for the directory's network (cached; host/src/
+// model_cache.h) or prebuilt ones.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "carmen/quant/manifest.h"
+#include "carmen/recon/reconstructor.h"
+
+namespace carmen::host {
+
+enum class BackendKind { kFloat, kFixed, kHls, kRtl };
+
+/// "float", "fixed", "hls", "rtl"; parse_backend throws ConfigError listing them.
+std::string to_string(BackendKind k);
+BackendKind parse_backend(const std::string& name);
+/// A comma-separated list ("fixed,hls,rtl"), each once.
+std::vector<BackendKind> parse_backends(const std::string& list);
+
+struct BackendOptions {
+  std::string model_cache;  ///< where built models are kept (empty: the default cache)
+  std::string hls_model;    ///< a prebuilt HLS model directory (empty: built or cached)
+  std::string rtl_model;    ///< a prebuilt RTL model directory
+  /// Where the RTL keeps its weights: "banks" (block RAM) or "spram" (iCE40 SPRAM, which needs
+  /// 16-bit words and at most 16,384 of them per lane).
+  std::string weight_ram = "banks";
+  int threads = 1;          ///< rtl: model instances run side by side
+  std::string fst;          ///< rtl: a waveform of the first fst_frames frames (one instance)
+  long fst_frames = 0;
+  bool progress = true;     ///< a line on stderr when a model is built
+};
+
+/// What the rtl backend measured on the hardware model: the latency and interval of its last
+/// run (frames streamed back to back from an idle core), and totals since it was opened.
+struct RtlCycles {
+  long long first_latency = 0;  ///< first slope accepted -> the first frame's last Zernike valid
+  long long interval = 0;       ///< the first frame's last Zernike -> the second's (0: one frame)
+  long long cycles = 0;         ///< every cycle clocked, all instances
+  long frames = 0;              ///< every frame run
+  bool act_sat = false, out_sat = false;  ///< sticky saturation flags seen
+};
+
+/// A fixed-point implementation: input raws -> output raws, and, through the contract's
+/// conversions, slopes -> Zernikes.
+class FixedPointBackend : public recon::Reconstructor {
+ public:
+  explicit FixedPointBackend(quant::LaidOutNetwork net) : net_(std::move(net)) {}
+  /// input raws (n_in x frames) -> output raws (n_out x frames).
+  virtual quant::RawMatrix run(const quant::RawMatrix& in) const = 0;
+  /// quant::quantize_inputs, run, quant::output_nm.
+  Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const override;
+  virtual BackendKind kind() const = 0;
+  /// The model directory it runs (hls, rtl; empty for fixed).
+  virtual std::string model_dir() const { return ""; }
+  const quant::LaidOutNetwork& network() const { return net_; }
+
+ private:
+  quant::LaidOutNetwork net_;
+};
+
+/// A fixed-point backend for a `carmen quantize` directory (kind fixed, hls or rtl). Throws
+/// quant::ManifestError / RomError for a bad directory, ConfigError for a prebuilt model of
+/// another network (naming the field) or bad options, std::runtime_error when a model cannot
+/// be built.
+std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::string& net_dir,
+                                                const BackendOptions& opt = {});
+
+/// The rtl backend's cycle counts of its last run (throws std::logic_error for another kind).
+RtlCycles rtl_cycles(const FixedPointBackend& backend);
+
+/// The bare clocking loop of bench_rtl_speed on the rtl backend's own model, for `cycles`
+/// cycles: returns the Zernikes that came out. For a benchmark of the backend's overhead; the
+/// instance used is closed afterwards.
+long long rtl_clock_bare(const FixedPointBackend& backend, const quant::RawMatrix& in,
+                         long long cycles);
+
+}  // namespace carmen::host
