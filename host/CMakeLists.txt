@@ -32,11 +32,13 @@ add_custom_command(
 add_library(carmen_host
   src/backend.cpp
   src/config.cpp
+  src/cosim.cpp
   src/dataset.cpp
   src/embedded_files.cpp
   src/evaluate.cpp
   src/fits.cpp
   src/model_cache.cpp
+  src/plots.cpp
   src/process.cpp
   src/quantize.cpp
   src/qstudy.cpp
@@ -65,8 +67,7 @@ set_source_files_properties(${CARMEN_EMBEDDED_CPP} PROPERTIES COMPILE_OPTIONS "-
 
 add_executable(carmen src/main.cpp)
 target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
-target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
-  CARMEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
@@ -86,7 +87,7 @@ add_test(NAME trained_net
   COMMAND ${CMAKE_COMMAND} -DCARMEN=$<TARGET_FILE:carmen> -DCONFIGS=${PROJECT_SOURCE_DIR}/configs
           -DOUT=${CARMEN_TEST_NETS}/trained -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/trained_net.cmake)
 set_tests_properties(trained_net PROPERTIES FIXTURES_SETUP trained_net)
-add_executable(test_backends tests/test_backend.cpp)
+add_executable(test_backends tests/test_backend.cpp tests/test_cosim.cpp)
 target_link_libraries(test_backends PRIVATE carmen::host carmen::hls GTest::gtest_main
   carmen::warnings)
 target_compile_definitions(test_backends PRIVATE
@@ -108,6 +109,11 @@ target_compile_definitions(bench_sim PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE
 add_executable(bench_recon bench/bench_recon.cpp)
 target_link_libraries(bench_recon PRIVATE carmen::host benchmark::benchmark carmen::warnings)
 target_compile_definitions(bench_recon PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
+add_executable(bench_backends bench/bench_backends.cpp)
+target_link_libraries(bench_backends PRIVATE carmen::host carmen::hls benchmark::benchmark
+  carmen::warnings)
+target_compile_definitions(bench_backends PRIVATE CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 
 add_executable(bench_train bench/bench_train.cpp)
 target_link_libraries(bench_train PRIVATE carmen::recon carmen::warnings)

@@ -53,8 +53,9 @@ typedef struct {
              carmen_model_stats* stats, char* err, int err_size);
   /// The bare clocking loop of testbench/tests/bench_rtl_speed.cpp on the same model, slopes
   /// offered every cycle and the output never stalled, for `cycles` cycles over the frames
-  /// given (round and round): what the backend's own speed is compared with. Returns the
-  /// Zernikes that came out; leaves the core mid-frame (close the instance afterwards).
+  /// given (round and round, going on from where the last call stopped): what the backend's
+  /// own speed is compared with. Returns the Zernikes that came out. The core is left mid-frame:
+  /// an instance used for this is used for nothing else.
   long long (*clock_bare)(void* model, const int64_t* in, long frames, long long cycles);
 } carmen_rtl_model;
 

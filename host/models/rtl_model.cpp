@@ -3,6 +3,7 @@
 // compiles it at run time with Verilator (host/src/model_cache.cpp), beside model_build.h, which
 // the builder writes (the parameters and the weight RAM). Verilated with --trace-fst, as the
 // benches' models are: a waveform is written only when open() is given a file.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -23,6 +24,8 @@ struct Instance {
   std::unique_ptr<VerilatedFstC> trace;
   std::unique_ptr<Driver> driver;
   carmen_model_frame frame{};
+  long bare_next = 0;  ///< clock_bare's place in its frames (it streams on from call to call)
+  int bare_slope = 0;
 };
 
 void fail(char* err, int size, const std::string& msg) {
@@ -122,9 +125,10 @@ int run(void* p, const std::int64_t* in, long frames, std::int64_t* out, long tr
   auto& m = *static_cast<Instance*>(p);
   *stats = carmen_model_stats{};
   if (frames < 1) return 0;
-  // The traced frames first, then the trace closed and the rest streamed on.
+  // The traced frames first (at least two, so that the interval is measured and shows), then
+  // the trace closed and the rest streamed on.
   long first = frames;
-  if (m.trace && trace_frames >= 0 && trace_frames < frames) first = trace_frames > 0 ? trace_frames : 1;
+  if (m.trace && trace_frames >= 0) first = std::min(frames, std::max(2L, trace_frames));
   if (run_part(m, in, first, out, stats, true, err, err_size) != 0) return 1;
   if (m.trace && trace_frames >= 0) {
     m.trace->close();
@@ -144,8 +148,8 @@ long long clock_bare(void* p, const std::int64_t* in, long frames, long long cyc
   const std::uint64_t mask = (std::uint64_t{1} << m.frame.in_width) - 1;
   c.s_valid_i = 1;
   c.m_ready_i = 1;
-  long next = 0;
-  int slope = 0;
+  long next = m.bare_next % total;
+  int slope = m.bare_slope;
   long long zernikes = 0;
   for (long long k = 0; k < cycles; ++k) {
     c.s_data_i = static_cast<std::uint64_t>(in[next]) & mask;
@@ -163,8 +167,9 @@ long long clock_bare(void* p, const std::int64_t* in, long frames, long long cyc
       if (++slope == m.frame.n_in) slope = 0;
     }
   }
-  c.s_valid_i = 0;
-  c.m_ready_i = 0;
+  // The slope on offer stays on offer (AXI4-Stream): the next call goes on from here.
+  m.bare_next = next;
+  m.bare_slope = slope;
   return zernikes;
 }
 

@@ -64,6 +64,7 @@ class RtlBackend : public FixedPointBackend {
              const detail::ModelPlace& place);
   ~RtlBackend() override {
     for (void* m : instances_) table_->close(m);
+    if (bare_ != nullptr) table_->close(bare_);
   }
   quant::RawMatrix run(const quant::RawMatrix& in) const override;
   BackendKind kind() const override { return BackendKind::kRtl; }
@@ -81,6 +82,7 @@ class RtlBackend : public FixedPointBackend {
   carmen_model_frame frame_{};
   std::vector<std::uint64_t> words_;
   std::vector<void*> instances_;
+  mutable void* bare_ = nullptr;  ///< the instance clock_bare drives (never back in order)
   long fst_frames_ = -1;
   mutable std::mutex mutex_;
   mutable RtlCycles cycles_;
@@ -148,10 +150,9 @@ quant::RawMatrix RtlBackend::run(const quant::RawMatrix& in) const {
 
 long long RtlBackend::clock_bare(const quant::RawMatrix& in, long long n) const {
   check_frames(network(), in);
-  void* m = open_instance(nullptr);
-  const long long z = table_->clock_bare(m, in.data(), static_cast<long>(in.cols()), n);
-  table_->close(m);
-  return z;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (bare_ == nullptr) bare_ = open_instance(nullptr);
+  return table_->clock_bare(bare_, in.data(), static_cast<long>(in.cols()), n);
 }
 
 const RtlBackend& as_rtl(const FixedPointBackend& b) {

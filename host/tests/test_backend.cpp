@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "carmen/host/backend.h"
 #include "carmen/host/config.h"
 #include "carmen/host/quantize.h"
+#include "trained_net.h"
 #include "carmen/quant/rom.h"
 #include "carmen_hls/latency.h"
 
@@ -18,12 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-BackendOptions test_options() {
-  BackendOptions o;
-  o.model_cache = CARMEN_TEST_MODEL_CACHE;
-  o.threads = 2;
-  return o;
-}
+using testing_net::options;
 
 /// The first differing word of two raw matrices, in hex, or "" if they agree.
 std::string first_mismatch(const quant::RawMatrix& a, const quant::RawMatrix& b, int width) {
@@ -39,7 +34,7 @@ std::string first_mismatch(const quant::RawMatrix& a, const quant::RawMatrix& b,
 class TrainedNet : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = CARMEN_TRAINED_NET;
+    dir_ = testing_net::dir();
     ASSERT_TRUE(fs::exists(fs::path(dir_) / "manifest.json"))
         << dir_ << ": the trained_net fixture did not run";
     fixed_ = open_backend(BackendKind::kFixed, dir_);
@@ -58,7 +53,7 @@ class TrainedNet : public ::testing::Test {
 
 TEST_F(TrainedNet, HlsIsBitExactWithTheIntegerReference) {
   EXPECT_GT(input_saturations_, 200 * 216 / 10) << "the saturating tenth did not saturate";
-  const auto hls = open_backend(BackendKind::kHls, dir_, test_options());
+  const auto hls = open_backend(BackendKind::kHls, dir_, options());
   const int w = fixed_->network().q.precision.output.width;
   EXPECT_EQ(first_mismatch(hls->run(in_), want_, w), "");
   // Slopes to Zernikes: the contract's conversions around the same bits.
@@ -68,7 +63,7 @@ TEST_F(TrainedNet, HlsIsBitExactWithTheIntegerReference) {
 
 TEST_F(TrainedNet, RtlIsBitExactAndCycleExact) {
   if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
-  const auto rtl = open_backend(BackendKind::kRtl, dir_, test_options());
+  const auto rtl = open_backend(BackendKind::kRtl, dir_, options());
   const int w = fixed_->network().q.precision.output.width;
   EXPECT_EQ(first_mismatch(rtl->run(in_), want_, w), "");
   const quant::FrameShape f = quant::frame_shape(fixed_->network().q);
@@ -83,30 +78,13 @@ TEST_F(TrainedNet, RtlIsBitExactAndCycleExact) {
 TEST_F(TrainedNet, APrebuiltModelOfAnotherNetworkIsRefusedNamingTheField) {
   std::vector<BackendKind> kinds = {BackendKind::kHls};
   if (CARMEN_HAVE_VERILATOR) kinds.push_back(BackendKind::kRtl);
-  BackendOptions o = test_options();
+  BackendOptions o = options();
   for (BackendKind k : kinds) {
-    const std::string model = open_backend(k, dir_, test_options())->model_dir();
+    const std::string model = open_backend(k, dir_, options())->model_dir();
     (k == BackendKind::kRtl ? o.rtl_model : o.hls_model) = model;
   }
-  // Another network: the same weights at wider layer-1 weights.
   const fs::path other = fs::path(CARMEN_TEST_MODEL_CACHE).parent_path() / "trained_net_w13";
-  fs::remove_all(other);
-  const fs::path p = other.string() + ".yaml";
-  fs::create_directories(other.parent_path());
-  std::ofstream(p) << "input: ap_fixed<10,3,AP_RND_CONV,AP_SAT>\n"
-                      "w1: ap_fixed<13,auto,AP_RND_CONV,AP_SAT>\n"
-                      "act_in: ap_fixed<11,4,AP_RND_CONV,AP_SAT>\n"
-                      "act_out: ap_ufixed<7,0,AP_RND_CONV,AP_SAT>\n"
-                      "w2: ap_fixed<12,auto,AP_RND_CONV,AP_SAT>\n"
-                      "output: ap_fixed<12,14,AP_RND_CONV,AP_SAT>\nacc2: 22\n"
-                      "sigmoid: {method: table, size: 256, range_log2: 3}\n";
-  QuantizeOptions q;
-  q.weights = (fs::path(dir_).parent_path() / "carmen.json").string();
-  q.precision = p.string();
-  q.out_dir = other.string();
-  q.lanes = fixed_->network().lanes;
-  q.command = "test";
-  run_quantize(q);
+  testing_net::quantize_with_wider_w1(other);
   for (BackendKind k : kinds) {
     try {
       open_backend(k, other.string(), o);
@@ -116,7 +94,6 @@ TEST_F(TrainedNet, APrebuiltModelOfAnotherNetworkIsRefusedNamingTheField) {
     }
   }
   fs::remove_all(other);
-  fs::remove(p);
 }
 
 }  // namespace

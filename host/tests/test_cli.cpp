@@ -1,36 +1,17 @@
 // The carmen executable: exit codes, messages, no partial output, determinism across threads.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+
+#include "run_carmen.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code;
-  std::string output;  ///< stdout + stderr
-};
-
-RunResult run(const std::string& args) {
-  const std::string cmd = std::string(CARMEN_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (p && fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using carmen::testing_cli::run;
+using carmen::testing_cli::RunResult;
+using carmen::testing_cli::slurp;
 
 class Cli : public ::testing::Test {
  protected:

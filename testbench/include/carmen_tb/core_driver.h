@@ -109,10 +109,11 @@ class CoreDriver {
   long long cycle() const { return cycle_; }
   bool error() const { return ctx_.gotError(); }
 
-  /// Evaluates the model with the inputs as set, dumps the trace, advances half a cycle.
+  /// Evaluates the model with the inputs as set, dumps the trace, advances the time by one
+  /// step (every evaluation its own time in the waveform).
   void eval() {
     m_.eval();
-    if (trace_ != nullptr) trace_->dump(static_cast<std::uint64_t>(2 * cycle_ + m_.clk_i));
+    if (trace_ != nullptr) trace_->dump(ctx_.time());
     ctx_.timeInc(1);
   }
 

@@ -37,7 +37,7 @@ struct BackendOptions {
   std::string weight_ram = "banks";
   int threads = 1;          ///< rtl: model instances run side by side
   std::string fst;          ///< rtl: a waveform of the first fst_frames frames (one instance)
-  long fst_frames = 0;
+  long fst_frames = 2;      ///< at least 2: the interval between frames shows
   bool progress = true;     ///< a line on stderr when a model is built
 };
 
@@ -80,8 +80,8 @@ std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::str
 RtlCycles rtl_cycles(const FixedPointBackend& backend);
 
 /// The bare clocking loop of bench_rtl_speed on the rtl backend's own model, for `cycles`
-/// cycles: returns the Zernikes that came out. For a benchmark of the backend's overhead; the
-/// instance used is closed afterwards.
+/// cycles: returns the Zernikes that came out. For a benchmark of the backend's overhead: an
+/// instance of its own, opened and loaded at the first call, clocked on from call to call.
 long long rtl_clock_bare(const FixedPointBackend& backend, const quant::RawMatrix& in,
                          long long cycles);
 
