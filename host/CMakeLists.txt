@@ -36,8 +36,10 @@ add_library(carmen_host
   src/dataset.cpp
   src/embedded_files.cpp
   src/evaluate.cpp
+  src/evaluate_config.cpp
   src/fits.cpp
   src/model_cache.cpp
+  src/montecarlo.cpp
   src/plots.cpp
   src/process.cpp
   src/quantize.cpp
@@ -71,7 +73,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
-    tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp
+    tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"
@@ -87,8 +89,9 @@ add_test(NAME trained_net
   COMMAND ${CMAKE_COMMAND} -DCARMEN=$<TARGET_FILE:carmen> -DCONFIGS=${PROJECT_SOURCE_DIR}/configs
           -DOUT=${CARMEN_TEST_NETS}/trained -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/trained_net.cmake)
 set_tests_properties(trained_net PROPERTIES FIXTURES_SETUP trained_net)
-add_executable(test_backends tests/test_backend.cpp tests/test_cosim.cpp)
-target_link_libraries(test_backends PRIVATE carmen::host carmen::hls GTest::gtest_main
+add_executable(test_backends tests/test_backend.cpp tests/test_cosim.cpp
+  tests/test_evaluate_hardware.cpp)
+target_link_libraries(test_backends PRIVATE carmen::host carmen::hls PkgConfig::CFITSIO GTest::gtest_main
   carmen::warnings)
 target_compile_definitions(test_backends PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -18,7 +18,7 @@ class FixedBackend : public FixedPointBackend {
  public:
   using FixedPointBackend::FixedPointBackend;
   quant::RawMatrix run(const quant::RawMatrix& in) const override {
-    return quant::reference_batch(network().q, in);
+    return quant::reference_batch(network().q, in, &counters_);
   }
   BackendKind kind() const override { return BackendKind::kFixed; }
 };
@@ -199,7 +199,12 @@ std::vector<BackendKind> parse_backends(const std::string& list) {
 
 Eigen::MatrixXf FixedPointBackend::reconstruct(
     const Eigen::Ref<const Eigen::MatrixXf>& slopes) const {
-  return quant::output_nm(net_.q, run(quant::quantize_inputs(net_.q, slopes))).cast<float>();
+  return quant::output_nm(net_.q, run(quant::quantize_inputs(net_.q, slopes, &counters_)))
+      .cast<float>();
+}
+
+std::unique_ptr<FixedPointBackend> fixed_backend(quant::LaidOutNetwork net) {
+  return std::make_unique<FixedBackend>(std::move(net));
 }
 
 std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::string& net_dir,
@@ -208,7 +213,7 @@ std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::str
   detail::ModelPlace place{opt.model_cache, "", opt.progress};
   switch (kind) {
     case BackendKind::kFixed:
-      return std::make_unique<FixedBackend>(std::move(net));
+      return fixed_backend(std::move(net));
     case BackendKind::kHls:
       place.prebuilt = opt.hls_model;
       return std::make_unique<HlsBackend>(std::move(net), net_dir, place);

@@ -4,23 +4,18 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <map>
-#include <memory>
 #include <sstream>
 
-#include "carmen/recon/atomic_file.h"
 #include "carmen/host/fits.h"
+#include "carmen/host/montecarlo.h"
 #include "carmen/host/simulate.h"
+#include "carmen/recon/atomic_file.h"
 #include "carmen/recon/weights_file.h"
-#include "carmen/recon/reconstructor.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
-#include "yaml_section.h"
 
 namespace carmen::host {
 
@@ -28,269 +23,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using detail::Section;
-
 // Calibration runs use seeds derived from the test seed, so that they never repeat its frames.
 constexpr std::uint64_t kLearnSeedOffset = 0x4c4541524eULL;     // "LEARN"
 constexpr std::uint64_t kTrainingSeedOffset = 0x545241494eULL;  // "TRAIN"
 constexpr std::uint64_t kLsSeedOffset = 0x4c534341ULL;          // "LSCA"
-constexpr long kBlockFrames = 256;
 
-}  // namespace
+using Log = std::function<void(const std::string&)>;
+using Recon = std::shared_ptr<const recon::Reconstructor>;
 
-namespace {
-
-/// Applies one `set` override to a scenario: the sweeps of the paper (r0, L0, photons).
-void apply_override(Scenario& sc, const std::string& key, const YAML::Node& value, Section& where) {
-  auto number = [&](double lo) {
-    double v = 0.0;
-    if (!value.IsScalar() || !YAML::convert<double>::decode(value, v) || !(v > lo))
-      where.fail(key, "expected a number > " + std::to_string(lo));
-    return v;
-  };
-  auto& atm = sc.cases.at(0).atmosphere;
-  auto& wfs = sc.sim.wfs;
-  if (key == "atmosphere.r0_m") {
-    atm.r0_m = number(0.0);
-  } else if (key == "atmosphere.L0_m") {
-    atm.L0_m = number(0.0);
-  } else if (key == "wfs.diffractive.photons_per_subap") {
-    wfs.diffractive.photons_per_subap = number(0.0);
-  } else if (key == "wfs.diffractive.read_noise_e") {
-    wfs.diffractive.read_noise_e = number(-1e-300);
-  } else if (key == "wfs.noise") {
-    bool b = false;
-    if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b))
-      where.fail(key, "expected true or false");
-    wfs.noise = b;
-    if (b) wfs.model = sim::WfsModel::kDiffractive;
-  } else if (key == "wfs.model") {
-    const std::string m = value.IsScalar() ? value.Scalar() : "";
-    if (m == "geometric")
-      wfs.model = sim::WfsModel::kGeometric;
-    else if (m == "diffractive")
-      wfs.model = sim::WfsModel::kDiffractive;
-    else
-      where.fail(key, "expected 'geometric' or 'diffractive'");
-  } else {
-    where.fail(key, "cannot be set here (see carmen/host/evaluate.h for the keys that can)");
-  }
-}
-
-Scenario load_single_case(const std::string& path, Section& where, const std::string& key) {
-  Scenario sc = load_scenario(path);
-  if (sc.cases.size() != 1)
-    where.fail(key, path + " holds " + std::to_string(sc.cases.size()) +
-                        " atmosphere cases; an evaluation case needs exactly one");
-  return sc;
-}
-
-}  // namespace
-
-EvaluationConfig load_evaluation(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the evaluation file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
-  const std::string base = fs::path(path).parent_path().string();
-  auto resolve = [&](const std::string& p) { return (fs::path(base) / p).string(); };
-  Section top(root, path, "", base);
-  EvaluationConfig cfg;
-  cfg.source = path;
-  cfg.name = top.string("name", fs::path(path).stem().string());
-  cfg.frames = top.integer_at_least("frames", 1000, 10);
-  const long seed = top.integer("seed", 1000);
-  if (seed < 0) top.fail("seed", "must be >= 0");
-  cfg.seed = static_cast<std::uint64_t>(seed);
-  {
-    const YAML::Node cases = top.raw("cases");
-    if (!cases.IsSequence() || cases.size() == 0)
-      top.fail("cases", "expected a non-empty list of scenario files");
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const std::string key = "cases[" + std::to_string(i) + "]";
-      EvaluationConfig::Case c;
-      if (cases[i].IsScalar()) {
-        c.scenario = load_single_case(resolve(cases[i].Scalar()), top, key);
-        c.name = c.scenario.name;
-      } else {
-        Section cs(cases[i], path, key, base);
-        c.scenario = load_single_case(resolve(cs.string("scenario", "")), cs, "scenario");
-        c.name = cs.string("name", c.scenario.name);
-        if (cs.has("set")) {
-          const YAML::Node set = cs.raw("set");
-          if (!set.IsMap()) cs.fail("set", "expected a mapping of key: value");
-          Section ss(set, path, key + ".set", base);
-          for (const auto& kv : set) {
-            const std::string k = kv.first.as<std::string>();
-            apply_override(c.scenario, k, ss.raw(k), ss);
-          }
-        }
-        if (cs.has("calibrate_on"))
-          c.calibrate_on =
-              load_single_case(resolve(cs.string("calibrate_on", "")), cs, "calibrate_on");
-        cs.finish();
-      }
-      c.scenario.name = c.name;
-      for (const auto& other : cfg.cases)
-        if (other.name == c.name) top.fail(key, "duplicate case name '" + c.name + "'");
-      cfg.cases.push_back(std::move(c));
-    }
-  }
-  if (top.has("combined")) {
-    const YAML::Node list = top.raw("combined");
-    if (!list.IsSequence()) top.fail("combined", "expected a list");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      Section cs(list[i], path, "combined[" + std::to_string(i) + "]", base);
-      EvaluationConfig::Combined comb;
-      comb.name = cs.string("name", "");
-      if (comb.name.empty()) cs.fail("name", "missing required key");
-      const YAML::Node names = cs.raw("cases");
-      if (!names.IsSequence() || names.size() < 2) cs.fail("cases", "expected 2 or more names");
-      for (const auto& n : names) {
-        const std::string nm = n.as<std::string>();
-        bool found = false;
-        for (const auto& c : cfg.cases) found = found || c.name == nm;
-        if (!found) cs.fail("cases", "no case named '" + nm + "'");
-        comb.cases.push_back(nm);
-      }
-      cs.finish();
-      cfg.combined.push_back(comb);
-    }
-  }
-  Section r = top.child("reconstructors");
-  if (r.has("la")) {
-    Section s = r.child("la");
-    LearnApplyConfig la;
-    la.learn_frames = s.integer_at_least("learn_frames", la.learn_frames, 10);
-    la.regularisation = s.number("regularisation", la.regularisation);
-    if (la.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
-    const std::string learn = s.string("learn", "case");
-    if (learn == "case")
-      la.learn = LearnApplyConfig::Learn::kCase;
-    else if (learn == "noiseless")
-      la.learn = LearnApplyConfig::Learn::kNoiseless;
-    else if (learn == "both")
-      la.learn = LearnApplyConfig::Learn::kBoth;
-    else
-      s.fail("learn", "expected 'case', 'noiseless' or 'both', got '" + learn + "'");
-    if (s.has("convergence_frames")) {
-      const YAML::Node list = s.raw("convergence_frames");
-      if (!list.IsSequence()) s.fail("convergence_frames", "expected a list of frame counts");
-      for (const auto& v : list) {
-        long n = 0;
-        if (!v.IsScalar() || !YAML::convert<long>::decode(v, n) || n < 10)
-          s.fail("convergence_frames", "frame counts must be integers >= 10");
-        la.convergence_frames.push_back(n);
-      }
-    }
-    s.finish();
-    cfg.la = la;
-  }
-  if (r.has("ls")) {
-    Section s = r.child("ls");
-    LsEvalConfig ls;
-    ls.calibration_frames = s.integer_at_least("calibration_frames", ls.calibration_frames, 10);
-    if (s.has("altitude_sets")) {
-      const YAML::Node sets = s.raw("altitude_sets");
-      ls.search.altitude_sets.clear();
-      if (!sets.IsSequence() || sets.size() == 0)
-        s.fail("altitude_sets", "expected a list of altitude lists (m)");
-      for (const auto& set : sets) {
-        if (!set.IsSequence() || set.size() == 0)
-          s.fail("altitude_sets", "each entry must be a non-empty list of altitudes (m)");
-        std::vector<double> v;
-        for (const auto& h : set) {
-          double x = -1.0;
-          if (!h.IsScalar() || !YAML::convert<double>::decode(h, x) || x < 0.0)
-            s.fail("altitude_sets", "altitudes must be numbers >= 0 (m)");
-          v.push_back(x);
-        }
-        ls.search.altitude_sets.push_back(v);
-      }
-    }
-    auto numbers = [&](const char* key, std::vector<double>& out) {
-      if (!s.has(key)) return;
-      const YAML::Node list = s.raw(key);
-      out.clear();
-      if (!list.IsSequence() || list.size() == 0) s.fail(key, "expected a non-empty list");
-      for (const auto& v : list) {
-        double x = 0.0;
-        if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !(x > 0.0))
-          s.fail(key, "values must be positive numbers");
-        out.push_back(x);
-      }
-    };
-    numbers("pitches_m", ls.search.pitches_m);
-    numbers("conditionings", ls.search.conditionings);
-    const std::string inv = s.string("inversion", "tikhonov");
-    if (inv == "tikhonov")
-      ls.search.inversion = recon::Inversion::kTikhonov;
-    else if (inv == "tsvd")
-      ls.search.inversion = recon::Inversion::kTsvd;
-    else
-      s.fail("inversion", "expected 'tikhonov' or 'tsvd', got '" + inv + "'");
-    s.finish();
-    cfg.ls = ls;
-  }
-  if (r.has("carmen_linear")) {
-    Section s = r.child("carmen_linear");
-    CarmenLinearConfig cl;
-    cl.training = (fs::path(base) / s.string("training", "")).string();
-    if (s.string("training", "").empty()) s.fail("training", "missing required key");
-    cl.frames_per_altitude = s.integer_at_least("frames_per_altitude", cl.frames_per_altitude, 1);
-    cl.regularisation = s.number("regularisation", cl.regularisation);
-    if (cl.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
-    s.finish();
-    cfg.carmen_linear = cl;
-  }
-  if (r.has("carmen")) {
-    Section s = r.child("carmen");
-    const std::string w = s.string("weights", "");
-    if (w.empty()) s.fail("weights", "missing required key");
-    cfg.carmen_weights = (fs::path(base) / w).string();
-    s.finish();
-  }
-  r.finish();
-  top.finish();
-  return cfg;
-}
-
-namespace {
-
-/// Running sums of one reconstructor on one case.
-struct Accumulator {
-  double var_sum = 0.0, var_sum2 = 0.0;
-  Eigen::VectorXd mode_sum;
-  sim::Map2D psf_sum;
-  long frames = 0;
-  void merge(const Accumulator& o) {
-    var_sum += o.var_sum;
-    var_sum2 += o.var_sum2;
-    mode_sum += o.mode_sum;
-    psf_sum += o.psf_sum;
-    frames += o.frames;
-  }
-};
-
-struct Entry {
-  std::string name;
-  std::shared_ptr<const recon::Reconstructor> recon;  ///< null for the two bounds
-};
-
-/// What a finished case keeps for reports and the pooled (combined) cases.
+/// What a finished case keeps for the reports and the pooled (combined) cases.
 struct CaseResult {
   std::string name;
-  std::vector<std::string> order;  ///< reconstructor names, in the order they ran
-  std::map<std::string, Accumulator> acc;
-  double pixel_scale_arcsec = 0.0, wavelength_nm = 0.0;
-  nlohmann::json extra;  ///< ls_search etc.
+  McCase mc;
+  nlohmann::json extra = nlohmann::json::object();  ///< ls_search, la, scenario
+  /// Per hardware entry: frames whose Zernikes differ from carmen_fixed's.
+  std::map<std::string, long> differing;
 };
-
-double pupil_variance(const Eigen::VectorXd& v) { return (v.array() - v.mean()).square().mean(); }
 
 std::string fmt(double v, int prec) {
   std::ostringstream os;
@@ -303,289 +51,355 @@ std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
-/// The reconstructors of one case: L+A and LS calibrated on `cal` (the case's own profile
-/// unless calibrate_on says otherwise), then the case-independent ones.
-std::vector<Entry> case_entries(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal,
-                                const sim::MoaoSimulator& simulator,
-                                const std::shared_ptr<const recon::Reconstructor>& carmen,
-                                const std::shared_ptr<const recon::Reconstructor>& carmen_linear,
-                                int threads, nlohmann::json& extra,
-                                const std::function<void(const std::string&)>& log) {
-  const std::string& name = cfg.cases[ic].name;
-  std::vector<Entry> entries = {{"uncorrected", nullptr}, {"ideal", nullptr}};
-  if (cfg.ls) {
-    log(name + ": LS search on " + std::to_string(cfg.ls->calibration_frames) +
-        " calibration frames of " + cal.name);
-    const SampleMatrix s =
-        simulate_samples(cal, cfg.ls->calibration_frames, cfg.seed + kLsSeedOffset + ic, threads);
-    const recon::LsSearchResult r =
-        recon::search_ls(simulator.pupil(), simulator.zernike(), cal.sim.asterism.guide_stars,
-                         cal.sim.asterism.target, cfg.ls->search, s.slopes, s.zernikes);
-    entries.push_back(
-        {"ls", std::make_shared<recon::LinearReconstructor>(recon::ls_estimator(r.model))});
-    nlohmann::json rec = {{"chosen", recon::describe(r.best)},
-                          {"calibrated_on", cal.name},
-                          {"calibration_frames", cfg.ls->calibration_frames},
-                          {"trials", nlohmann::json::array()}};
-    for (const auto& t : r.trials)
-      rec["trials"].push_back(
-          {{"config", recon::describe(t.config)}, {"rms_error_nm", t.rms_error_nm}});
-    log(name + ": LS chose " + rec["chosen"].get<std::string>());
-    extra["ls_search"] = rec;
+/// The reconstructors every case shares: carmen_linear, CARMEN, the hardware entries.
+struct SharedEntries {
+  std::vector<McEntry> entries;
+  bool hardware = false;
+};
+
+SharedEntries shared_entries(const EvaluationConfig& cfg, const EvaluateOptions& opt,
+                             const sim::MoaoSimulator& probe, int threads, const Log& log) {
+  SharedEntries s;
+  if (cfg.carmen_linear) {
+    const Scenario tr = load_scenario(cfg.carmen_linear->training);
+    log("carmen_linear: simulating " + std::to_string(cfg.carmen_linear->frames_per_altitude) +
+        " frames x " + std::to_string(tr.cases.size()) + " training cases");
+    const SampleMatrix m = simulate_samples(tr, cfg.carmen_linear->frames_per_altitude,
+                                            cfg.seed + kTrainingSeedOffset, threads);
+    if (m.slopes.rows() != probe.nslopes())
+      throw ConfigError(cfg.carmen_linear->training + ": its system gives " +
+                        std::to_string(m.slopes.rows()) + " slopes, the cases " +
+                        std::to_string(probe.nslopes()));
+    s.entries.push_back({"carmen_linear", std::make_shared<recon::LinearReconstructor>(
+                                              recon::LinearEstimator::learn(
+                                                  m.slopes, m.zernikes,
+                                                  cfg.carmen_linear->regularisation))});
   }
-  if (cfg.la) {
-    using Learn = LearnApplyConfig::Learn;
-    auto learn = [&](const std::string& entry, bool noiseless) {
-      Scenario s = cal;
-      if (noiseless) s.sim.wfs.noise = false;
-      long frames = cfg.la->learn_frames;
-      for (long n : cfg.la->convergence_frames) frames = std::max(frames, n);
-      log(name + ": learning " + entry + " on " + std::to_string(cfg.la->learn_frames) +
-          (noiseless ? " noiseless" : "") + " frames of " + cal.name);
-      const SampleMatrix m = simulate_samples(s, frames, cfg.seed + kLearnSeedOffset + ic, threads);
-      auto learned = [&](long n) {
-        return std::make_shared<recon::LinearReconstructor>(recon::LinearEstimator::learn(
-            m.slopes.leftCols(n), m.zernikes.leftCols(n), cfg.la->regularisation));
-      };
-      entries.push_back({entry, learned(cfg.la->learn_frames)});
-      if (entry == "la")  // the convergence study: nested subsets of the same run
-        for (long n : cfg.la->convergence_frames)
-          entries.push_back({"la_" + std::to_string(n), learned(n)});
-    };
-    learn("la", cfg.la->learn != Learn::kCase);
-    if (cfg.la->learn == Learn::kBoth) learn("la_noisy", false);
-    extra["la"] = {{"learn_frames", cfg.la->learn_frames},
-                   {"regularisation", cfg.la->regularisation},
-                   {"calibrated_on", cal.name}};
+  if (!cfg.carmen_weights.empty())
+    s.entries.push_back({"carmen", std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
+                                       cfg.carmen_weights, probe.nslopes(), probe.nmodes()))});
+  for (const HardwareEntry& h : cfg.hardware) {
+    BackendOptions b;
+    b.model_cache = opt.model_cache;
+    b.threads = h.threads;
+    b.weight_ram = h.weight_ram;
+    b.progress = opt.progress;
+    log(h.name() + ": " + h.net);
+    std::shared_ptr<FixedPointBackend> backend = open_backend(h.kind, h.net, b);
+    if (backend->network().q.n_in() != probe.nslopes() ||
+        backend->network().q.n_out() != probe.nmodes())
+      throw ConfigError(h.net + ": the network takes " +
+                        std::to_string(backend->network().q.n_in()) + " slopes and gives " +
+                        std::to_string(backend->network().q.n_out()) + " modes; the cases have " +
+                        std::to_string(probe.nslopes()) + " and " +
+                        std::to_string(probe.nmodes()));
+    s.entries.push_back({h.name(), backend});
+    s.hardware = true;
   }
-  if (carmen_linear) entries.push_back({"carmen_linear", carmen_linear});
-  if (carmen) entries.push_back({"carmen", carmen});
-  return entries;
+  return s;
 }
 
-/// Simulates the test frames of one case and accumulates every reconstructor's residuals.
-CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const std::vector<Entry>& entries,
-                    const sim::MoaoSimulator& simulator, int threads, bool progress) {
-  const Scenario& sc = cfg.cases[ic].scenario;
-  const sim::PupilGrid& pupil = simulator.pupil();
-  const sim::ZernikeBasis& zb = simulator.zernike();
-  const sim::PsfImager imager(pupil, sc.psf);
-  const int ne = static_cast<int>(entries.size());
-  const int nm = simulator.nmodes();
-  std::vector<std::vector<Accumulator>> acc(threads, std::vector<Accumulator>(ne));
-  for (auto& per_thread : acc)
-    for (auto& a : per_thread) {
-      a.mode_sum = Eigen::VectorXd::Zero(nm);
-      a.psf_sum = sim::Map2D::Zero(imager.size(), imager.size());
-    }
-  std::vector<sim::Frame> frames(threads);
-  std::vector<sim::Map2D> target(kBlockFrames);
-  Eigen::MatrixXf slopes(simulator.nslopes(), kBlockFrames), truth(nm, kBlockFrames);
+/// LS with virtual DMs, searched on a calibration run of `cal`.
+McEntry ls_entry(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal, int threads,
+                 nlohmann::json& extra, const Log& log) {
+  const std::string& name = cfg.cases[ic].name;
+  log(name + ": LS search on " + std::to_string(cfg.ls->calibration_frames) +
+      " calibration frames of " + cal.name);
+  const sim::MoaoSimulator simulator = make_simulator(cal);
+  const SampleMatrix s =
+      simulate_samples(cal, cfg.ls->calibration_frames, cfg.seed + kLsSeedOffset + ic, threads);
+  const recon::LsSearchResult r =
+      recon::search_ls(simulator.pupil(), simulator.zernike(), cal.sim.asterism.guide_stars,
+                       cal.sim.asterism.target, cfg.ls->search, s.slopes, s.zernikes);
+  nlohmann::json rec = {{"chosen", recon::describe(r.best)},
+                        {"calibrated_on", cal.name},
+                        {"calibration_frames", cfg.ls->calibration_frames},
+                        {"trials", nlohmann::json::array()}};
+  for (const auto& t : r.trials)
+    rec["trials"].push_back({{"config", recon::describe(t.config)}, {"rms_error_nm", t.rms_error_nm}});
+  log(name + ": LS chose " + rec["chosen"].get<std::string>());
+  extra["ls_search"] = rec;
+  return {"ls", std::make_shared<recon::LinearReconstructor>(recon::ls_estimator(r.model))};
+}
+
+/// L+A learned on a calibration run of `cal` (la, its convergence entries la_<n>, la_noisy).
+std::vector<McEntry> la_entries(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal,
+                                int threads, nlohmann::json& extra, const Log& log) {
+  using Learn = LearnApplyConfig::Learn;
+  std::vector<McEntry> out;
+  auto learn = [&](const std::string& entry, bool noiseless) {
+    Scenario s = cal;
+    if (noiseless) s.sim.wfs.noise = false;
+    long frames = cfg.la->learn_frames;
+    for (long n : cfg.la->convergence_frames) frames = std::max(frames, n);
+    log(cfg.cases[ic].name + ": learning " + entry + " on " +
+        std::to_string(cfg.la->learn_frames) + (noiseless ? " noiseless" : "") + " frames of " +
+        cal.name);
+    const SampleMatrix m = simulate_samples(s, frames, cfg.seed + kLearnSeedOffset + ic, threads);
+    auto learned = [&](long n) {
+      return std::make_shared<recon::LinearReconstructor>(recon::LinearEstimator::learn(
+          m.slopes.leftCols(n), m.zernikes.leftCols(n), cfg.la->regularisation));
+    };
+    out.push_back({entry, learned(cfg.la->learn_frames)});
+    if (entry == "la")  // the convergence study: nested subsets of the same run
+      for (long n : cfg.la->convergence_frames) out.push_back({"la_" + std::to_string(n), learned(n)});
+  };
+  learn("la", cfg.la->learn != Learn::kCase);
+  if (cfg.la->learn == Learn::kBoth) learn("la_noisy", false);
+  extra["la"] = {{"learn_frames", cfg.la->learn_frames},
+                 {"regularisation", cfg.la->regularisation},
+                 {"calibrated_on", cal.name}};
+  return out;
+}
+
+/// A progress line on a terminal: frames done, rate.
+std::function<void(long, long)> progress_line(const std::string& name, bool on) {
+  if (!on || !isatty(STDERR_FILENO)) return {};
   const auto t0 = std::chrono::steady_clock::now();
-  const bool tty = progress && isatty(STDERR_FILENO);
-  for (long first = 0; first < cfg.frames; first += kBlockFrames) {
-    const long count = std::min(kBlockFrames, cfg.frames - first);
-    detail::parallel_for(count, threads, [&](int t, long k) {
-      simulator.simulate(0, cfg.seed, static_cast<std::uint64_t>(first + k), frames[t]);
-      slopes.col(k) = frames[t].slopes_arcsec.cast<float>();
-      truth.col(k) = frames[t].zernikes_nm.cast<float>();
-      target[static_cast<std::size_t>(k)] = frames[t].target_opd_nm;
-    });
-    std::vector<Eigen::MatrixXf> est(ne);
-    for (int e = 0; e < ne; ++e) {
-      if (entries[e].name == "uncorrected")
-        est[e] = Eigen::MatrixXf::Zero(nm, count);
-      else if (entries[e].name == "ideal")
-        est[e] = truth.leftCols(count);
-      else
-        est[e] = entries[e].recon->reconstruct(slopes.leftCols(count));
-    }
-    detail::parallel_for(count, threads, [&](int t, long k) {
-      const sim::Map2D& opd = target[static_cast<std::size_t>(k)];
-      for (int e = 0; e < ne; ++e) {
-        Accumulator& a = acc[t][e];
-        const Eigen::VectorXd c = est[e].col(k).cast<double>();
-        const sim::Map2D residual = opd * pupil.mask() - zb.synthesize(c);
-        const double v = pupil_variance(zb.gather(residual));
-        a.var_sum += v;
-        a.var_sum2 += v * v;
-        a.mode_sum += (truth.col(k).cast<double>() - c).array().square().matrix();
-        imager.accumulate(residual, a.psf_sum);
-        ++a.frames;
-      }
-    });
-    if (tty) {
-      const double dt =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "\revaluate: %s %ld/%ld frames (%.0f frames/s)   ",
-                   cfg.cases[ic].name.c_str(), first + count, cfg.frames,
-                   static_cast<double>(first + count) / dt);
-      if (first + count == cfg.frames) std::fprintf(stderr, "\n");
-    }
-  }
+  return [name, t0](long done, long total) {
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\revaluate: %s %ld/%ld frames (%.0f frames/s)   ", name.c_str(), done,
+                 total, static_cast<double>(done) / dt);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
+}
+
+/// One case: its calibrated reconstructors, then every entry on the same test frames.
+/// `system`: the optical system every case must share (slopes, modes of the first case).
+CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEntries& shared,
+                    const std::pair<int, int>& system, int threads, bool progress,
+                    const Log& log) {
+  const EvaluationConfig::Case& c = cfg.cases[ic];
   CaseResult r;
-  r.name = cfg.cases[ic].name;
-  r.pixel_scale_arcsec = imager.pixel_scale_arcsec();
-  r.wavelength_nm = sc.psf.wavelength_nm;
-  for (int e = 0; e < ne; ++e) {
-    Accumulator total = acc[0][e];
-    for (int t = 1; t < threads; ++t) total.merge(acc[t][e]);
-    r.order.push_back(entries[e].name);
-    r.acc.emplace(entries[e].name, std::move(total));
-  }
+  r.name = c.name;
+  const Scenario& cal = c.calibrate_on ? *c.calibrate_on : c.scenario;
+  std::vector<McEntry> entries = {{"uncorrected", nullptr}, {"ideal", nullptr}};
+  if (cfg.ls) entries.push_back(ls_entry(cfg, ic, cal, threads, r.extra, log));
+  if (cfg.la)
+    for (McEntry& e : la_entries(cfg, ic, cal, threads, r.extra, log)) entries.push_back(e);
+  entries.insert(entries.end(), shared.entries.begin(), shared.entries.end());
+  McOptions o;
+  o.frames = cfg.frames;
+  o.seed = cfg.seed;
+  o.threads = threads;
+  o.keep_frame_errors = shared.hardware;
+  o.progress = progress_line(c.name, progress);
+  const MonteCarlo mc(c.scenario, o);
+  if (mc.nslopes() != system.first || mc.nmodes() != system.second)
+    throw ConfigError(c.scenario.source + ": all cases must share the optical system");
+  // The hardware's Zernikes against the integer reference's, frame by frame.
+  std::size_t fixed = entries.size();
+  std::vector<std::size_t> others;
+  for (std::size_t e = 0; e < entries.size(); ++e)
+    for (const HardwareEntry& h : cfg.hardware)
+      if (entries[e].name == h.name()) (h.kind == BackendKind::kFixed ? fixed : others.emplace_back()) = e;
+  r.mc = mc.run(entries, [&](long, const std::vector<Eigen::MatrixXf>& est) {
+    if (fixed == entries.size()) return;
+    for (std::size_t e : others) {
+      long& n = r.differing[entries[e].name];
+      for (Eigen::Index k = 0; k < est[e].cols(); ++k) n += est[e].col(k) != est[fixed].col(k);
+    }
+  });
+  r.extra["scenario"] = c.scenario.source;
+  log(c.name + ": " + std::to_string(cfg.frames) + " test frames done");
   return r;
 }
 
-/// Metrics of an accumulator; writes its long-exposure PSF as FITS into `dir`.
-nlohmann::json report(const Accumulator& a, const std::string& case_name,
-                      const std::string& recon_name, double pixel_scale, double wavelength_nm,
-                      const fs::path& dir, Metrics& m) {
-  const double n = static_cast<double>(a.frames);
-  const double mean_var = a.var_sum / n;
-  const double var_err = std::sqrt(std::max(0.0, a.var_sum2 / n - mean_var * mean_var) / (n - 1.0));
-  m.wfe_nm = std::sqrt(mean_var);
-  m.wfe_err_nm = var_err / (2.0 * m.wfe_nm);  // delta method: d sqrt(v) = dv / (2 sqrt(v))
-  m.mode_var_nm2 = a.mode_sum / n;
-  const sim::Map2D psf = a.psf_sum / n;
-  const sim::PsfMetrics pm = sim::measure_psf(psf, pixel_scale);
-  m.strehl = pm.strehl;
-  m.fwhm_arcsec = pm.fwhm_arcsec;
-  m.e50d_arcsec = pm.e50d_arcsec;
-  m.radius_arcsec = pm.radius_arcsec;
-  m.profile = pm.profile;
-  const std::string fits = "psf_" + case_name + "_" + recon_name + ".fits";
+/// Pools the named cases' frames (an observation through changing profiles, the
+/// reconstructors reconfigured per case as each case was).
+CaseResult pooled(const EvaluationConfig& cfg, const EvaluationConfig::Combined& comb,
+                  const std::vector<CaseResult>& done) {
+  CaseResult p;
+  p.name = comb.name;
+  p.extra = {{"pooled", comb.cases}};
+  for (const std::string& nm : comb.cases) {
+    const CaseResult& part =
+        *std::find_if(done.begin(), done.end(), [&](const CaseResult& d) { return d.name == nm; });
+    if (p.mc.order.empty()) {
+      p.mc = part.mc;
+      p.differing = part.differing;
+      continue;
+    }
+    if (part.mc.pixel_scale_arcsec != p.mc.pixel_scale_arcsec || part.mc.order != p.mc.order)
+      throw ConfigError(cfg.source + ": combined '" + comb.name +
+                        "': its cases image the PSF differently or run other reconstructors");
+    for (std::size_t e = 0; e < p.mc.sums.size(); ++e) p.mc.sums[e].merge(part.mc.sums[e]);
+    for (const auto& [name, n] : part.differing) p.differing[name] += n;
+  }
+  return p;
+}
+
+/// One reconstructor's metrics on one case; writes its long-exposure PSF as FITS into `dir`.
+nlohmann::json metrics(const CaseResult& r, std::size_t e, const EvaluationConfig& cfg,
+                       const fs::path& dir) {
+  const McSums& s = r.mc.sums[e];
+  const std::string& recon = r.mc.order[e];
+  const Wfe w = wfe(s);
+  const sim::Map2D psf = s.psf_sum / static_cast<double>(s.psf_frames);
+  const sim::PsfMetrics pm = sim::measure_psf(psf, r.mc.pixel_scale_arcsec);
+  const std::string fits = "psf_" + r.name + "_" + recon + ".fits";
   write_fits((dir / fits).string(), psf,
-             {{"WAVELEN", wavelength_nm, "wavelength [nm]"},
-              {"PIXSCALE", pixel_scale, "pixel scale [arcsec]"},
-              {"FRAMES", n, "frames averaged (long exposure)"},
-              {"STREHL", m.strehl, "peak / diffraction-limited peak"},
-              {"WFE_NM", m.wfe_nm, "residual WFE [nm rms]"}});
-  return {{"wfe_nm", m.wfe_nm},
-          {"wfe_err_nm", m.wfe_err_nm},
-          {"strehl", m.strehl},
-          {"fwhm_arcsec", m.fwhm_arcsec},
-          {"e50d_arcsec", m.e50d_arcsec},
-          {"mode_var_nm2", to_vector(m.mode_var_nm2)},
+             {{"CASE", std::string(r.name), "atmosphere case"},
+              {"RECON", std::string(recon), "reconstructor"},
+              {"FRAMES", static_cast<long long>(s.psf_frames),
+               "frames averaged (long exposure)"},
+              {"SEED", static_cast<long long>(cfg.seed), "seed of the test frames"},
+              {"WAVELEN", r.mc.wavelength_nm, "wavelength [nm]"},
+              {"PIXSCALE", r.mc.pixel_scale_arcsec, "pixel scale [arcsec]"},
+              {"STREHL", pm.strehl, "peak / diffraction-limited peak"},
+              {"WFE_NM", w.nm, "residual WFE [nm rms]"}});
+  return {{"wfe_nm", w.nm},
+          {"wfe_err_nm", w.err_nm},
+          {"strehl", pm.strehl},
+          {"fwhm_arcsec", pm.fwhm_arcsec},
+          {"e50d_arcsec", pm.e50d_arcsec},
+          {"mode_var_nm2", to_vector(s.mode_sum / static_cast<double>(s.frames))},
           {"radial_profile",
-           {{"radius_arcsec", to_vector(m.radius_arcsec)}, {"value", to_vector(m.profile)}}},
+           {{"radius_arcsec", to_vector(pm.radius_arcsec)}, {"value", to_vector(pm.profile)}}},
           {"psf_fits", fits}};
 }
 
-}  // namespace
+/// The hardware entries against the float CARMEN on the same frames, and against the integer
+/// reference bit for bit.
+nlohmann::json paired(const CaseResult& r, const EvaluationConfig& cfg) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const HardwareEntry& h : cfg.hardware) {
+    const std::string name = h.name();
+    nlohmann::json p;
+    if (!cfg.carmen_weights.empty()) {
+      const Wfe d = paired_difference(r.mc.at(name), r.mc.at("carmen"));
+      p["against"] = "carmen";
+      p["wfe_delta_nm"] = d.nm;
+      p["wfe_delta_err_nm"] = d.err_nm;
+    }
+    if (const auto it = r.differing.find(name); it != r.differing.end())
+      p["frames_differing_from_carmen_fixed"] = it->second;
+    j[name] = p;
+  }
+  return j;
+}
 
-nlohmann::json run_evaluate(const EvaluateOptions& opt) {
+nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseResult>& done,
+                            const fs::path& dir) {
+  nlohmann::json results;
+  results["name"] = cfg.name;
+  results["config"] = cfg.source;
+  results["seed"] = cfg.seed;
+  results["units"] = {{"wfe", "nm rms over the pupil, piston removed, incl. fitting error"},
+                      {"psf", "long exposure at the scenario's psf.wavelength_nm"}};
+  results["cases"] = nlohmann::json::array();
+  for (const CaseResult& r : done) {
+    nlohmann::json c = {{"name", r.name}, {"frames", r.mc.sums.front().frames}};
+    for (const auto& [k, v] : r.extra.items()) c[k] = v;
+    c["order"] = r.mc.order;
+    c["reconstructors"] = nlohmann::json::object();
+    for (std::size_t e = 0; e < r.mc.order.size(); ++e)
+      c["reconstructors"][r.mc.order[e]] = metrics(r, e, cfg, dir);
+    const nlohmann::json p = paired(r, cfg);
+    if (!p.empty()) c["hardware"] = p;
+    results["cases"].push_back(c);
+  }
+  return results;
+}
+
+std::string results_csv(const nlohmann::json& results) {
+  std::string csv = "case,reconstructor,frames,wfe_nm,wfe_err_nm,strehl,fwhm_arcsec,e50d_arcsec\n";
+  for (const auto& c : results["cases"])
+    for (const auto& name : c["order"]) {
+      const auto& m = c["reconstructors"][name.get<std::string>()];
+      csv += c["name"].get<std::string>() + "," + name.get<std::string>() + "," +
+             std::to_string(c["frames"].get<long>()) + "," + fmt(m["wfe_nm"].get<double>(), 2) + "," +
+             fmt(m["wfe_err_nm"].get<double>(), 2) + "," + fmt(m["strehl"].get<double>(), 4) + "," +
+             fmt(m["fwhm_arcsec"].get<double>(), 4) + "," + fmt(m["e50d_arcsec"].get<double>(), 4) + "\n";
+    }
+  return csv;
+}
+
+std::string results_markdown(const nlohmann::json& results, const EvaluationConfig& cfg) {
+  std::string md = "# " + cfg.name + "\n\nGenerated by `carmen evaluate --config " + cfg.source +
+                   "` (" + std::to_string(cfg.frames) + " test frames per case, seed " +
+                   std::to_string(cfg.seed) + ").\n";
+  for (const auto& c : results["cases"]) {
+    md += "\n## " + c["name"].get<std::string>() + " (" + std::to_string(c["frames"].get<long>()) +
+          " frames)\n\n| reconstructor | WFE (nm) | Strehl | FWHM (\") | E50d (\") |\n"
+          "| --- | --- | --- | --- | --- |\n";
+    for (const auto& name : c["order"]) {
+      const auto& m = c["reconstructors"][name.get<std::string>()];
+      md += "| " + name.get<std::string>() + " | " + fmt(m["wfe_nm"].get<double>(), 1) + " +- " +
+            fmt(m["wfe_err_nm"].get<double>(), 1) + " | " + fmt(m["strehl"].get<double>(), 3) + " | " +
+            fmt(m["fwhm_arcsec"].get<double>(), 3) + " | " + fmt(m["e50d_arcsec"].get<double>(), 3) + " |\n";
+    }
+    if (!c.contains("hardware")) continue;
+    md += "\n| hardware | WFE - carmen (nm) | frames differing from carmen_fixed |\n"
+          "| --- | --- | --- |\n";
+    for (const auto& [name, p] : c["hardware"].items())
+      md += "| " + name + " | " +
+            (p.contains("wfe_delta_nm")
+                 ? fmt(p["wfe_delta_nm"].get<double>(), 3) + " +- " + fmt(p["wfe_delta_err_nm"].get<double>(), 3)
+                 : std::string("-")) +
+            " | " +
+            (p.contains("frames_differing_from_carmen_fixed")
+                 ? std::to_string(p["frames_differing_from_carmen_fixed"].get<long>())
+                 : std::string("-")) +
+            " |\n";
+  }
+  return md;
+}
+
+/// The options applied to the configuration: --frames, --seed, --weights, --net, --hardware.
+EvaluationConfig configure(const EvaluateOptions& opt) {
   EvaluationConfig cfg = load_evaluation(opt.config);
   if (opt.frames) cfg.frames = *opt.frames;
   if (opt.seed) cfg.seed = *opt.seed;
   if (!opt.weights.empty()) cfg.carmen_weights = opt.weights;
   if (cfg.frames < 10) throw ConfigError("--frames must be >= 10");
-  const int threads = detail::resolve_threads(opt.threads);
-  const fs::path dir(opt.out_dir);
-  const std::function<void(const std::string&)> log = [&](const std::string& msg) {
-    if (opt.progress) std::fprintf(stderr, "evaluate: %s\n", msg.c_str());
-  };
-
-  // Reconstructors that do not depend on the case: CARMEN and carmen_linear.
-  const sim::MoaoSimulator probe = make_simulator(cfg.cases.front().scenario);
-  std::shared_ptr<const recon::Reconstructor> carmen, carmen_linear;
+  if (!opt.net.empty())
+    for (HardwareEntry& h : cfg.hardware) h.net = opt.net;
+  if (!opt.hardware.empty() && opt.net.empty())
+    throw ConfigError("--hardware needs --net DIR: the network to run");
+  for (BackendKind k : opt.hardware) {
+    if (k == BackendKind::kFloat)
+      throw ConfigError("--hardware: float is the carmen entry (--weights), not hardware");
+    cfg.hardware.erase(std::remove_if(cfg.hardware.begin(), cfg.hardware.end(),
+                                      [&](const HardwareEntry& h) { return h.kind == k; }),
+                       cfg.hardware.end());
+    HardwareEntry h;
+    h.kind = k;
+    h.net = opt.net;
+    cfg.hardware.push_back(h);
+  }
+  std::sort(cfg.hardware.begin(), cfg.hardware.end(),
+            [](const HardwareEntry& a, const HardwareEntry& b) { return a.kind < b.kind; });
   if (!cfg.carmen_weights.empty() && !fs::exists(cfg.carmen_weights))
     throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
-  if (!cfg.carmen_weights.empty())
-    carmen = std::make_shared<recon::MlpReconstructor>(
-        recon::load_mlp(cfg.carmen_weights, probe.nslopes(), probe.nmodes()));
-  if (cfg.carmen_linear) {
-    const Scenario tr = load_scenario(cfg.carmen_linear->training);
-    log("carmen_linear: simulating " + std::to_string(cfg.carmen_linear->frames_per_altitude) +
-        " frames x " + std::to_string(tr.cases.size()) + " training cases");
-    const SampleMatrix s = simulate_samples(tr, cfg.carmen_linear->frames_per_altitude,
-                                            cfg.seed + kTrainingSeedOffset, threads);
-    if (s.slopes.rows() != probe.nslopes())
-      throw ConfigError(cfg.carmen_linear->training + ": its system gives " +
-                        std::to_string(s.slopes.rows()) + " slopes, the cases " +
-                        std::to_string(probe.nslopes()));
-    carmen_linear = std::make_shared<recon::LinearReconstructor>(
-        recon::LinearEstimator::learn(s.slopes, s.zernikes, cfg.carmen_linear->regularisation));
-  }
+  return cfg;
+}
 
+}  // namespace
+
+nlohmann::json run_evaluate(const EvaluateOptions& opt) {
+  const EvaluationConfig cfg = configure(opt);
+  const int threads = detail::resolve_threads(opt.threads);
+  const Log log = [&](const std::string& msg) {
+    if (opt.progress) std::fprintf(stderr, "evaluate: %s\n", msg.c_str());
+  };
+  const sim::MoaoSimulator probe = make_simulator(cfg.cases.front().scenario);
+  const SharedEntries shared = shared_entries(cfg, opt, probe, threads, log);
   std::vector<CaseResult> done;
-  for (std::size_t ic = 0; ic < cfg.cases.size(); ++ic) {
-    const EvaluationConfig::Case& c = cfg.cases[ic];
-    const sim::MoaoSimulator simulator = make_simulator(c.scenario);
-    if (simulator.nslopes() != probe.nslopes() || simulator.nmodes() != probe.nmodes())
-      throw ConfigError(c.scenario.source + ": all cases must share the optical system");
-    nlohmann::json extra = nlohmann::json::object();
-    const Scenario& cal = c.calibrate_on ? *c.calibrate_on : c.scenario;
-    const std::vector<Entry> entries =
-        case_entries(cfg, ic, cal, simulator, carmen, carmen_linear, threads, extra, log);
-    CaseResult r = run_case(cfg, ic, entries, simulator, threads, opt.progress);
-    r.extra = extra;
-    r.extra["scenario"] = c.scenario.source;
-    log(c.name + ": " + std::to_string(cfg.frames) + " test frames done");
-    done.push_back(std::move(r));
-  }
-  // Pooled cases: the frames of the named cases together (an observation through changing
-  // profiles, the reconstructors reconfigured per case as each case was).
-  for (const auto& comb : cfg.combined) {
-    CaseResult pooled;
-    pooled.name = comb.name;
-    pooled.extra = {{"pooled", comb.cases}};
-    for (const auto& nm : comb.cases) {
-      const CaseResult& part = *std::find_if(done.begin(), done.end(),
-                                             [&](const CaseResult& d) { return d.name == nm; });
-      if (pooled.order.empty()) {
-        pooled.order = part.order;
-        pooled.acc = part.acc;
-        pooled.pixel_scale_arcsec = part.pixel_scale_arcsec;
-        pooled.wavelength_nm = part.wavelength_nm;
-        continue;
-      }
-      if (part.pixel_scale_arcsec != pooled.pixel_scale_arcsec)
-        throw ConfigError(cfg.source + ": combined '" + comb.name +
-                          "': its cases image the PSF differently");
-      for (auto& [name, a] : pooled.acc) a.merge(part.acc.at(name));
-    }
-    done.push_back(std::move(pooled));
-  }
+  for (std::size_t ic = 0; ic < cfg.cases.size(); ++ic)
+    done.push_back(run_case(cfg, ic, shared, {probe.nslopes(), probe.nmodes()}, threads,
+                            opt.progress, log));
+  for (const auto& comb : cfg.combined) done.push_back(pooled(cfg, comb, done));
 
   // Everything is computed before anything is written: bad input leaves no output behind.
+  const fs::path dir(opt.out_dir);
   fs::create_directories(dir);
-  nlohmann::json results;
-  results["name"] = cfg.name;
-  results["config"] = cfg.source;
-  results["units"] = {{"wfe", "nm rms over the pupil, piston removed, incl. fitting error"},
-                      {"psf", "long exposure at the scenario's psf.wavelength_nm"}};
-  results["cases"] = nlohmann::json::array();
-  std::string csv = "case,reconstructor,frames,wfe_nm,wfe_err_nm,strehl,fwhm_arcsec,e50d_arcsec\n";
-  std::string md = "# " + cfg.name + "\n\nGenerated by `carmen evaluate --config " + cfg.source +
-                   "` (" + std::to_string(cfg.frames) + " test frames per case, seed " +
-                   std::to_string(cfg.seed) + ").\n";
-  for (const CaseResult& r : done) {
-    const long frames = r.acc.begin()->second.frames;
-    nlohmann::json jcase = {{"name", r.name}, {"frames", frames}};
-    for (const auto& [k, v] : r.extra.items()) jcase[k] = v;
-    nlohmann::json jrec = nlohmann::json::object();
-    md += "\n## " + r.name + " (" + std::to_string(frames) +
-          " frames)\n\n| reconstructor | WFE (nm) | Strehl | FWHM (\") | E50d (\") |\n"
-          "| --- | --- | --- | --- | --- |\n";
-    for (const std::string& name : r.order) {
-      Metrics m;
-      jrec[name] =
-          report(r.acc.at(name), r.name, name, r.pixel_scale_arcsec, r.wavelength_nm, dir, m);
-      csv += r.name + "," + name + "," + std::to_string(frames) + "," + fmt(m.wfe_nm, 2) + "," +
-             fmt(m.wfe_err_nm, 2) + "," + fmt(m.strehl, 4) + "," + fmt(m.fwhm_arcsec, 4) + "," +
-             fmt(m.e50d_arcsec, 4) + "\n";
-      md += "| " + name + " | " + fmt(m.wfe_nm, 1) + " +- " + fmt(m.wfe_err_nm, 1) + " | " +
-            fmt(m.strehl, 3) + " | " + fmt(m.fwhm_arcsec, 3) + " | " + fmt(m.e50d_arcsec, 3) +
-            " |\n";
-    }
-    jcase["reconstructors"] = jrec;
-    results["cases"].push_back(jcase);
-  }
+  const nlohmann::json results = results_json(cfg, done, dir);
   recon::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
-  recon::write_file_atomically(dir / "results.csv", csv);
-  recon::write_file_atomically(dir / "results.md", md);
+  recon::write_file_atomically(dir / "results.csv", results_csv(results));
+  recon::write_file_atomically(dir / "results.md", results_markdown(results, cfg));
   return results;
 }
 

@@ -31,8 +31,21 @@ void write_fits(const std::string& path, const sim::Map2D& image,
   sim::Map2D copy = image;  // cfitsio takes a non-const pointer
   fits_write_img(f, TDOUBLE, 1, static_cast<LONGLONG>(copy.size()), copy.data(), &status);
   for (const auto& k : keys) {
-    double v = k.value;
-    fits_update_key(f, TDOUBLE, k.name.c_str(), &v, k.comment.c_str(), &status);
+    switch (k.kind) {
+      case FitsKey::Kind::kString:
+        fits_update_key_str(f, k.name.c_str(), k.text.c_str(), k.comment.c_str(), &status);
+        break;
+      case FitsKey::Kind::kInteger: {
+        LONGLONG v = k.integer;
+        fits_update_key(f, TLONGLONG, k.name.c_str(), &v, k.comment.c_str(), &status);
+        break;
+      }
+      case FitsKey::Kind::kReal: {
+        double v = k.value;
+        fits_update_key(f, TDOUBLE, k.name.c_str(), &v, k.comment.c_str(), &status);
+        break;
+      }
+    }
   }
   fits_write_comment(f, "written by carmen", &status);
   int close_status = 0;

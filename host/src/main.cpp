@@ -196,6 +196,14 @@ class Evaluate : public Subcommand {
     seed_opt_ = app_->add_option("--seed", seed_, "test-frame seed");
     app_->add_option("--weights", opt_.weights, "CARMEN weights (overrides the config)")
         ->check(CLI::ExistingFile);
+    app_->add_option("--net", opt_.net,
+                     "a quantised network (carmen quantize): overrides every hardware entry's")
+        ->check(CLI::ExistingDirectory);
+    app_->add_option("--hardware", hardware_,
+                     "also run --net through these backends as carmen_<backend> entries "
+                     "(comma-separated: fixed, hls, rtl)");
+    app_->add_option("--model-cache", opt_.model_cache,
+                     "where carmen keeps the hls and rtl models it builds");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
     app_->add_flag("--quiet", quiet_, "no progress and no table");
@@ -203,6 +211,7 @@ class Evaluate : public Subcommand {
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
     if (*seed_opt_) opt_.seed = seed_;
+    if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_);
     opt_.progress = !quiet_;
     run_evaluate(opt_);
     make_plots("scripts/plot_results.py", opt_.out_dir, quiet_);
@@ -215,6 +224,7 @@ class Evaluate : public Subcommand {
 
  private:
   EvaluateOptions opt_;
+  std::string hardware_;
   long frames_ = 0;
   std::uint64_t seed_ = 0;
   bool quiet_ = false;

@@ -60,10 +60,17 @@ class FixedPointBackend : public recon::Reconstructor {
   virtual quant::RawMatrix run(const quant::RawMatrix& in) const = 0;
   /// quant::quantize_inputs, run, quant::output_nm.
   Eigen::MatrixXf reconstruct(const Eigen::Ref<const Eigen::MatrixXf>& slopes) const override;
+  /// Saturations counted since the backend was made: the input's by every backend (the host
+  /// quantises the slopes), act_in's and the output's by the fixed backend (the RTL has sticky
+  /// flags, RtlCycles). Not thread-safe: one backend per thread when counting.
+  const quant::Counters& saturation() const { return counters_; }
   virtual BackendKind kind() const = 0;
   /// The model directory it runs (hls, rtl; empty for fixed).
   virtual std::string model_dir() const { return ""; }
   const quant::LaidOutNetwork& network() const { return net_; }
+
+ protected:
+  mutable quant::Counters counters_;
 
  private:
   quant::LaidOutNetwork net_;
@@ -75,6 +82,9 @@ class FixedPointBackend : public recon::Reconstructor {
 /// be built.
 std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::string& net_dir,
                                                 const BackendOptions& opt = {});
+
+/// The fixed backend (the integer reference) of a network in memory.
+std::unique_ptr<FixedPointBackend> fixed_backend(quant::LaidOutNetwork net);
 
 /// The rtl backend's cycle counts of its last run (throws std::logic_error for another kind).
 RtlCycles rtl_cycles(const FixedPointBackend& backend);

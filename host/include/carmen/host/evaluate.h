@@ -19,8 +19,16 @@
 //     carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
 //                     regularisation: 1e-6}
 //     carmen: {weights: ../../build/carmen.json}   # --weights overrides
+//     carmen_fixed: {net: DIR}     # a `carmen quantize` directory through the fixed backend
+//     carmen_hls: {net: DIR}       # ... through hls/'s carmen_top in C simulation
+//     carmen_rtl: {net: DIR, threads: 2, weight_ram: banks}   # ... through the Verilated RTL
 // `set` keys: atmosphere.r0_m, atmosphere.L0_m, wfs.model, wfs.noise,
 // wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
+//
+// Every case runs on the Monte-Carlo engine (carmen/host/montecarlo.h). The hardware entries
+// (carmen_fixed, carmen_hls, carmen_rtl) also get, in results.json, their WFE difference from
+// the float `carmen` on the same frames with its paired error, and the count of frames whose
+// Zernikes differ from carmen_fixed's (0: the bits are the integer reference's).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +37,7 @@
 #include <string>
 #include <vector>
 
+#include "carmen/host/backend.h"
 #include "carmen/host/config.h"
 #include "carmen/recon/ls.h"
 
@@ -57,6 +66,15 @@ struct CarmenLinearConfig {
   double regularisation = 1e-6;
 };
 
+/// A quantised network through a fixed-point backend (carmen_fixed, carmen_hls, carmen_rtl).
+struct HardwareEntry {
+  BackendKind kind = BackendKind::kFixed;
+  std::string net;  ///< the `carmen quantize` directory
+  int threads = 2;  ///< rtl: model instances side by side
+  std::string weight_ram = "banks";  ///< rtl: banks or spram
+  std::string name() const { return "carmen_" + to_string(kind); }
+};
+
 struct EvaluationConfig {
   std::string name;
   std::string source;
@@ -77,6 +95,7 @@ struct EvaluationConfig {
   std::optional<LsEvalConfig> ls;
   std::optional<CarmenLinearConfig> carmen_linear;
   std::string carmen_weights;  ///< empty: no CARMEN
+  std::vector<HardwareEntry> hardware;
 };
 
 EvaluationConfig load_evaluation(const std::string& path);
@@ -87,22 +106,19 @@ struct EvaluateOptions {
   std::optional<long> frames;
   std::optional<std::uint64_t> seed;
   std::string weights;  ///< overrides the config's carmen weights
+  std::string net;      ///< overrides every hardware entry's network directory
+  /// Adds carmen_<kind> entries for these backends (fixed, hls, rtl) on `net`.
+  std::vector<BackendKind> hardware;
+  std::string model_cache;  ///< the hls and rtl models' cache (empty: the default)
   int threads = 0;
   bool progress = false;
 };
 
-/// One reconstructor's metrics on one case.
-struct Metrics {
-  double wfe_nm = 0.0;      ///< sqrt(mean over frames of the residual variance over the pupil)
-  double wfe_err_nm = 0.0;  ///< its Monte-Carlo standard error
-  double strehl = 0.0;      ///< of the long-exposure PSF
-  double fwhm_arcsec = 0.0;
-  double e50d_arcsec = 0.0;
-  Eigen::VectorXd mode_var_nm2;            ///< residual variance per mode, Noll 2..28
-  Eigen::VectorXd radius_arcsec, profile;  ///< azimuthal average of the long-exposure PSF
-};
-
-/// Runs the evaluation and writes DIR/results.json, results.csv, results.md and the PSFs.
+/// Runs the evaluation and writes DIR/results.json, results.csv, results.md and the
+/// long-exposure PSFs (FITS), every reconstructor's metrics per case: WFE (nm rms over the
+/// pupil, piston removed, fitting error included) with its Monte-Carlo error, Strehl, FWHM and
+/// 50% encircled-energy diameter of the long-exposure PSF, residual variance per mode, radial
+/// profile.
 nlohmann::json run_evaluate(const EvaluateOptions& opt);
 
 }  // namespace carmen::host

@@ -8,10 +8,21 @@
 
 namespace carmen::host {
 
+/// A header keyword: a real number, an integer or a string.
 struct FitsKey {
+  enum class Kind { kReal, kInteger, kString };
+  FitsKey(std::string n, double v, std::string c)
+      : name(std::move(n)), value(v), comment(std::move(c)) {}
+  FitsKey(std::string n, long long i, std::string c)
+      : name(std::move(n)), integer(i), comment(std::move(c)), kind(Kind::kInteger) {}
+  FitsKey(std::string n, std::string t, std::string c)
+      : name(std::move(n)), comment(std::move(c)), text(std::move(t)), kind(Kind::kString) {}
   std::string name;  ///< up to 8 characters, upper case
-  double value;
+  double value = 0.0;
+  long long integer = 0;  ///< FITS integers are signed 64-bit
   std::string comment;  ///< units go here
+  std::string text;
+  Kind kind = Kind::kReal;
 };
 
 /// Writes a 2-D double image (BITPIX -64); FITS axis 1 is x (columns), row 0 the lowest y, so

@@ -1,0 +1,282 @@
+// `carmen evaluate`'s configuration file (carmen/host/evaluate.h), read strictly: unknown keys,
+// wrong types and unphysical values name the file and the key.
+#include <filesystem>
+#include <fstream>
+
+#include "carmen/host/evaluate.h"
+#include "yaml_section.h"
+
+namespace carmen::host {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using detail::Section;
+
+/// Applies one `set` override to a scenario: the sweeps of the paper (r0, L0, photons).
+void apply_override(Scenario& sc, const std::string& key, const YAML::Node& value, Section& where) {
+  auto number = [&](double lo) {
+    double v = 0.0;
+    if (!value.IsScalar() || !YAML::convert<double>::decode(value, v) || !(v > lo))
+      where.fail(key, "expected a number > " + std::to_string(lo));
+    return v;
+  };
+  auto& atm = sc.cases.at(0).atmosphere;
+  auto& wfs = sc.sim.wfs;
+  if (key == "atmosphere.r0_m") {
+    atm.r0_m = number(0.0);
+  } else if (key == "atmosphere.L0_m") {
+    atm.L0_m = number(0.0);
+  } else if (key == "wfs.diffractive.photons_per_subap") {
+    wfs.diffractive.photons_per_subap = number(0.0);
+  } else if (key == "wfs.diffractive.read_noise_e") {
+    wfs.diffractive.read_noise_e = number(-1e-300);
+  } else if (key == "wfs.noise") {
+    bool b = false;
+    if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b))
+      where.fail(key, "expected true or false");
+    wfs.noise = b;
+    if (b) wfs.model = sim::WfsModel::kDiffractive;
+  } else if (key == "wfs.model") {
+    const std::string m = value.IsScalar() ? value.Scalar() : "";
+    if (m == "geometric")
+      wfs.model = sim::WfsModel::kGeometric;
+    else if (m == "diffractive")
+      wfs.model = sim::WfsModel::kDiffractive;
+    else
+      where.fail(key, "expected 'geometric' or 'diffractive'");
+  } else {
+    where.fail(key, "cannot be set here (see carmen/host/evaluate.h for the keys that can)");
+  }
+}
+
+Scenario load_single_case(const std::string& path, Section& where, const std::string& key) {
+  Scenario sc = load_scenario(path);
+  if (sc.cases.size() != 1)
+    where.fail(key, path + " holds " + std::to_string(sc.cases.size()) +
+                        " atmosphere cases; an evaluation case needs exactly one");
+  return sc;
+}
+
+EvaluationConfig::Case read_case(const YAML::Node& node, const std::string& path,
+                                 const std::string& key, const std::string& base,
+                                 Section& top) {
+  auto resolve = [&](const std::string& p) { return (fs::path(base) / p).string(); };
+  EvaluationConfig::Case c;
+  if (node.IsScalar()) {
+    c.scenario = load_single_case(resolve(node.Scalar()), top, key);
+    c.name = c.scenario.name;
+  } else {
+    Section cs(node, path, key, base);
+    c.scenario = load_single_case(resolve(cs.string("scenario", "")), cs, "scenario");
+    c.name = cs.string("name", c.scenario.name);
+    if (cs.has("set")) {
+      const YAML::Node set = cs.raw("set");
+      if (!set.IsMap()) cs.fail("set", "expected a mapping of key: value");
+      Section ss(set, path, key + ".set", base);
+      for (const auto& kv : set) {
+        const std::string k = kv.first.as<std::string>();
+        apply_override(c.scenario, k, ss.raw(k), ss);
+      }
+    }
+    if (cs.has("calibrate_on"))
+      c.calibrate_on = load_single_case(resolve(cs.string("calibrate_on", "")), cs, "calibrate_on");
+    cs.finish();
+  }
+  c.scenario.name = c.name;
+  return c;
+}
+
+void read_cases(Section& top, const std::string& path, const std::string& base,
+                EvaluationConfig& cfg) {
+  const YAML::Node cases = top.raw("cases");
+  if (!cases.IsSequence() || cases.size() == 0)
+    top.fail("cases", "expected a non-empty list of scenario files");
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string key = "cases[" + std::to_string(i) + "]";
+    EvaluationConfig::Case c = read_case(cases[i], path, key, base, top);
+    for (const auto& other : cfg.cases)
+      if (other.name == c.name) top.fail(key, "duplicate case name '" + c.name + "'");
+    cfg.cases.push_back(std::move(c));
+  }
+}
+
+void read_combined(Section& top, const std::string& path, const std::string& base,
+                   EvaluationConfig& cfg) {
+  if (!top.has("combined")) return;
+  const YAML::Node list = top.raw("combined");
+  if (!list.IsSequence()) top.fail("combined", "expected a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Section cs(list[i], path, "combined[" + std::to_string(i) + "]", base);
+    EvaluationConfig::Combined comb;
+    comb.name = cs.string("name", "");
+    if (comb.name.empty()) cs.fail("name", "missing required key");
+    const YAML::Node names = cs.raw("cases");
+    if (!names.IsSequence() || names.size() < 2) cs.fail("cases", "expected 2 or more names");
+    for (const auto& n : names) {
+      const std::string nm = n.as<std::string>();
+      bool found = false;
+      for (const auto& c : cfg.cases) found = found || c.name == nm;
+      if (!found) cs.fail("cases", "no case named '" + nm + "'");
+      comb.cases.push_back(nm);
+    }
+    cs.finish();
+    cfg.combined.push_back(comb);
+  }
+}
+
+LearnApplyConfig read_la(Section& r) {
+  Section s = r.child("la");
+  LearnApplyConfig la;
+  la.learn_frames = s.integer_at_least("learn_frames", la.learn_frames, 10);
+  la.regularisation = s.number("regularisation", la.regularisation);
+  if (la.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
+  const std::string learn = s.string("learn", "case");
+  if (learn == "case")
+    la.learn = LearnApplyConfig::Learn::kCase;
+  else if (learn == "noiseless")
+    la.learn = LearnApplyConfig::Learn::kNoiseless;
+  else if (learn == "both")
+    la.learn = LearnApplyConfig::Learn::kBoth;
+  else
+    s.fail("learn", "expected 'case', 'noiseless' or 'both', got '" + learn + "'");
+  if (s.has("convergence_frames")) {
+    const YAML::Node list = s.raw("convergence_frames");
+    if (!list.IsSequence()) s.fail("convergence_frames", "expected a list of frame counts");
+    for (const auto& v : list) {
+      long n = 0;
+      if (!v.IsScalar() || !YAML::convert<long>::decode(v, n) || n < 10)
+        s.fail("convergence_frames", "frame counts must be integers >= 10");
+      la.convergence_frames.push_back(n);
+    }
+  }
+  s.finish();
+  return la;
+}
+
+LsEvalConfig read_ls(Section& r) {
+  Section s = r.child("ls");
+  LsEvalConfig ls;
+  ls.calibration_frames = s.integer_at_least("calibration_frames", ls.calibration_frames, 10);
+  if (s.has("altitude_sets")) {
+    const YAML::Node sets = s.raw("altitude_sets");
+    ls.search.altitude_sets.clear();
+    if (!sets.IsSequence() || sets.size() == 0)
+      s.fail("altitude_sets", "expected a list of altitude lists (m)");
+    for (const auto& set : sets) {
+      if (!set.IsSequence() || set.size() == 0)
+        s.fail("altitude_sets", "each entry must be a non-empty list of altitudes (m)");
+      std::vector<double> v;
+      for (const auto& h : set) {
+        double x = -1.0;
+        if (!h.IsScalar() || !YAML::convert<double>::decode(h, x) || x < 0.0)
+          s.fail("altitude_sets", "altitudes must be numbers >= 0 (m)");
+        v.push_back(x);
+      }
+      ls.search.altitude_sets.push_back(v);
+    }
+  }
+  auto numbers = [&](const char* key, std::vector<double>& out) {
+    if (!s.has(key)) return;
+    const YAML::Node list = s.raw(key);
+    out.clear();
+    if (!list.IsSequence() || list.size() == 0) s.fail(key, "expected a non-empty list");
+    for (const auto& v : list) {
+      double x = 0.0;
+      if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !(x > 0.0))
+        s.fail(key, "values must be positive numbers");
+      out.push_back(x);
+    }
+  };
+  numbers("pitches_m", ls.search.pitches_m);
+  numbers("conditionings", ls.search.conditionings);
+  const std::string inv = s.string("inversion", "tikhonov");
+  if (inv == "tikhonov")
+    ls.search.inversion = recon::Inversion::kTikhonov;
+  else if (inv == "tsvd")
+    ls.search.inversion = recon::Inversion::kTsvd;
+  else
+    s.fail("inversion", "expected 'tikhonov' or 'tsvd', got '" + inv + "'");
+  s.finish();
+  return ls;
+}
+
+CarmenLinearConfig read_carmen_linear(Section& r, const std::string& base) {
+  Section s = r.child("carmen_linear");
+  CarmenLinearConfig cl;
+  cl.training = (fs::path(base) / s.string("training", "")).string();
+  if (s.string("training", "").empty()) s.fail("training", "missing required key");
+  cl.frames_per_altitude = s.integer_at_least("frames_per_altitude", cl.frames_per_altitude, 1);
+  cl.regularisation = s.number("regularisation", cl.regularisation);
+  if (cl.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
+  s.finish();
+  return cl;
+}
+
+/// carmen_fixed, carmen_hls, carmen_rtl: {net: DIR} (and for rtl: threads, weight_ram).
+void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
+  for (BackendKind k : {BackendKind::kFixed, BackendKind::kHls, BackendKind::kRtl}) {
+    const std::string key = "carmen_" + to_string(k);
+    if (!r.has(key)) continue;
+    Section s = r.child(key);
+    HardwareEntry h;
+    h.kind = k;
+    const std::string net = s.string("net", "");
+    if (net.empty()) s.fail("net", "missing required key: a `carmen quantize` directory");
+    h.net = (fs::path(base) / net).string();
+    if (k == BackendKind::kRtl) {
+      h.threads = static_cast<int>(s.integer_at_least("threads", h.threads, 1));
+      h.weight_ram = s.string("weight_ram", h.weight_ram);
+      if (h.weight_ram != "banks" && h.weight_ram != "spram")
+        s.fail("weight_ram", "expected 'banks' or 'spram', got '" + h.weight_ram + "'");
+    }
+    s.finish();
+    cfg.hardware.push_back(h);
+  }
+}
+
+void read_reconstructors(Section& top, const std::string& base, EvaluationConfig& cfg) {
+  Section r = top.child("reconstructors");
+  if (r.has("la")) cfg.la = read_la(r);
+  if (r.has("ls")) cfg.ls = read_ls(r);
+  if (r.has("carmen_linear")) cfg.carmen_linear = read_carmen_linear(r, base);
+  if (r.has("carmen")) {
+    Section s = r.child("carmen");
+    const std::string w = s.string("weights", "");
+    if (w.empty()) s.fail("weights", "missing required key");
+    cfg.carmen_weights = (fs::path(base) / w).string();
+    s.finish();
+  }
+  read_hardware(r, base, cfg);
+  r.finish();
+}
+
+}  // namespace
+
+EvaluationConfig load_evaluation(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the evaluation file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  const std::string base = fs::path(path).parent_path().string();
+  Section top(root, path, "", base);
+  EvaluationConfig cfg;
+  cfg.source = path;
+  cfg.name = top.string("name", fs::path(path).stem().string());
+  cfg.frames = top.integer_at_least("frames", 1000, 10);
+  const long seed = top.integer("seed", 1000);
+  if (seed < 0) top.fail("seed", "must be >= 0");
+  cfg.seed = static_cast<std::uint64_t>(seed);
+  read_cases(top, path, base, cfg);
+  read_combined(top, path, base, cfg);
+  read_reconstructors(top, base, cfg);
+  top.finish();
+  return cfg;
+}
+
+}  // namespace carmen::host

@@ -1,0 +1,210 @@
+#include "carmen/host/montecarlo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "carmen/host/simulate.h"
+#include "carmen/sim/psf.h"
+#include "parallel.h"
+
+namespace carmen::host {
+
+namespace {
+
+constexpr long kBlockFrames = 256;
+
+/// One block of simulated frames: what every entry is run on and scored against.
+struct Block {
+  long first = 0, count = 0;
+  Eigen::MatrixXf slopes;
+  Eigen::MatrixXd truth;
+  Eigen::VectorXd fit_nm2;
+  std::vector<sim::Map2D> opd;  ///< the target OPD inside the pupil, for the PSF frames only
+};
+
+}  // namespace
+
+struct MonteCarlo::Impl {
+  Impl(const Scenario& sc, const McOptions& o)
+      : opt(o),
+        simulator(make_simulator(sc)),
+        imager(simulator.pupil(), sc.psf),
+        gram(simulator.zernike().gram()),
+        threads(detail::resolve_threads(o.threads)) {}
+
+  long psf_frames() const { return opt.psf_frames < 0 ? opt.frames : std::min(opt.psf_frames, opt.frames); }
+
+  /// Frames [first, first + count); the PSF frames among them keep their OPD when with_opd.
+  Block simulate(long first, long count, bool with_opd) const {
+    Block b;
+    b.first = first;
+    b.count = count;
+    const int nm = simulator.nmodes();
+    b.slopes.resize(simulator.nslopes(), count);
+    b.truth.resize(nm, count);
+    b.fit_nm2.resize(count);
+    const long with_psf = with_opd ? std::clamp(psf_frames() - first, 0L, count) : 0L;
+    b.opd.resize(static_cast<std::size_t>(with_psf));
+    std::vector<sim::Frame> frames(static_cast<std::size_t>(threads));
+    detail::parallel_for(count, threads, [&](int t, long k) {
+      sim::Frame& f = frames[static_cast<std::size_t>(t)];
+      simulator.simulate(0, opt.seed, static_cast<std::uint64_t>(first + k), f);
+      b.slopes.col(k) = f.slopes_arcsec.cast<float>();
+      b.truth.col(k) = f.zernikes_nm;
+      b.fit_nm2(k) = f.target_wfe_nm2 - f.zernikes_nm.dot(gram * f.zernikes_nm);
+      if (k < with_psf) b.opd[static_cast<std::size_t>(k)] = f.target_opd_nm * simulator.pupil().mask();
+    });
+    return b;
+  }
+
+  /// Adds one entry's scores of the block into `s` (thread t's share of its frames) and, if
+  /// given, each frame's e2 into frame_e2 (indexed by frame: threads write disjoint elements).
+  void score(const Block& b, const Eigen::MatrixXd& est, int t, McSums& s,
+             std::vector<double>* frame_e2) const {
+    const long lo = b.count * t / threads, hi = b.count * (t + 1) / threads;
+    for (long k = lo; k < hi; ++k) {
+      const Eigen::VectorXd d = b.truth.col(k) - est.col(k);
+      const double e2 = b.fit_nm2(k) + d.dot(gram * d);
+      s.var_sum += e2;
+      s.var_sum2 += e2 * e2;
+      s.mode_sum += d.cwiseAbs2();
+      ++s.frames;
+      if (frame_e2 != nullptr) (*frame_e2)[static_cast<std::size_t>(b.first + k)] = e2;
+      if (k < static_cast<long>(b.opd.size())) {
+        imager.accumulate(b.opd[static_cast<std::size_t>(k)] - simulator.zernike().synthesize(est.col(k)),
+                          s.psf_sum);
+        ++s.psf_frames;
+      }
+    }
+  }
+
+  Eigen::MatrixXd estimate(const McEntry& e, const Block& b) const {
+    if (e.recon) return e.recon->reconstruct(b.slopes).cast<double>();
+    if (e.name == "uncorrected") return Eigen::MatrixXd::Zero(b.truth.rows(), b.count);
+    if (e.name == "ideal") return b.truth;
+    throw std::invalid_argument("montecarlo: entry '" + e.name + "' has no reconstructor");
+  }
+
+  McOptions opt;
+  sim::MoaoSimulator simulator;
+  sim::PsfImager imager;
+  Eigen::MatrixXd gram;
+  int threads;
+};
+
+void McSums::merge(const McSums& o) {
+  frames += o.frames;
+  var_sum += o.var_sum;
+  var_sum2 += o.var_sum2;
+  if (mode_sum.size() == 0) mode_sum = Eigen::VectorXd::Zero(o.mode_sum.size());
+  mode_sum += o.mode_sum;
+  if (psf_sum.size() == 0) psf_sum = sim::Map2D::Zero(o.psf_sum.rows(), o.psf_sum.cols());
+  if (o.psf_sum.size() > 0) psf_sum += o.psf_sum;
+  psf_frames += o.psf_frames;
+  frame_e2.insert(frame_e2.end(), o.frame_e2.begin(), o.frame_e2.end());
+}
+
+Wfe wfe(const McSums& s) {
+  const double n = static_cast<double>(s.frames);
+  const double mean = s.var_sum / n;
+  const double var_err = std::sqrt(std::max(0.0, s.var_sum2 / n - mean * mean) / (n - 1.0));
+  Wfe w;
+  w.nm = std::sqrt(mean);
+  w.err_nm = var_err / (2.0 * w.nm);  // delta method: d sqrt(v) = dv / (2 sqrt(v))
+  return w;
+}
+
+Wfe paired_difference(const McSums& a, const McSums& b) {
+  if (a.frame_e2.size() != b.frame_e2.size() || a.frame_e2.empty())
+    throw std::logic_error("paired_difference: both need the same frames' errors kept");
+  return paired_difference(
+      Eigen::Map<const Eigen::VectorXd>(a.frame_e2.data(),
+                                        static_cast<Eigen::Index>(a.frame_e2.size())),
+      Eigen::Map<const Eigen::VectorXd>(b.frame_e2.data(),
+                                        static_cast<Eigen::Index>(b.frame_e2.size())));
+}
+
+Wfe paired_difference(const Eigen::Ref<const Eigen::VectorXd>& ea,
+                      const Eigen::Ref<const Eigen::VectorXd>& eb) {
+  const Eigen::VectorXd diff = ea - eb;  // paired: the frames' own variance cancels
+  const double n = static_cast<double>(diff.size());
+  const double sd = std::sqrt((diff.array() - diff.mean()).square().sum() / (n - 1.0));
+  const double wa = std::sqrt(ea.mean()), wb = std::sqrt(eb.mean());
+  // d(sqrt(A) - sqrt(B)) = (dA - dB) / (sqrt(A) + sqrt(B)) to first order when A ~ B.
+  return {wa - wb, sd / std::sqrt(n) / (wa + wb)};
+}
+
+const McSums& McCase::at(const std::string& name) const {
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if (order[k] == name) return sums[k];
+  throw std::out_of_range("no reconstructor '" + name + "' in this case");
+}
+
+MonteCarlo::MonteCarlo(const Scenario& sc, const McOptions& opt) {
+  if (sc.cases.size() != 1)
+    throw ConfigError(sc.source + ": holds " + std::to_string(sc.cases.size()) +
+                      " atmosphere cases; a Monte-Carlo case needs exactly one");
+  if (opt.frames < 2) throw ConfigError("a Monte-Carlo case needs at least 2 frames");
+  impl_ = std::make_unique<Impl>(sc, opt);
+}
+
+MonteCarlo::~MonteCarlo() = default;
+
+int MonteCarlo::nslopes() const { return impl_->simulator.nslopes(); }
+int MonteCarlo::nmodes() const { return impl_->simulator.nmodes(); }
+
+McCase MonteCarlo::run(
+    const std::vector<McEntry>& entries,
+    const std::function<void(long, const std::vector<Eigen::MatrixXf>&)>& on_block) const {
+  const Impl& m = *impl_;
+  const std::size_t ne = entries.size();
+  const int nm = m.simulator.nmodes();
+  // Per thread and entry, so that no sum is shared between threads.
+  std::vector<std::vector<McSums>> part(static_cast<std::size_t>(m.threads),
+                                        std::vector<McSums>(ne));
+  for (auto& per_thread : part)
+    for (McSums& s : per_thread) s.mode_sum = Eigen::VectorXd::Zero(nm);
+  std::vector<std::vector<double>> frame_e2(
+      ne, std::vector<double>(m.opt.keep_frame_errors ? static_cast<std::size_t>(m.opt.frames) : 0));
+  for (long first = 0; first < m.opt.frames; first += kBlockFrames) {
+    const Block b = m.simulate(first, std::min(kBlockFrames, m.opt.frames - first), true);
+    std::vector<Eigen::MatrixXd> est(ne);
+    for (std::size_t e = 0; e < ne; ++e) est[e] = m.estimate(entries[e], b);
+    if (on_block) {
+      std::vector<Eigen::MatrixXf> f(ne);
+      for (std::size_t e = 0; e < ne; ++e) f[e] = est[e].cast<float>();
+      on_block(first, f);
+    }
+    detail::parallel_for(m.threads, m.threads, [&](int t, long) {
+      for (std::size_t e = 0; e < ne; ++e)
+        m.score(b, est[e], t, part[static_cast<std::size_t>(t)][e],
+                m.opt.keep_frame_errors ? &frame_e2[e] : nullptr);
+    });
+    if (m.opt.progress) m.opt.progress(first + b.count, m.opt.frames);
+  }
+  McCase c;
+  c.pixel_scale_arcsec = m.imager.pixel_scale_arcsec();
+  c.wavelength_nm = m.imager.config().wavelength_nm;
+  for (std::size_t e = 0; e < ne; ++e) {
+    McSums total = part[0][e];
+    for (std::size_t t = 1; t < part.size(); ++t) total.merge(part[t][e]);
+    total.frame_e2 = std::move(frame_e2[e]);
+    c.order.push_back(entries[e].name);
+    c.sums.push_back(std::move(total));
+  }
+  return c;
+}
+
+McFrames MonteCarlo::frames() const {
+  const Block b = impl_->simulate(0, impl_->opt.frames, false);
+  return {b.slopes, b.truth, b.fit_nm2};
+}
+
+Eigen::VectorXd MonteCarlo::residual_variance(const McFrames& f,
+                                              const Eigen::MatrixXd& estimates) const {
+  const Eigen::MatrixXd d = f.truth - estimates;
+  return f.fit_nm2 + (impl_->gram * d).cwiseProduct(d).colwise().sum().transpose();
+}
+
+}  // namespace carmen::host
