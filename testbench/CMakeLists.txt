@@ -78,6 +78,7 @@ target_include_directories(bench_rtl_speed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/t
 target_include_directories(bench_rtl_speed SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
 
 set(CARMEN_RTL_CONFIG_INCLUDES "")
+set(CARMEN_RTL_VECTORS "")
 set(CARMEN_RTL_VERILATED "")
 set(CARMEN_RTL_CONFIG_STRUCTS "")
 set(CARMEN_RTL_CONFIG_LIST "")
@@ -121,6 +122,12 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_dir}/carmen_core.vc ${_vc}
     DEPENDS ${_dir}/manifest.json
     COMMENT "RTL benches: carmen_core parameters for ${name}")
+  # Test vectors as `carmen vectors` writes them for any flow: the bench replays them.
+  add_custom_command(OUTPUT ${_dir}.vectors
+    COMMAND carmen vectors --net ${_dir} --frames 300 --seed 17 --out ${_dir}.vectors > /dev/null
+    DEPENDS carmen ${_dir}/manifest.json
+    COMMENT "RTL benches: test vectors for ${name}")
+  list(APPEND CARMEN_RTL_VECTORS ${_dir}.vectors)
   verilate(carmen_rtl_models
     SOURCES ${CARMEN_RTL_SOURCES}
     TOP_MODULE carmen_core
@@ -139,6 +146,7 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     "  static constexpr const char* kName = \"${name}\";\n"
     "  static constexpr const char* kDir = \"${_dir}\";\n"
     "  static constexpr const char* kAltDir = \"${_dir}_alt\";\n"
+    "  static constexpr const char* kVectors = \"${_dir}.vectors\";\n"
     "  static constexpr int kLanes = ${lanes};\n"
     "  static constexpr long kStallFrames = ${stall_frames};\n"
     "  /// weights only through the load port (SPRAM: no image initialises it)\n"
@@ -180,6 +188,8 @@ using Configs = ::testing::Types<${_types}>;
 }  // namespace carmen::testbench
 ")
 
+add_custom_target(carmen_rtl_vectors DEPENDS ${CARMEN_RTL_VECTORS})
+add_dependencies(test_rtl_core carmen_rtl_vectors)
 gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 
 # The UP5K top (carmen_ice40_top) with the up5k_l4 parameters: the device build of

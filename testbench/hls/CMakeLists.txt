@@ -17,12 +17,17 @@ function(carmen_hls_csim name precision lanes)
             --out ${dir} > /dev/null
     DEPENDS carmen ${net_json} ${precision}
     COMMENT "Quantising the bench network: ${name}")
-  add_custom_target(carmen_net_${name} DEPENDS ${dir}/carmen_net.h)
+  add_custom_command(OUTPUT ${dir}.vectors
+    COMMAND carmen vectors --net ${dir} --frames 300 --seed 17 --out ${dir}.vectors > /dev/null
+    DEPENDS carmen ${dir}/manifest.json
+    COMMENT "Test vectors of the bench network: ${name}")
+  add_custom_target(carmen_net_${name} DEPENDS ${dir}/carmen_net.h ${dir}.vectors)
   set(target test_hls_csim_${name})
   carmen_add_gtest(${target} SOURCES test_hls_csim.cpp LIBS carmen::hls carmen::quant)
   add_dependencies(${target} carmen_net_${name})
   target_include_directories(${target} PRIVATE ${dir})
-  target_compile_definitions(${target} PRIVATE CARMEN_NET_DIR="${dir}")
+  target_compile_definitions(${target} PRIVATE CARMEN_NET_DIR="${dir}"
+    CARMEN_NET_VECTORS="${dir}.vectors")
   target_compile_options(${target} PRIVATE -Werror)
 endfunction()
 

@@ -9,6 +9,7 @@
 
 #include "carmen/quant/contract.h"
 #include "carmen/quant/manifest.h"
+#include "carmen/quant/vectors.h"
 #include "carmen/sim/rng.h"
 #include "carmen_hls/latency.h"
 #include "carmen_hls/mlp.h"
@@ -113,6 +114,27 @@ TEST_F(HlsCsim, TheStreamingTopGivesTheReferenceOutputsFrameAfterFrame) {
       EXPECT_EQ(beat.last, m == Cfg::n_out - 1) << "frame " << k << ", mode " << m;
     }
     ASSERT_TRUE(s_out.empty()) << "frame " << k << ": more than " << Cfg::n_out << " Zernikes";
+  }
+}
+
+// Vectors as `carmen vectors` writes them, read through quant::read_vectors (the reader of
+// `carmen cosim --vectors`): the streaming top gives their outputs.
+TEST_F(HlsCsim, TheTopReplaysCarmenVectors) {
+  const quant::TestVectors v = quant::read_vectors(CARMEN_NET_VECTORS, q_);
+  ASSERT_EQ(v.inputs.cols(), 300);
+  hls::stream<carmen_hls::axis_beat<input_t> > s_in;
+  hls::stream<carmen_hls::axis_beat<Cfg::output_t> > s_out;
+  for (Eigen::Index k = 0; k < v.inputs.cols(); ++k) {
+    for (int i = 0; i < Cfg::n_in; ++i) {
+      carmen_hls::axis_beat<input_t> beat;
+      beat.data = carmen_hls::from_raw<input_t>(v.inputs(i, k));
+      beat.last = i == Cfg::n_in - 1;
+      s_in.write(beat);
+    }
+    carmen_hls::carmen_mlp<Cfg>(s_in, s_out, carmen_net_w1, carmen_net_b1, carmen_net_sigmoid,
+                                carmen_net_w2, carmen_net_b2);
+    for (int m = 0; m < Cfg::n_out; ++m)
+      ASSERT_EQ(raw_of(s_out.read().data), v.outputs(m, k)) << "frame " << k << ", mode " << m;
   }
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "carmen/quant/artefacts.h"
+#include "carmen/quant/vectors.h"
 #include "core_bench.h"
 #include "rtl_configs.h"
 
@@ -273,6 +274,16 @@ TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
   l = this->load(base_words, limit, static_cast<long>(base_words.size()) - 2);
   EXPECT_TRUE(l.load_err);
   EXPECT_TRUE(this->matches(this->stream(in, StreamOptions{}, 40 * this->interval()), want_base));
+}
+
+// Vectors as `carmen vectors` writes them for any flow (carmen/quant/vectors.h), read back
+// through the same reader `carmen cosim --vectors` uses: the core gives their outputs.
+TYPED_TEST(Core, ReplaysCarmenVectors) {
+  this->start();
+  const quant::TestVectors v = quant::read_vectors(TypeParam::kVectors, this->net_);
+  ASSERT_EQ(v.inputs.cols(), 300);
+  const StreamResult r = this->stream(v.inputs, StreamOptions{}, 310 * this->interval());
+  EXPECT_TRUE(this->matches(r, v.outputs));
 }
 
 // A last flag off the slope count: the core frames by count and says so (frame_err_o).
