@@ -62,3 +62,10 @@ add_subdirectory(host)
 add_subdirectory(testbench/tools)
 add_subdirectory(testbench/hls)
 add_subdirectory(testbench)
+
+# The build and tests of a machine without Verilator (scripts/test_without_verilator.sh), in a
+# tree of their own: about 10 minutes, so labelled slow.
+add_test(NAME no_verilator
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_without_verilator.sh
+          ${PROJECT_BINARY_DIR}/no_verilator)
+set_tests_properties(no_verilator PROPERTIES LABELS slow TIMEOUT 3600)

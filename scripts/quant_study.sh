@@ -9,18 +9,10 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/scripts/build.sh" >/dev/null
 cd "$here"
 carmen="$here/build/host/carmen"
-weights="$here/build/carmen/carmen_paper.json"
 out="$here/build/qstudy"
-if [ ! -f "$weights" ]; then
-  mkdir -p "$here/build/carmen" "$here/build/paper"
-  echo "== training CARMEN on the paper's training set (weights missing)" >&2
-  "$carmen" simulate --quiet --config configs/training/carmen_paper.yaml \
-    --out "$here/build/paper/train_1000.ds"
-  "$carmen" train --quiet --data "$here/build/paper/train_1000.ds" --epochs 200 --out "$weights"
-fi
+source "$here/scripts/paper_weights.sh"
 t0=$(date +%s)
-build/host/carmen qstudy --config configs/qstudy/default.yaml --weights build/carmen/carmen_paper.json \
-  --out build/qstudy
+"$carmen" qstudy --config configs/qstudy/default.yaml --weights "$weights" --out "$out"
 echo "qstudy: $(( $(date +%s) - t0 )) s" >&2
 mkdir -p docs/results
 cp "$out/quantisation.md" "$out/quantisation.json" "$out/quantisation_bits.png" \

@@ -26,13 +26,12 @@ namespace {
 constexpr long kFrames = 200;
 
 /// Setup (not timed): reset, the weights through the load port where no image initialises them
-/// (SPRAM), the slopes as the port's raw words. Timed: the cycles, each inputs set, clk_i low
-/// and eval, clk_i high and eval, as CoreBench::stream() clocks the core.
+/// (SPRAM), the slopes as the port's raw words. Timed: the bare cycles, each inputs set, clk_i
+/// low and eval, clk_i high and eval, as the driver clocks the core but with nothing else.
 template <class Config>
 void BM_CoreSpeed(benchmark::State& state) {
   using Model = typename Config::Model;
   using InWord = std::remove_reference_t<decltype(std::declval<Model&>().s_data_i)>;
-  using WeightWord = std::remove_reference_t<decltype(std::declval<Model&>().w_data_i)>;
 
   const quant::LaidOutNetwork dir = quant::read_network(Config::kDir);
   const quant::QuantizedNetwork& net = dir.q;
@@ -53,62 +52,21 @@ void BM_CoreSpeed(benchmark::State& state) {
     state.SkipWithError("the verilated model is multi-threaded: the figure is per core");
     return;
   }
-  const auto half = [&](bool clk) {
-    m.clk_i = clk;
-    m.eval();
-    ctx.timeInc(1);
-  };
-  const auto wait_ready = [&] {
-    half(false);
-    for (int n = 0; !m.s_ready_o && n < Config::kLanes + 4; ++n) {
-      half(true);
-      half(false);
-    }
-    return m.s_ready_o != 0;
-  };
-
-  // CoreBench's power-up and reset(): rst_ni falls (asynchronously) after a first evaluation.
-  m.clk_i = 0;
-  m.rst_ni = 1;
-  m.s_valid_i = 0;
-  m.s_data_i = 0;
-  m.s_last_i = 0;
-  m.m_ready_i = 0;
-  m.w_valid_i = 0;
-  m.w_data_i = 0;
-  m.w_last_i = 0;
-  half(false);
-  m.rst_ni = 0;
-  half(false);
-  for (int c = 0; c < 3; ++c) {
-    half(true);
-    half(false);
-  }
-  m.rst_ni = 1;
-  if (!wait_ready()) {
+  // The benches' power-up, reset and weight load (where no image initialises the weights),
+  // through the driver they use.
+  carmen_tb::CoreDriver<Model> driver(m, ctx, port_shape(net));
+  driver.reset();
+  const int limit = Config::kLanes + 4;
+  if (driver.wait_ready(limit) >= limit) {
     state.SkipWithError("s_ready_o did not rise after reset");
     return;
   }
   if constexpr (Config::kWeightsByPort) {
     const std::vector<std::uint64_t> words = quant::load_words(net, dir.lanes);
-    // One word a cycle, as CoreBench::load() offers them.
-    std::size_t k = 0;
-    for (std::size_t n = 0; k < words.size() && n < 2 * words.size() + 100; ++n) {
-      m.w_valid_i = 1;
-      m.w_data_i = static_cast<WeightWord>(words[k]);
-      m.w_last_i = k + 1 == words.size();
-      half(false);
-      if (m.w_ready_o) ++k;
-      half(true);
-    }
-    m.w_valid_i = 0;
-    m.w_last_i = 0;
-    if (k < words.size() || m.load_err_o) {
+    const carmen_tb::LoadResult l =
+        driver.load(words, 2 * static_cast<long long>(words.size()) + 100);
+    if (l.words < words.size() || l.load_err || driver.wait_ready(limit) >= limit) {
       state.SkipWithError("the weight load did not finish, or load_err_o");
-      return;
-    }
-    if (!wait_ready()) {
-      state.SkipWithError("s_ready_o did not rise after the weight load");
       return;
     }
   }
