@@ -1,5 +1,5 @@
 # Sourced by the report scripts: makes sure the paper-trained CARMEN (scripts/reproduce_paper.sh's
-# build/carmen/carmen_paper.json) exists, training it first (about 3 minutes on 2 cores) if not.
+# build/carmen/carmen_paper.json) exists, training it first (about 5 minutes on 2 cores) if not.
 # Needs $here (the source tree) and $carmen (the built CLI); sets $weights.
 weights="$here/build/carmen/carmen_paper.json"
 if [ ! -f "$weights" ]; then

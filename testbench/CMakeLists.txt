@@ -5,9 +5,9 @@
 #   carmen_rtl_make_net      -> rtl_nets/test_net.json      (random CARMEN-shaped network, seeded)
 #   carmen quantize          -> rtl_nets/<name>/manifest.json, *.mem images, carmen_core.vc
 #                               (carmen_core's -G parameters, generated from the contract)
-#   copy_if_different        -> rtl_nets/<name>.vc          (the same file, its time stamp kept
-#                               when re-quantising changed nothing, so the core is not
-#                               re-verilated)
+#   copy_parameters.cmake    -> rtl_nets/<name>.vc          (its -G lines, rewritten only when
+#                               they change, so that re-quantising or a new source revision
+#                               re-verilates no core)
 #   verilate(... -f <name>.vc)-> Vcarmen_<name>             (the core with those parameters)
 # verilate() runs Verilator once at configure time to learn the generated file names, but the
 # parameters come from a directory that only the build writes, so the first configure verilates
@@ -119,8 +119,9 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     file(WRITE ${_vc} "// bootstrap: replaced at build time by ${_dir}/carmen_core.vc\n")
   endif()
   add_custom_command(OUTPUT ${_vc}
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_dir}/carmen_core.vc ${_vc}
-    DEPENDS ${_dir}/manifest.json
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${_dir}/carmen_core.vc -DOUTPUT=${_vc}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/copy_parameters.cmake
+    DEPENDS ${_dir}/manifest.json ${CMAKE_CURRENT_SOURCE_DIR}/cmake/copy_parameters.cmake
     COMMENT "RTL benches: carmen_core parameters for ${name}")
   # Test vectors as `carmen vectors` writes them for any flow: the bench replays them.
   add_custom_command(OUTPUT ${_dir}.vectors
