@@ -5,7 +5,7 @@
 #   carmen cosim     2,000 saturating frames through fixed, hls and rtl: mismatches, cycles;
 #   carmen evaluate  configs/eval/hardware_in_the_loop.yaml: float CARMEN, carmen_fixed and
 #                    carmen_rtl on the same frames of atm1-3 (WFE, paired difference, PSFs);
-# and scripts/hil_report.py writes the page. About 3 minutes on 2 cores once CARMEN is trained
+# and scripts/hil_report.py writes the page. About a minute on 2 cores once CARMEN is trained
 # and carmen built (the RTL model is built once, about half a minute).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

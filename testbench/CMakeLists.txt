@@ -148,7 +148,6 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     "  static constexpr const char* kDir = \"${_dir}\";\n"
     "  static constexpr const char* kAltDir = \"${_dir}_alt\";\n"
     "  static constexpr const char* kVectors = \"${_dir}.vectors\";\n"
-    "  static constexpr int kLanes = ${lanes};\n"
     "  static constexpr long kStallFrames = ${stall_frames};\n"
     "  /// weights only through the load port (SPRAM: no image initialises it)\n"
     "  static constexpr bool kWeightsByPort = ${_by_port};\n"

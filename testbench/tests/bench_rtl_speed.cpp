@@ -56,7 +56,7 @@ void BM_CoreSpeed(benchmark::State& state) {
   // through the driver they use.
   carmen_tb::CoreDriver<Model> driver(m, ctx, port_shape(net));
   driver.reset();
-  const int limit = Config::kLanes + 4;
+  const int limit = dir.lanes + 4;
   if (driver.wait_ready(limit) >= limit) {
     state.SkipWithError("s_ready_o did not rise after reset");
     return;

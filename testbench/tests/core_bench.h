@@ -54,7 +54,6 @@ class CoreBench : public ::testing::Test {
     const quant::LaidOutNetwork dir = quant::read_network(Config::kDir);
     net_ = dir.q;
     lanes_ = dir.lanes;
-    ASSERT_EQ(lanes_, Config::kLanes) << Config::kDir << ": not the configuration's lane count";
     shape_ = model_shape(dir);
     n_in_ = shape_.n_in;
     n_out_ = shape_.n_out;

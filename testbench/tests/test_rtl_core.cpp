@@ -42,13 +42,13 @@ class Core : public CoreBench<Config> {
   /// (SPRAM), the network's images are loaded first, once per model (a reset keeps RAM).
   void start() {
     this->reset();
-    ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after reset";
+    ASSERT_LE(this->wait_ready(), this->lanes_ + 4) << "s_ready_o did not rise after reset";
     if (Config::kWeightsByPort && !loaded_) {
       const std::vector<std::uint64_t> words = quant::load_words(this->net_, this->lanes_);
       const LoadResult l = this->load(words, 2 * static_cast<long long>(words.size()) + 100);
       ASSERT_FALSE(l.load_err);
       loaded_ = true;
-      ASSERT_LE(this->wait_ready(), Config::kLanes + 4) << "s_ready_o did not rise after the load";
+      ASSERT_LE(this->wait_ready(), this->lanes_ + 4) << "s_ready_o did not rise after the load";
     }
   }
 
@@ -206,7 +206,7 @@ TYPED_TEST(Core, ResetMidFrameThenCleanRestart) {
     this->tick();
     this->tick();
     this->model_->rst_ni = 1;
-    ASSERT_LE(this->wait_ready(), TypeParam::kLanes + 4);
+    ASSERT_LE(this->wait_ready(), this->lanes_ + 4);
     EXPECT_FALSE(this->model_->m_valid_o) << "a Zernike survived the reset";
     const StreamResult r = this->stream(fresh, StreamOptions{}, 3 * this->interval() + 1000);
     EXPECT_TRUE(this->matches(r, want));
