@@ -15,12 +15,14 @@ extern "C" {
 /// Bumped whenever a table below changes; carmen refuses a model of another version.
 #define CARMEN_MODEL_ABI 1
 
-/// The frame as the model's ports see it.
+/// The frame as the model's ports see it, and the cycle model's interval (what bounds a run:
+/// a core that takes far longer has stalled, an error rather than a hang).
 typedef struct {
   int n_in, n_out;    /* slopes and Zernikes per frame */
   int in_width;       /* bits of a slope word */
   int out_width;      /* bits of a Zernike word */
   int out_signed;     /* Zernike words sign-extend */
+  long long interval_cycles;  /* carmen_hls::interval_cycles of the network on its lanes */
 } carmen_model_frame;
 
 /// What a run measured (rtl models; the hls model fills only frames).

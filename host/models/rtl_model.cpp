@@ -83,10 +83,10 @@ int load(void* p, const std::uint64_t* words, long n, char* err, int err_size) {
   return 0;
 }
 
-/// The cycles a run may take: every frame at most a few times the interval of one lane, plus
-/// the pipeline (a stalled core is an error, not a hang).
+/// The cycles a run may take: twice the cycle model's interval per frame, plus the pipeline's
+/// fill (a stalled core is an error, not a hang).
 long long cycle_limit(const carmen_model_frame& f, long frames) {
-  return 8LL * (frames + 2) * (static_cast<long long>(f.n_in) * 256 + 1024);
+  return 2 * (frames + 2) * f.interval_cycles + 10000;
 }
 
 int run_part(Instance& m, const std::int64_t* in, long frames, std::int64_t* out,

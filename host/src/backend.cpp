@@ -5,6 +5,7 @@
 
 #include "carmen/host/config.h"
 #include "carmen/quant/contract.h"
+#include "carmen_hls/latency.h"
 #include "model_cache.h"
 
 namespace carmen::host {
@@ -94,8 +95,11 @@ RtlBackend::RtlBackend(quant::LaidOutNetwork net, const std::string& dir,
   const quant::QuantizedNetwork& q = network().q;
   lib_ = detail::rtl_model(network(), dir, weight_ram_code(opt.weight_ram), place);
   table_ = lib_->rtl();
-  frame_ = {q.n_in(), q.n_out(), q.precision.input.width, q.precision.output.width,
-            q.precision.output.is_signed ? 1 : 0};
+  const quant::FrameShape f = quant::frame_shape(q);
+  frame_ = {f.n_in, f.n_out, q.precision.input.width, q.precision.output.width,
+            q.precision.output.is_signed ? 1 : 0,
+            carmen_hls::interval_cycles({f.n_in, f.n_hidden, f.n_out, network().lanes},
+                                        carmen_hls::kRtlDepths)};
   words_ = quant::load_words(q, network().lanes);
   // A waveform shows consecutive frames of one instance.
   const int n = opt.fst.empty() ? std::max(1, opt.threads) : 1;

@@ -58,32 +58,42 @@ class FileLock {
   int fd_ = -1;
 };
 
-/// The cache's model `name` (a directory holding model.so): built by `build(build_dir,
-/// final_dir)` into a private directory that is renamed into place when complete, under a lock
-/// so that concurrent carmens build it once.
+/// What a model build is given: its private directory, where it will be once complete, and the
+/// log its tools write (beside the directory, so that a failed build's log stays).
+struct BuildPlace {
+  fs::path dir, final_dir, log;
+};
+
+/// The cache's model `name` (a directory holding model.so): built by `build` into a private
+/// directory that is renamed into place when complete, under a lock so that concurrent carmens
+/// build it once. The log moves into the model's directory (build.log) when the build succeeds
+/// and stays at <cache>/<name>.log when it fails.
 fs::path cached_model(const ModelPlace& place, const std::string& name, const std::string& what,
-                      const std::function<void(const fs::path&, const fs::path&)>& build) {
+                      const std::function<void(const BuildPlace&)>& build) {
   const fs::path root = place.cache_dir.empty() ? default_model_cache() : place.cache_dir;
   const fs::path final_dir = fs::absolute(root / name);
   if (fs::exists(final_dir / kLibrary)) return final_dir;
   fs::create_directories(root);
   FileLock lock(root / (name + ".lock"), place.progress, what);
   if (fs::exists(final_dir / kLibrary)) return final_dir;
-  const fs::path build_dir = fs::absolute(root / (name + ".build-" + std::to_string(getpid())));
-  fs::remove_all(build_dir);
-  fs::create_directories(build_dir);
+  const BuildPlace b{fs::absolute(root / (name + ".build-" + std::to_string(getpid()))), final_dir,
+                     fs::absolute(root / (name + ".log"))};
+  fs::remove_all(b.dir);
+  fs::remove(b.log);
+  fs::create_directories(b.dir);
   note(place.progress, "building the " + what + " model (once; kept in " + final_dir.string() +
                            ")");
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    build(build_dir, final_dir);
+    build(b);
   } catch (...) {
     std::error_code ec;
-    fs::remove_all(build_dir, ec);
+    fs::remove_all(b.dir, ec);
     throw;
   }
+  fs::rename(b.log, b.dir / "build.log");
   fs::remove_all(final_dir);
-  fs::rename(build_dir, final_dir);
+  fs::rename(b.dir, final_dir);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   note(place.progress, "built the " + what + " model in " + std::to_string(static_cast<int>(s + 0.5)) +
                            " s");
@@ -141,7 +151,8 @@ void write_zero_images(const quant::LaidOutNetwork& net, const fs::path& dir) {
 }
 
 void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, int weight_ram,
-               const fs::path& build, const fs::path& final_dir) {
+               const BuildPlace& place) {
+  const fs::path& build = place.dir;
   const fs::path src = build / "src";
   write_embedded("rtl/", src / "rtl");
   write_embedded("testbench/sv/", src / "sv");
@@ -158,7 +169,7 @@ void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, 
   recon::write_file_atomically(
       build / "params.vc",
       quant::verilator_parameter_file(
-          quant::rtl_parameters(net.q, net.lanes, (final_dir / "img").string()), {}));
+          quant::rtl_parameters(net.q, net.lanes, (place.final_dir / "img").string()), {}));
   // As the benches verilate the core: assertions on, FST tracing compiled in (written only when
   // a waveform is asked for).
   std::vector<std::string> argv = {
@@ -173,13 +184,13 @@ void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, 
       kLibrary};
   for (const std::string& f : rtl_sources(src)) argv.push_back(f);
   argv.push_back((src / "rtl_model.cpp").string());
-  run_tool(argv, build / "build.log", "RTL");
+  run_tool(argv, place.log, "RTL");
   fs::rename(build / "obj" / kLibrary, build / kLibrary);
   fs::remove_all(build / "obj");  // the generated C++ and its objects: megabytes, not needed
 }
 
-void build_hls(const std::string& config, const fs::path& build) {
-  const fs::path src = build / "src";
+void build_hls(const std::string& config, const BuildPlace& place) {
+  const fs::path src = place.dir / "src";
   write_embedded("hls/include/", src / "include");
   write_embedded("hls/src/", src);
   write_embedded("host/models/", src);
@@ -191,8 +202,8 @@ void build_hls(const std::string& config, const fs::path& build) {
   run_tool({"c++", "-std=c++14", "-O2", "-fPIC", "-shared", "-Wl,-Bsymbolic",
             "-I" + src.string(), "-I" + (src / "include").string(),
             (src / "carmen_top.cpp").string(), (src / "hls_model.cpp").string(), "-o",
-            (build / kLibrary).string()},
-           build / "build.log", "HLS");
+            (place.dir / kLibrary).string()},
+           place.log, "HLS");
 }
 
 /// The first line where a model's record and the network's differ, or -1.
@@ -321,9 +332,9 @@ std::shared_ptr<ModelLibrary> rtl_model(const quant::LaidOutNetwork& net,
     const std::string key = key_of(std::string("rtl\n") + kEmbeddedFilesHash + "\n" +
                                    tool_identity("verilator") + "\n" + parameters +
                                    std::to_string(weight_ram));
-    dir = cached_model(place, "rtl-" + key, "RTL", [&](const fs::path& b, const fs::path& f) {
-      build_rtl(net, parameters, weight_ram, b, f);
-      describe(b, "rtl", net_dir, key);
+    dir = cached_model(place, "rtl-" + key, "RTL", [&](const BuildPlace& b) {
+      build_rtl(net, parameters, weight_ram, b);
+      describe(b.dir, "rtl", net_dir, key);
     });
   }
   auto lib = std::make_shared<ModelLibrary>(dir.string());
@@ -338,9 +349,9 @@ std::shared_ptr<ModelLibrary> hls_model(const quant::LaidOutNetwork& net,
   if (dir.empty()) {
     const std::string key = key_of(std::string("hls\n") + kEmbeddedFilesHash + "\n" +
                                    tool_identity("c++") + "\n" + config);
-    dir = cached_model(place, "hls-" + key, "HLS", [&](const fs::path& b, const fs::path&) {
+    dir = cached_model(place, "hls-" + key, "HLS", [&](const BuildPlace& b) {
       build_hls(config, b);
-      describe(b, "hls", net_dir, key);
+      describe(b.dir, "hls", net_dir, key);
     });
   }
   auto lib = std::make_shared<ModelLibrary>(dir.string());

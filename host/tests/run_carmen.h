@@ -17,9 +17,10 @@ struct RunResult {
   std::string output;  ///< stdout + stderr
 };
 
-/// Runs `carmen ARGS` (through the shell, so ARGS may redirect), stdout and stderr together.
-inline RunResult run(const std::string& args) {
-  const std::string cmd = std::string(CARMEN_EXE) + " " + args + " 2>&1";
+/// Runs `carmen ARGS` (through the shell, so ARGS may redirect), stdout and stderr together;
+/// `env` ("NAME=value ...") is put before the command.
+inline RunResult run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(CARMEN_EXE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "carmen/quant/manifest.h"
@@ -112,6 +113,21 @@ TEST_F(Cosim, WritesTheWaveformOfTheFirstFrames) {
   ASSERT_TRUE(fs::exists(fst));
   EXPECT_GT(fs::file_size(fst), 1000u);
   EXPECT_EQ(report()["mismatches"]["rtl"], 0);
+}
+
+TEST_F(Cosim, AModelThatCannotBeBuiltIsAClearError) {
+  // No compiler on the PATH and an empty cache: the HLS model cannot be built.
+  const auto r = run("cosim --net " + testing_net::dir() + " --backends hls --frames 10 " +
+                         "--model-cache " + (dir_ / "cache").string() + " --out " +
+                         (dir_ / "r.json").string(),
+                     "PATH=/nonexistent");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("c++ not found"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "r.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "cache") && !fs::is_empty(dir_ / "cache") &&
+               std::any_of(fs::directory_iterator(dir_ / "cache"), fs::directory_iterator(),
+                           [](const fs::directory_entry& e) { return e.is_directory(); }))
+      << "a failed build left a model directory behind";
 }
 
 TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
