@@ -52,8 +52,8 @@ target_include_directories(carmen_host
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(carmen_host
-  PUBLIC carmen::sim carmen::recon carmen::quant nlohmann_json::nlohmann_json
-  PRIVATE carmen::hls yaml-cpp PkgConfig::CFITSIO Threads::Threads ${CMAKE_DL_LIBS}
+  PUBLIC carmen::sim carmen::recon carmen::quant carmen::hls nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp PkgConfig::CFITSIO Threads::Threads ${CMAKE_DL_LIBS}
           carmen::warnings)
 # The revision the build was configured from (what generated artefacts record).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

@@ -3,9 +3,10 @@
 // the weight RAM styles and elaboration helpers. The narrowing arithmetic itself (quantise first,
 // then overflow) is in carmen_narrow.svh, at the width each module needs.
 //
-// Mode codes are those of golden_model/quant (quant::Quant, quant::Overflow,
-// quant::SigmoidMethod, in declaration order), so that a manifest's mode names map to the same
-// integers in the testbench and here.
+// Mode codes are those of the data path's contract (golden_model/quant/include/carmen/quant/
+// contract.h: each enum value is its code, and the table names the localparam below); the
+// generated parameter file carries the codes, and test_contract checks every localparam here
+// against the table.
 //
 // Not imported: modules name its items carmen_pkg::x, because Yosys 0.23 parses no `import`
 // (rtl/README.md lists the SystemVerilog both Yosys 0.23 and Verilator 5 read).

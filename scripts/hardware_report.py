@@ -105,7 +105,7 @@ def prepare(cfg, args, work):
     """Quantises the network for cfg; returns (manifest, its parameter file)."""
     net = work / "net.json"
     if not net.exists():
-        run([str(args.build / "testbench" / "carmen_rtl_make_net"), str(net), "11"],
+        run([str(args.build / "testbench" / "tools" / "carmen_rtl_make_net"), str(net), "11"],
             work / "make_net.log")
     qdir = work / cfg["name"]
     if qdir.exists():
@@ -309,7 +309,8 @@ def main():
     for tool in ("yosys", "nextpnr-ice40", "cmake"):
         if shutil.which(tool) is None:
             raise ReportError(f"{tool} not found (scripts/setup.sh installs it)")
-    for exe in (args.build / "host" / "carmen", args.build / "testbench" / "carmen_rtl_make_net"):
+    make_net = args.build / "testbench" / "tools" / "carmen_rtl_make_net"
+    for exe in (args.build / "host" / "carmen", make_net):
         if not exe.exists():
             raise ReportError(f"{exe} not found: build carmen first (scripts/build.sh)")
     results = []

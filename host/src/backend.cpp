@@ -5,7 +5,6 @@
 
 #include "carmen/host/config.h"
 #include "carmen/quant/contract.h"
-#include "carmen_hls/latency.h"
 #include "model_cache.h"
 
 namespace carmen::host {
@@ -51,10 +50,23 @@ class HlsBackend : public FixedPointBackend {
   std::shared_ptr<detail::ModelLibrary> lib_;
 };
 
-int weight_ram_code(const std::string& name) {
-  for (const auto& w : quant::kWeightRams)
-    if (name == w.name) return quant::code(w.mode);
-  throw ConfigError("--weight-ram: '" + name + "' is neither banks nor spram");
+/// The iCE40 SPRAM holds a lane's weights as 16K words of 16 bits (carmen_spram): a network
+/// that does not fit is refused here, naming the field, before any model is built.
+constexpr int kSpramWords = 16384, kSpramBits = 16;
+
+void check_spram(const quant::LaidOutNetwork& net, const std::string& dir) {
+  for (quant::Tensor t : {quant::Tensor::kW1, quant::Tensor::kW2})
+    if (quant::format(net.q, t).width > kSpramBits)
+      throw ConfigError(dir + "/" + quant::kManifestFile + ": formats." + quant::spec(t).name +
+                        ": " + quant::format(net.q, t).name() + " is wider than the " +
+                        std::to_string(kSpramBits) + "-bit SPRAM words (--weight-ram spram)");
+  const carmen_hls::Shape s = cycle_shape(net);
+  const long words = static_cast<long>(carmen_hls::groups(s)) * (s.n_in + s.n_out);
+  if (words > kSpramWords)
+    throw ConfigError(dir + "/" + quant::kManifestFile + ": lanes: " + std::to_string(net.lanes) +
+                      " lanes leave " + std::to_string(words) +
+                      " weights to each, more than an SPRAM's " + std::to_string(kSpramWords) +
+                      " words (--weight-ram spram)");
 }
 
 /// The RTL model, `threads` instances side by side, each loaded with the network's weights
@@ -78,6 +90,8 @@ class RtlBackend : public FixedPointBackend {
 
  private:
   void* open_instance(const char* fst) const;
+  /// Takes a run's statistics into cycles_.
+  void account(const std::vector<carmen_model_stats>& stats) const;
   std::shared_ptr<detail::ModelLibrary> lib_;
   const carmen_rtl_model* table_;
   carmen_model_frame frame_{};
@@ -93,19 +107,27 @@ RtlBackend::RtlBackend(quant::LaidOutNetwork net, const std::string& dir,
                        const BackendOptions& opt, const detail::ModelPlace& place)
     : FixedPointBackend(std::move(net)) {
   const quant::QuantizedNetwork& q = network().q;
-  lib_ = detail::rtl_model(network(), dir, weight_ram_code(opt.weight_ram), place);
+  const int ram = parse_weight_ram(opt.weight_ram, "--weight-ram");
+  if (ram == quant::code(quant::WeightRam::kIce40Spram)) check_spram(network(), dir);
+  lib_ = detail::rtl_model(network(), dir, ram, place);
   table_ = lib_->rtl();
-  const quant::FrameShape f = quant::frame_shape(q);
-  frame_ = {f.n_in, f.n_out, q.precision.input.width, q.precision.output.width,
+  frame_ = {q.n_in(),
+            q.n_out(),
+            q.precision.input.width,
+            q.precision.output.width,
             q.precision.output.is_signed ? 1 : 0,
-            carmen_hls::interval_cycles({f.n_in, f.n_hidden, f.n_out, network().lanes},
-                                        carmen_hls::kRtlDepths)};
+            carmen_hls::interval_cycles(cycle_shape(network()), carmen_hls::kRtlDepths)};
   words_ = quant::load_words(q, network().lanes);
   // A waveform shows consecutive frames of one instance.
   const int n = opt.fst.empty() ? std::max(1, opt.threads) : 1;
   if (!opt.fst.empty()) fst_frames_ = opt.fst_frames;
-  for (int k = 0; k < n; ++k)
-    instances_.push_back(open_instance(k == 0 && !opt.fst.empty() ? opt.fst.c_str() : nullptr));
+  try {
+    for (int k = 0; k < n; ++k)
+      instances_.push_back(open_instance(k == 0 && !opt.fst.empty() ? opt.fst.c_str() : nullptr));
+  } catch (...) {
+    for (void* m : instances_) table_->close(m);  // the destructor does not run
+    throw;
+  }
 }
 
 void* RtlBackend::open_instance(const char* fst) const {
@@ -139,17 +161,30 @@ quant::RawMatrix RtlBackend::run(const quant::RawMatrix& in) const {
   for (long k = 1; k < parts; ++k) pool.emplace_back(work, k);
   work(0);
   for (auto& t : pool) t.join();
-  for (const std::string& e : errors)
-    if (!e.empty()) throw std::runtime_error("rtl backend (" + lib_->dir() + "): " + e);
+  for (std::size_t k = 0; k < stats.size(); ++k) {
+    if (errors[k].empty() && (stats[k].frame_err || stats[k].load_err))
+      errors[k] = stats[k].frame_err ? "frame_err_o rose: the core lost count of the slopes"
+                                     : "load_err_o rose: the core lost count of the load words";
+    if (!errors[k].empty())
+      throw std::runtime_error("rtl backend (" + lib_->dir() + "): " + errors[k]);
+  }
+  account(stats);
+  return out;
+}
+
+void RtlBackend::account(const std::vector<carmen_model_stats>& stats) const {
   cycles_.first_latency = stats[0].first_latency;
-  cycles_.interval = stats[0].interval;
+  cycles_.interval_measured = false;
   for (const carmen_model_stats& s : stats) {
+    if (!cycles_.interval_measured && s.frames >= 2) {
+      cycles_.interval = s.interval;
+      cycles_.interval_measured = true;
+    }
     cycles_.cycles += s.cycles;
     cycles_.frames += s.frames;
     cycles_.act_sat = cycles_.act_sat || s.act_sat;
     cycles_.out_sat = cycles_.out_sat || s.out_sat;
   }
-  return out;
 }
 
 long long RtlBackend::clock_bare(const quant::RawMatrix& in, long long n) const {
@@ -181,20 +216,23 @@ std::string to_string(BackendKind k) {
   return "?";
 }
 
-BackendKind parse_backend(const std::string& name) {
-  for (BackendKind k : kKinds)
+BackendKind parse_backend(const std::string& name, const std::string& option) {
+  std::string names;
+  for (BackendKind k : kKinds) {
     if (to_string(k) == name) return k;
-  throw ConfigError("unknown backend '" + name + "' (the backends: float, fixed, hls, rtl)");
+    names += (names.empty() ? "" : ", ") + to_string(k);
+  }
+  throw ConfigError(option + ": unknown backend '" + name + "' (the backends: " + names + ")");
 }
 
-std::vector<BackendKind> parse_backends(const std::string& list) {
+std::vector<BackendKind> parse_backends(const std::string& list, const std::string& option) {
   std::vector<BackendKind> out;
   std::size_t start = 0;
   while (start <= list.size()) {
     const std::size_t comma = std::min(list.find(',', start), list.size());
-    const BackendKind k = parse_backend(list.substr(start, comma - start));
+    const BackendKind k = parse_backend(list.substr(start, comma - start), option);
     for (BackendKind seen : out)
-      if (seen == k) throw ConfigError("backend '" + to_string(k) + "' given twice");
+      if (seen == k) throw ConfigError(option + ": backend '" + to_string(k) + "' given twice");
     out.push_back(k);
     start = comma + 1;
   }
@@ -211,9 +249,26 @@ std::unique_ptr<FixedPointBackend> fixed_backend(quant::LaidOutNetwork net) {
   return std::make_unique<FixedBackend>(std::move(net));
 }
 
+int parse_weight_ram(const std::string& name, const std::string& option) {
+  for (const auto& w : quant::kWeightRams)
+    if (name == w.name) return quant::code(w.mode);
+  throw ConfigError(option + ": '" + name + "' is no weight RAM (" +
+                    quant::spellings(quant::kWeightRams) + ")");
+}
+
+carmen_hls::Shape cycle_shape(const quant::LaidOutNetwork& net) {
+  const quant::FrameShape f = quant::frame_shape(net.q);
+  return {f.n_in, f.n_hidden, f.n_out, net.lanes};
+}
+
 std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::string& net_dir,
                                                 const BackendOptions& opt) {
-  quant::LaidOutNetwork net = quant::read_network(net_dir);
+  return open_backend(kind, quant::read_network(net_dir), net_dir, opt);
+}
+
+std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, quant::LaidOutNetwork net,
+                                                const std::string& net_dir,
+                                                const BackendOptions& opt) {
   detail::ModelPlace place{opt.model_cache, "", opt.progress};
   switch (kind) {
     case BackendKind::kFixed:

@@ -75,43 +75,65 @@ Comparison compare(const std::string& backend, const quant::RawMatrix& got,
   return c;
 }
 
-/// The output paths must not be inputs: refused before any work.
-void refuse_overwriting_inputs(const CosimOptions& opt) {
+/// The outputs (the report, the waveform) must not be inputs, nor each other, nor land in the
+/// network's directory, and their directories must exist: refused before any work.
+void check_outputs(const CosimOptions& opt) {
   if (opt.out.empty()) throw ConfigError("--out: give the report's path");
-  const fs::path out = fs::weakly_canonical(opt.out);
-  for (const std::string& in : {opt.vectors, opt.slopes, opt.config, opt.backend.fst})
-    if (!in.empty() && fs::weakly_canonical(in) == out)
-      throw ConfigError("--out " + opt.out + " is also an input: give another path");
-  if (out.parent_path() == fs::weakly_canonical(opt.net))
-    throw ConfigError("--out " + opt.out + " is inside the network directory: give another path");
-  if (fs::is_directory(out)) throw ConfigError("--out " + opt.out + " is a directory");
+  const fs::path net = fs::weakly_canonical(opt.net);
+  std::vector<std::pair<std::string, std::string>> outs = {{"--out", opt.out}};
+  if (!opt.backend.fst.empty()) outs.push_back({"--fst", opt.backend.fst});
+  for (const auto& [option, path] : outs) {
+    const fs::path p = fs::weakly_canonical(path);
+    for (const std::string& in : {opt.vectors, opt.slopes, opt.config})
+      if (!in.empty() && fs::weakly_canonical(in) == p)
+        throw ConfigError(option + " " + path + " is also an input: give another path");
+    if (p.parent_path() == net)
+      throw ConfigError(option + " " + path +
+                        " is inside the network directory: give another path");
+    if (fs::is_directory(p)) throw ConfigError(option + " " + path + " is a directory");
+    if (!fs::is_directory(p.parent_path()))
+      throw ConfigError(option + " " + path + ": its directory does not exist");
+  }
+  if (outs.size() == 2 && fs::weakly_canonical(opt.out) == fs::weakly_canonical(opt.backend.fst))
+    throw ConfigError("--fst and --out name the same file");
 }
 
 void add_cycles(nlohmann::json& r, const FixedPointBackend& rtl) {
-  const quant::LaidOutNetwork& net = rtl.network();
-  const quant::FrameShape f = quant::frame_shape(net.q);
-  const carmen_hls::Shape s{f.n_in, f.n_hidden, f.n_out, net.lanes};
+  const carmen_hls::Shape s = cycle_shape(rtl.network());
   const RtlCycles c = rtl_cycles(rtl);
   r["rtl_cycles_per_frame"] = c.first_latency;
   r["model_cycles_per_frame"] = carmen_hls::latency_cycles(s, carmen_hls::kRtlDepths);
-  r["rtl_ii_cycles"] = c.interval;
+  r["rtl_ii_cycles"] = c.interval_measured ? nlohmann::json(c.interval) : nlohmann::json(nullptr);
   r["model_ii_cycles"] = carmen_hls::interval_cycles(s, carmen_hls::kRtlDepths);
   r["cycles_match_model"] = r["rtl_cycles_per_frame"] == r["model_cycles_per_frame"] &&
-                            (c.frames < 2 || r["rtl_ii_cycles"] == r["model_ii_cycles"]);
+                            (!c.interval_measured || r["rtl_ii_cycles"] == r["model_ii_cycles"]);
   r["rtl_cycles_clocked"] = c.cycles;
 }
 
 }  // namespace
 
-nlohmann::json run_cosim(const CosimOptions& opt) {
-  refuse_overwriting_inputs(opt);
-  const std::vector<BackendKind> kinds = parse_backends(opt.backends);
-  for (BackendKind k : kinds)
+/// The backends to compare, checked against what is asked of them.
+std::vector<BackendKind> backends(const CosimOptions& opt) {
+  const std::vector<BackendKind> kinds = parse_backends(opt.backends, "--backends");
+  bool rtl = false, other = false;
+  for (BackendKind k : kinds) {
     if (k == BackendKind::kFloat)
       throw ConfigError("--backends: float is not bit-exact; cosim compares fixed, hls and rtl");
-  bool has_rtl = false;
-  for (BackendKind k : kinds) has_rtl = has_rtl || k == BackendKind::kRtl;
-  if (!opt.backend.fst.empty() && !has_rtl) throw ConfigError("--fst: the waveform is the rtl backend's");
+    rtl = rtl || k == BackendKind::kRtl;
+    other = other || k != BackendKind::kFixed;
+  }
+  if (!opt.backend.fst.empty() && !rtl)
+    throw ConfigError("--fst: the waveform is the rtl backend's");
+  if (!other && opt.vectors.empty())
+    throw ConfigError(
+        "--backends fixed: the integer reference is what the others are compared "
+        "with; add hls or rtl, or give --vectors to compare it with");
+  return kinds;
+}
+
+nlohmann::json run_cosim(const CosimOptions& opt) {
+  check_outputs(opt);
+  const std::vector<BackendKind> kinds = backends(opt);
   const quant::LaidOutNetwork net = quant::read_network(opt.net);
   const Frames frames = load_frames(opt, net.q);
   const int width = net.q.precision.output.width;
@@ -125,12 +147,11 @@ nlohmann::json run_cosim(const CosimOptions& opt) {
   r["mismatches"] = nlohmann::json::object();
   r["max_abs_lsb"] = nlohmann::json::object();
   r["first_mismatch"] = nullptr;
-  const std::unique_ptr<FixedPointBackend> fixed = open_backend(BackendKind::kFixed, opt.net);
-  const quant::RawMatrix want = frames.expected ? *frames.expected : fixed->run(frames.in);
+  const quant::RawMatrix want =
+      frames.expected ? *frames.expected : fixed_backend(net)->run(frames.in);
   for (BackendKind k : kinds) {
     if (k == BackendKind::kFixed && !frames.expected) continue;  // it is the reference
-    const std::unique_ptr<FixedPointBackend> b =
-        k == BackendKind::kFixed ? open_backend(k, opt.net) : open_backend(k, opt.net, opt.backend);
+    const std::unique_ptr<FixedPointBackend> b = open_backend(k, net, opt.net, opt.backend);
     const auto t0 = std::chrono::steady_clock::now();
     const quant::RawMatrix got = b->run(frames.in);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

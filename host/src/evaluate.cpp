@@ -99,13 +99,13 @@ SharedEntries shared_entries(const EvaluationConfig& cfg, const EvaluateOptions&
   return s;
 }
 
-/// LS with virtual DMs, searched on a calibration run of `cal`.
-McEntry ls_entry(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal, int threads,
-                 nlohmann::json& extra, const Log& log) {
+/// LS with virtual DMs on the case's optical system, searched on a calibration run of `cal`.
+McEntry ls_entry(const EvaluationConfig& cfg, std::size_t ic, const Scenario& cal,
+                 const sim::MoaoSimulator& simulator, int threads, nlohmann::json& extra,
+                 const Log& log) {
   const std::string& name = cfg.cases[ic].name;
   log(name + ": LS search on " + std::to_string(cfg.ls->calibration_frames) +
       " calibration frames of " + cal.name);
-  const sim::MoaoSimulator simulator = make_simulator(cal);
   const SampleMatrix s =
       simulate_samples(cal, cfg.ls->calibration_frames, cfg.seed + kLsSeedOffset + ic, threads);
   const recon::LsSearchResult r =
@@ -172,12 +172,6 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
   const EvaluationConfig::Case& c = cfg.cases[ic];
   CaseResult r;
   r.name = c.name;
-  const Scenario& cal = c.calibrate_on ? *c.calibrate_on : c.scenario;
-  std::vector<McEntry> entries = {{"uncorrected", nullptr}, {"ideal", nullptr}};
-  if (cfg.ls) entries.push_back(ls_entry(cfg, ic, cal, threads, r.extra, log));
-  if (cfg.la)
-    for (McEntry& e : la_entries(cfg, ic, cal, threads, r.extra, log)) entries.push_back(e);
-  entries.insert(entries.end(), shared.entries.begin(), shared.entries.end());
   McOptions o;
   o.frames = cfg.frames;
   o.seed = cfg.seed;
@@ -187,12 +181,23 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
   const MonteCarlo mc(c.scenario, o);
   if (mc.nslopes() != system.first || mc.nmodes() != system.second)
     throw ConfigError(c.scenario.source + ": all cases must share the optical system");
+  const Scenario& cal = c.calibrate_on ? *c.calibrate_on : c.scenario;
+  std::vector<McEntry> entries = {{"uncorrected", nullptr}, {"ideal", nullptr}};
+  if (cfg.ls) entries.push_back(ls_entry(cfg, ic, cal, mc.simulator(), threads, r.extra, log));
+  if (cfg.la)
+    for (McEntry& e : la_entries(cfg, ic, cal, threads, r.extra, log)) entries.push_back(e);
+  entries.insert(entries.end(), shared.entries.begin(), shared.entries.end());
   // The hardware's Zernikes against the integer reference's, frame by frame.
   std::size_t fixed = entries.size();
   std::vector<std::size_t> others;
   for (std::size_t e = 0; e < entries.size(); ++e)
-    for (const HardwareEntry& h : cfg.hardware)
-      if (entries[e].name == h.name()) (h.kind == BackendKind::kFixed ? fixed : others.emplace_back()) = e;
+    for (const HardwareEntry& h : cfg.hardware) {
+      if (entries[e].name != h.name()) continue;
+      if (h.kind == BackendKind::kFixed)
+        fixed = e;
+      else
+        others.push_back(e);
+    }
   r.mc = mc.run(entries, [&](long, const std::vector<Eigen::MatrixXf>& est) {
     if (fixed == entries.size()) return;
     for (std::size_t e : others) {
@@ -285,6 +290,7 @@ nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseR
   results["name"] = cfg.name;
   results["config"] = cfg.source;
   results["seed"] = cfg.seed;
+  results["source_revision"] = CARMEN_SOURCE_REVISION;
   results["units"] = {{"wfe", "nm rms over the pupil, piston removed, incl. fitting error"},
                       {"psf", "long exposure at the scenario's psf.wavelength_nm"}};
   results["cases"] = nlohmann::json::array();
@@ -353,21 +359,24 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
   if (opt.seed) cfg.seed = *opt.seed;
   if (!opt.weights.empty()) cfg.carmen_weights = opt.weights;
   if (cfg.frames < 10) throw ConfigError("--frames must be >= 10");
-  if (!opt.net.empty())
-    for (HardwareEntry& h : cfg.hardware) h.net = opt.net;
   if (!opt.hardware.empty() && opt.net.empty())
     throw ConfigError("--hardware needs --net DIR: the network to run");
   for (BackendKind k : opt.hardware) {
     if (k == BackendKind::kFloat)
       throw ConfigError("--hardware: float is the carmen entry (--weights), not hardware");
-    cfg.hardware.erase(std::remove_if(cfg.hardware.begin(), cfg.hardware.end(),
-                                      [&](const HardwareEntry& h) { return h.kind == k; }),
-                       cfg.hardware.end());
-    HardwareEntry h;
-    h.kind = k;
-    h.net = opt.net;
-    cfg.hardware.push_back(h);
+    // An entry the file has keeps its settings (threads, weight RAM); --net replaces its DIR.
+    if (std::none_of(cfg.hardware.begin(), cfg.hardware.end(),
+                     [&](const HardwareEntry& h) { return h.kind == k; })) {
+      HardwareEntry h;
+      h.kind = k;
+      cfg.hardware.push_back(h);
+    }
   }
+  if (!opt.net.empty() && cfg.hardware.empty())
+    throw ConfigError("--net: " + cfg.source +
+                      " has no hardware entry to run it: give --hardware fixed,rtl");
+  if (!opt.net.empty())
+    for (HardwareEntry& h : cfg.hardware) h.net = opt.net;
   std::sort(cfg.hardware.begin(), cfg.hardware.end(),
             [](const HardwareEntry& a, const HardwareEntry& b) { return a.kind < b.kind; });
   if (!cfg.carmen_weights.empty() && !fs::exists(cfg.carmen_weights))

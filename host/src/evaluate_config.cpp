@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "carmen/host/evaluate.h"
+#include "carmen/quant/contract.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -228,8 +229,12 @@ void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
     if (k == BackendKind::kRtl) {
       h.threads = static_cast<int>(s.integer_at_least("threads", h.threads, 1));
       h.weight_ram = s.string("weight_ram", h.weight_ram);
-      if (h.weight_ram != "banks" && h.weight_ram != "spram")
-        s.fail("weight_ram", "expected 'banks' or 'spram', got '" + h.weight_ram + "'");
+      try {
+        parse_weight_ram(h.weight_ram, "weight_ram");
+      } catch (const ConfigError&) {
+        s.fail("weight_ram", "'" + h.weight_ram + "' is no weight RAM (" +
+                                 quant::spellings(quant::kWeightRams) + ")");
+      }
     }
     s.finish();
     cfg.hardware.push_back(h);

@@ -211,7 +211,7 @@ class Evaluate : public Subcommand {
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
     if (*seed_opt_) opt_.seed = seed_;
-    if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_);
+    if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_, "--hardware");
     opt_.progress = !quiet_;
     run_evaluate(opt_);
     make_plots("scripts/plot_results.py", opt_.out_dir, quiet_);
@@ -360,15 +360,22 @@ class Cosim : public Subcommand {
     auto* frames = app_->add_option("--frames", opt_.frames,
                                     "frames of --config (the last tenth x20, saturating)")
                        ->capture_default_str();
-    app_->add_option("--config", opt_.config, "scenario of --frames (default: embedded default)")
-        ->check(CLI::ExistingFile);
-    app_->add_option("--seed", opt_.seed, "seed of --frames")->capture_default_str();
-    app_->add_option("--vectors", opt_.vectors, "replay a vectors file (carmen vectors)")
-        ->check(CLI::ExistingFile)
-        ->excludes(frames);
+    auto* config = app_->add_option("--config", opt_.config,
+                                    "scenario of --frames (default: the embedded default)")
+                       ->check(CLI::ExistingFile);
+    auto* seed = app_->add_option("--seed", opt_.seed, "seed of --frames")->capture_default_str();
+    auto* vectors =
+        app_->add_option("--vectors", opt_.vectors, "replay a vectors file (carmen vectors)")
+            ->check(CLI::ExistingFile)
+            ->excludes(frames)
+            ->excludes(config)
+            ->excludes(seed);
     app_->add_option("--slopes", opt_.slopes, "run a dataset's slopes (carmen simulate)")
         ->check(CLI::ExistingFile)
-        ->excludes(frames);
+        ->excludes(frames)
+        ->excludes(config)
+        ->excludes(seed)
+        ->excludes(vectors);
     add_backend_options(*app_, opt_.backend);
     app_->add_option("--out", opt_.out, "the report (JSON)")->required();
     app_->add_flag("--quiet", quiet_, "no summary");
@@ -405,8 +412,7 @@ class Cosim : public Subcommand {
     app.add_option("--rtl-model", b.rtl_model, "a prebuilt RTL model directory")
         ->check(CLI::ExistingDirectory);
     app.add_option("--weight-ram", b.weight_ram,
-                   "where the RTL keeps its weights: banks (block RAM) or spram (iCE40)")
-        ->check(CLI::IsMember({"banks", "spram"}))
+                   "where the RTL keeps its weights: banks (block RAM) or spram (iCE40 SPRAM)")
         ->capture_default_str();
     app.add_option("--threads", b.threads, "RTL model instances side by side")
         ->check(CLI::PositiveNumber)
@@ -426,9 +432,11 @@ class Cosim : public Subcommand {
                   n.get<long>(), r["max_abs_lsb"][b].get<long long>(),
                   r["frames_per_second"][b].get<double>());
     if (r.contains("rtl_cycles_per_frame"))
-      std::printf("  rtl   latency %lld cycles (model %lld), interval %lld cycles (model %lld)\n",
+      std::printf("  rtl   latency %lld cycles (model %lld), interval %s cycles (model %lld)\n",
                   r["rtl_cycles_per_frame"].get<long long>(),
-                  r["model_cycles_per_frame"].get<long long>(), r["rtl_ii_cycles"].get<long long>(),
+                  r["model_cycles_per_frame"].get<long long>(),
+                  r["rtl_ii_cycles"].is_null() ? "not measured (one frame an instance)"
+                                               : r["rtl_ii_cycles"].dump().c_str(),
                   r["model_ii_cycles"].get<long long>());
     std::printf("  wrote %s\n", opt_.out.c_str());
   }

@@ -152,6 +152,7 @@ MonteCarlo::MonteCarlo(const Scenario& sc, const McOptions& opt) {
 MonteCarlo::~MonteCarlo() = default;
 
 int MonteCarlo::nslopes() const { return impl_->simulator.nslopes(); }
+const sim::MoaoSimulator& MonteCarlo::simulator() const { return impl_->simulator; }
 int MonteCarlo::nmodes() const { return impl_->simulator.nmodes(); }
 
 McCase MonteCarlo::run(

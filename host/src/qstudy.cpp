@@ -81,6 +81,7 @@ QstudyConfig load_qstudy(const std::string& path) {
   c.calibration_frames = top.integer_at_least("calibration_frames", c.calibration_frames, 10);
   c.psf_frames = top.integer_at_least("psf_frames", c.psf_frames, 0);
   if (c.psf_frames > c.frames) top.fail("psf_frames", "must be <= frames");
+  if (c.psf_frames == 1) top.fail("psf_frames", "0 (no PSFs) or at least 2 frames");
   const long seed = top.integer("seed", static_cast<long>(c.seed));
   if (seed < 0) top.fail("seed", "must be >= 0");
   c.seed = static_cast<std::uint64_t>(seed);
@@ -337,7 +338,8 @@ std::string precision_yaml(const quant::Precision& p, const std::vector<std::str
       const std::size_t a = n.find(',') + 1, b = n.find(',', a);
       n.replace(a, b - a, "auto");
     }
-    o << t.name << ":" << std::string(8 - std::string(t.name).size(), ' ') << n << "\n";
+    const std::size_t len = std::string(t.name).size();
+    o << t.name << ":" << std::string(len < 8 ? 8 - len : 1, ' ') << n << "\n";
   }
   o << "bias_width: " << (p.bias_width ? std::to_string(p.bias_width) : "acc") << "\n"
     << "acc1: " << (p.acc1_width ? std::to_string(p.acc1_width) : "exact") << "\n"

@@ -135,6 +135,15 @@ TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
   EXPECT_EQ(cosim(testing_net::dir(), "--backends fixed,fpga").code, 2);
   EXPECT_EQ(cosim(testing_net::dir(), "--backends hls,hls").code, 2);
   EXPECT_EQ(cosim(testing_net::dir(), "--backends hls --fst x.fst").code, 2);
+  const auto alone = cosim(testing_net::dir(), "--backends fixed");
+  EXPECT_EQ(alone.code, 2) << alone.output;
+  EXPECT_NE(alone.output.find("--vectors"), std::string::npos) << alone.output;
+  const auto inside = run("cosim --net " + testing_net::dir() + " --backends fixed,hls --out " +
+                          (fs::path(testing_net::dir()) / "r.json").string());
+  EXPECT_EQ(inside.code, 2) << inside.output;
+  EXPECT_NE(inside.output.find("inside the network directory"), std::string::npos)
+      << inside.output;
+  EXPECT_FALSE(fs::exists(fs::path(testing_net::dir()) / "r.json"));
   const std::string v = (dir_ / "v.txt").string();
   ASSERT_EQ(run("vectors --net " + testing_net::dir() + " --frames 10 --out " + v).code, 0);
   const std::string before = slurp(v);
@@ -143,6 +152,22 @@ TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
   EXPECT_EQ(self.code, 2) << self.output;
   EXPECT_NE(self.output.find("also an input"), std::string::npos) << self.output;
   EXPECT_EQ(slurp(v), before);
+  EXPECT_FALSE(fs::exists(dir_ / "r.json"));
+}
+
+TEST_F(Cosim, OneLaneCannotHoldItsWeightsInAnSpramAndSaysSo) {
+  if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
+  QuantizeOptions q;
+  q.weights = testing_net::weights();
+  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
+  q.out_dir = (dir_ / "l1").string();
+  q.lanes = 1;
+  q.command = "test";
+  run_quantize(q);
+  const auto r = cosim(q.out_dir, "--backends rtl --weight-ram spram --frames 10");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("lanes: 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("SPRAM"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "r.json"));
 }
 

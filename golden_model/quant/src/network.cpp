@@ -179,12 +179,10 @@ std::string to_string(SigmoidMethod m) {
 }
 
 SigmoidMethod parse_sigmoid_method(const std::string& s) {
-  std::string names;
-  for (const auto& e : kSigmoidMethods) {
+  for (const auto& e : kSigmoidMethods)
     if (e.name == s) return e.mode;
-    names += (names.empty() ? "" : ", ") + std::string(e.name);
-  }
-  throw std::invalid_argument("unknown sigmoid method '" + s + "' (expected one of " + names + ")");
+  throw std::invalid_argument("unknown sigmoid method '" + s + "' (expected one of " +
+                              spellings(kSigmoidMethods) + ")");
 }
 
 Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::MatrixXf* calibration) {

@@ -17,6 +17,27 @@ std::string shape_line(const QuantizedNetwork& q) {
          std::to_string(q.n_out()) + " " + q.precision.output.name();
 }
 
+/// The header's shape line against the network's, field by field: a VectorsError naming the
+/// first that differs.
+void check_shape_line(const std::string& line, const QuantizedNetwork& q,
+                      const std::string& where) {
+  std::istringstream in(line);
+  std::string slashes, inputs, n_in, f_in, outputs, n_out, f_out;
+  in >> slashes >> inputs >> n_in >> f_in >> outputs >> n_out >> f_out;
+  if (slashes != "//" || inputs != "inputs" || outputs != "outputs" || f_out.empty())
+    throw VectorsError(where + ": '" + line + "' is not a shape line ('" + shape_line(q) + "')");
+  const std::pair<std::string, std::string> fields[] = {{n_in, std::to_string(q.n_in())},
+                                                        {f_in, q.precision.input.name()},
+                                                        {n_out, std::to_string(q.n_out())},
+                                                        {f_out, q.precision.output.name()}};
+  const char* names[] = {"architecture.inputs", "formats.input", "architecture.outputs",
+                         "formats.output"};
+  for (int k = 0; k < 4; ++k)
+    if (fields[k].first != fields[k].second)
+      throw VectorsError(where + ": the vectors have " + fields[k].first + ", the network's " +
+                         names[k] + " is " + fields[k].second);
+}
+
 /// A hex word of `f`'s width, sign-extended; throws naming the place.
 std::int64_t parse_word(const std::string& tok, const Format& f, const std::string& where) {
   const int digits = (f.width + 3) / 4;
@@ -61,9 +82,8 @@ TestVectors read_vectors(const std::string& path, const QuantizedNetwork& q) {
   std::string line;
   if (!std::getline(in, line) || line != kMagic)
     throw VectorsError(path + ":1: not a carmen-vectors file (expected '" + kMagic + "')");
-  if (!std::getline(in, line) || line != shape_line(q))
-    throw VectorsError(path + ":2: '" + line + "': the network wants '" + shape_line(q) +
-                       "' (its formats.input, formats.output and shape)");
+  if (!std::getline(in, line)) throw VectorsError(path + ":2: no shape line");
+  check_shape_line(line, q, path + ":2");
   TestVectors v;
   std::vector<std::int64_t> words;
   long frames = 0;

@@ -84,14 +84,23 @@ TEST_F(NetworkDir, VectorsRoundTripAndRefuseAnotherNetworksFormats) {
   EXPECT_TRUE(back.inputs == v.inputs && back.outputs == v.outputs);
   EXPECT_EQ(back.comments, v.comments);
 
-  QuantizedNetwork other = net_.q;
-  other.precision.output.width += 1;
-  try {
-    read_vectors(path, other);
-    FAIL() << "vectors of another output format were accepted";
-  } catch (const VectorsError& e) {
-    EXPECT_NE(std::string(e.what()).find(":2:"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("formats.output"), std::string::npos) << e.what();
+  // Another network: the message names the field that differs, and only that one.
+  for (const char* field : {"formats.input", "formats.output"}) {
+    QuantizedNetwork other = net_.q;
+    (std::string(field) == "formats.input" ? other.precision.input : other.precision.output)
+        .width += 1;
+    try {
+      read_vectors(path, other);
+      ADD_FAILURE() << "vectors of another " << field << " were accepted";
+    } catch (const VectorsError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(":2:"), std::string::npos) << what;
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+      EXPECT_EQ(
+          what.find(std::string(field) == "formats.input" ? "formats.output" : "formats.input"),
+          std::string::npos)
+          << what;
+    }
   }
   // A truncated last line and a word too wide for its format, each named by line.
   std::ifstream in(path);

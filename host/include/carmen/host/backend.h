@@ -17,23 +17,33 @@
 
 #include "carmen/quant/manifest.h"
 #include "carmen/recon/reconstructor.h"
+#include "carmen_hls/latency.h"
 
 namespace carmen::host {
 
 enum class BackendKind { kFloat, kFixed, kHls, kRtl };
 
-/// "float", "fixed", "hls", "rtl"; parse_backend throws ConfigError listing them.
+/// "float", "fixed", "hls", "rtl"; parse_backend throws ConfigError naming `option` (the
+/// option or key it came from) and listing them.
 std::string to_string(BackendKind k);
-BackendKind parse_backend(const std::string& name);
+BackendKind parse_backend(const std::string& name, const std::string& option = "backend");
 /// A comma-separated list ("fixed,hls,rtl"), each once.
-std::vector<BackendKind> parse_backends(const std::string& list);
+std::vector<BackendKind> parse_backends(const std::string& list,
+                                        const std::string& option = "backends");
+
+/// A weight RAM's code (quant::kWeightRams: "banks", "spram"); ConfigError naming `option`.
+int parse_weight_ram(const std::string& name, const std::string& option = "weight_ram");
+
+/// The cycle model's shape of a network on its lanes (carmen_hls/latency.h).
+carmen_hls::Shape cycle_shape(const quant::LaidOutNetwork& net);
 
 struct BackendOptions {
   std::string model_cache;  ///< where built models are kept (empty: the default cache)
   std::string hls_model;    ///< a prebuilt HLS model directory (empty: built or cached)
   std::string rtl_model;    ///< a prebuilt RTL model directory
-  /// Where the RTL keeps its weights: "banks" (block RAM) or "spram" (iCE40 SPRAM, which needs
-  /// 16-bit words and at most 16,384 of them per lane).
+  /// Where the RTL keeps its weights (quant::kWeightRams): "banks" (block RAM) or "spram" (one
+  /// iCE40 SPRAM of 16K x 16 bits per lane: the weights at most 16 bits wide, a lane's W1 and W2
+  /// banks at most 16,384 words together; a network that breaks either is refused).
   std::string weight_ram = "banks";
   int threads = 1;          ///< rtl: model instances run side by side
   std::string fst;          ///< rtl: a waveform of the first fst_frames frames (one instance)
@@ -42,10 +52,13 @@ struct BackendOptions {
 };
 
 /// What the rtl backend measured on the hardware model: the latency and interval of its last
-/// run (frames streamed back to back from an idle core), and totals since it was opened.
+/// run (measured on the first instance's share of the frames, streamed back to back from an
+/// idle core; the interval on the first share of at least two frames), and totals since it
+/// was opened.
 struct RtlCycles {
   long long first_latency = 0;  ///< first slope accepted -> the first frame's last Zernike valid
-  long long interval = 0;       ///< the first frame's last Zernike -> the second's (0: one frame)
+  long long interval = 0;       ///< one frame's last Zernike -> the next one's
+  bool interval_measured = false;  ///< a share of the last run had two frames or more
   long long cycles = 0;         ///< every cycle clocked, all instances
   long frames = 0;              ///< every frame run
   bool act_sat = false, out_sat = false;  ///< sticky saturation flags seen
@@ -81,6 +94,10 @@ class FixedPointBackend : public recon::Reconstructor {
 /// another network (naming the field) or bad options, std::runtime_error when a model cannot
 /// be built.
 std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, const std::string& net_dir,
+                                                const BackendOptions& opt = {});
+/// The same for a directory already read (`net_dir` names it in messages).
+std::unique_ptr<FixedPointBackend> open_backend(BackendKind kind, quant::LaidOutNetwork net,
+                                                const std::string& net_dir,
                                                 const BackendOptions& opt = {});
 
 /// The fixed backend (the integer reference) of a network in memory.

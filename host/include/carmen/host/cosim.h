@@ -9,8 +9,9 @@
 //    "got", "want"} (hex words), "max_abs_lsb": {"hls": 0, "rtl": 0},
 //    "rtl_cycles_per_frame": latency of a frame (first slope accepted to its last Zernike valid),
 //    "model_cycles_per_frame": latency_cycles, "rtl_ii_cycles": the interval between frames
-//    streamed back to back, "model_ii_cycles": interval_cycles, "cycles_match_model": bool,
-//    "seconds": {"fixed": s, ...}, "frames_per_second": {...}}
+//    streamed back to back (null with fewer than two frames per RTL instance),
+//    "model_ii_cycles": interval_cycles, "cycles_match_model": bool, "seconds" and
+//    "frames_per_second" of each backend compared, "passed": bool}
 #pragma once
 
 #include <nlohmann/json.hpp>

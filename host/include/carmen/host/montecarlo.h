@@ -22,6 +22,7 @@
 
 #include "carmen/host/config.h"
 #include "carmen/recon/reconstructor.h"
+#include "carmen/sim/simulator.h"
 #include "carmen/sim/types.h"
 
 namespace carmen::host {
@@ -96,6 +97,8 @@ class MonteCarlo {
 
   int nslopes() const;
   int nmodes() const;
+  /// The case's optical system and atmosphere (for reconstructors built on its geometry).
+  const sim::MoaoSimulator& simulator() const;
 
   /// Streams the frames in blocks: simulates each, runs every entry on it, scores. on_block,
   /// if given, sees each block's first frame and every entry's estimates (nm, frames as

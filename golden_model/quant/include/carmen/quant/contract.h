@@ -67,6 +67,14 @@ constexpr int code(Mode m) {
   return static_cast<int>(m);
 }
 
+/// A table's spellings for messages: "table, interp, plan".
+template <class Mode, std::size_t N>
+std::string spellings(const std::array<ModeSpelling<Mode>, N>& table) {
+  std::string out;
+  for (const auto& e : table) out += (out.empty() ? "" : ", ") + std::string(e.name);
+  return out;
+}
+
 // -------------------------------------------------------------------------------------------
 // Tensors
 // -------------------------------------------------------------------------------------------
