@@ -68,11 +68,22 @@ struct BuildPlace {
 /// directory that is renamed into place when complete, under a lock so that concurrent carmens
 /// build it once. The log moves into the model's directory (build.log) when the build succeeds
 /// and stays at <cache>/<name>.log when it fails.
+/// Verilator's makefiles split paths at blanks and expand make's own characters: a cache
+/// whose path holds one cannot build a model (a ConfigError naming it, before any work).
+void check_buildable(const fs::path& root) {
+  const std::string path = root.string();
+  const std::size_t bad = path.find_first_of(" \t\n#$%:;*?[]\"'\\");
+  if (bad != std::string::npos)
+    throw ConfigError("model cache " + path + ": make cannot build in a path holding '" +
+                      path[bad] + "'; give --model-cache (or CARMEN_MODEL_CACHE) another place");
+}
+
 fs::path cached_model(const ModelPlace& place, const std::string& name, const std::string& what,
                       const std::function<void(const BuildPlace&)>& build) {
   const fs::path root = place.cache_dir.empty() ? default_model_cache() : place.cache_dir;
   const fs::path final_dir = fs::absolute(root / name);
   if (fs::exists(final_dir / kLibrary)) return final_dir;
+  check_buildable(fs::absolute(root));
   fs::create_directories(root);
   FileLock lock(root / (name + ".lock"), place.progress, what);
   if (fs::exists(final_dir / kLibrary)) return final_dir;

@@ -5,6 +5,7 @@
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/simulate.h"
+#include "carmen/quant/artefacts.h"
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen/quant/vectors.h"
@@ -134,6 +135,16 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
   const std::vector<std::string> comments = {
       "made by: " + opt.command,
       "carmen " CARMEN_VERSION ", source revision " CARMEN_SOURCE_REVISION};
+  try {  // what the RTL cannot take: a format (the precision's), then the images' path (--out's)
+    quant::rtl_parameters(laid.q, laid.lanes, "");
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(opt.precision + ": " + e.what());
+  }
+  try {
+    quant::rtl_parameters(laid.q, laid.lanes, fs::absolute(opt.out_dir).string());
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("--out " + opt.out_dir + ": " + e.what());
+  }
   try {
     return quant::write_network(
         opt.out_dir, laid, comments,

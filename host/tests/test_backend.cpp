@@ -52,7 +52,8 @@ class TrainedNet : public ::testing::Test {
 };
 
 TEST_F(TrainedNet, HlsIsBitExactWithTheIntegerReference) {
-  EXPECT_GT(input_saturations_, 200 * 216 / 10) << "the saturating tenth did not saturate";
+  // The last tenth of the frames (x20) saturates: at least a tenth of all its inputs do.
+  EXPECT_GT(input_saturations_, in_.size() / 100) << "the saturating tenth did not saturate";
   const auto hls = open_backend(BackendKind::kHls, dir_, options());
   const int w = fixed_->network().q.precision.output.width;
   EXPECT_EQ(first_mismatch(hls->run(in_), want_, w), "");

@@ -144,6 +144,12 @@ TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
   EXPECT_NE(inside.output.find("inside the network directory"), std::string::npos)
       << inside.output;
   EXPECT_FALSE(fs::exists(fs::path(testing_net::dir()) / "r.json"));
+  const auto blank = run("cosim --net " + testing_net::dir() + " --backends fixed,hls --out " +
+                         (dir_ / "r.json").string() + " --model-cache '" +
+                         (dir_ / "a cache").string() + "'");
+  EXPECT_EQ(blank.code, 2) << blank.output;
+  EXPECT_NE(blank.output.find("make cannot build"), std::string::npos) << blank.output;
+  EXPECT_FALSE(fs::exists(dir_ / "a cache"));
   const std::string v = (dir_ / "v.txt").string();
   ASSERT_EQ(run("vectors --net " + testing_net::dir() + " --frames 10 --out " + v).code, 0);
   const std::string before = slurp(v);

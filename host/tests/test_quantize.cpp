@@ -96,9 +96,10 @@ TEST_F(QuantizeRun, LoadsBackTheSameNetworkAndRefusesDamagedImages) {
   const quant::TestVectors tv = quant::read_vectors((dir_ / "v.txt").string(), b);
   ASSERT_EQ(tv.inputs.cols(), 50);
   for (Eigen::Index k = 0; k < tv.inputs.cols(); ++k) {
-    std::vector<std::int64_t> got(27);
+    std::vector<std::int64_t> got(tv.outputs.rows());
     quant::reference_frame(b, tv.inputs.col(k).data(), got.data());
-    ASSERT_TRUE(Eigen::Map<const quant::RawVector>(got.data(), 27) == tv.outputs.col(k))
+    ASSERT_TRUE(Eigen::Map<const quant::RawVector>(got.data(), tv.outputs.rows()) ==
+                tv.outputs.col(k))
         << "vector frame " << k;
   }
   // One changed byte in one image: refused by its checksum.

@@ -98,11 +98,18 @@ std::vector<RtlParameter> rtl_parameters(const QuantizedNetwork& q, int lanes,
   auto number = [&](const std::string& name, long v, const std::string& field) {
     p.push_back({name, std::to_string(v), Kind::kInteger, field});
   };
-  auto file = [&](const std::string& name, const std::string& stem, const std::string& field) {
+  // A string parameter: an image path (a bank prefix at most kRtlPrefixChars long).
+  auto file = [&](const std::string& name, const std::string& stem, bool prefix) {
+    const std::string field = "images";
     const std::string path = image_dir.empty() ? stem : image_dir + "/" + stem;
     if (path.find_first_of("\"\\") != std::string::npos)
       throw std::invalid_argument(field + ": the image path '" + path +
                                   "' holds a quote or a backslash, which no RTL string takes");
+    if (prefix && path.size() > kRtlPrefixChars)
+      throw std::invalid_argument(field + ": the image path '" + path + "' is longer than the " +
+                                  std::to_string(kRtlPrefixChars) +
+                                  " characters the RTL takes (carmen_pkg::PrefixChars): use a "
+                                  "shorter directory");
     p.push_back({name, path, Kind::kString, field});
   };
   number("NumLanes", lanes, "lanes");
@@ -133,11 +140,11 @@ std::vector<RtlParameter> rtl_parameters(const QuantizedNetwork& q, int lanes,
   number("SigmoidRangeLog2", sg.range_log2, "sigmoid.range_log2");
   // $readmemh reads the .mem images.
   const std::string mem = std::string(".") + extension(RomFormat::kMem);
-  file("W1ImagePrefix", kW1BankPrefix, "images");
-  file("W2ImagePrefix", kW2BankPrefix, "images");
-  file("B1Image", kB1Image + mem, "images");
-  file("B2Image", kB2Image + mem, "images");
-  if (sg.method != SigmoidMethod::kPlan) file("SigmoidImage", kSigmoidImage + mem, "images");
+  file("W1ImagePrefix", kW1BankPrefix, true);
+  file("W2ImagePrefix", kW2BankPrefix, true);
+  file("B1Image", kB1Image + mem, false);
+  file("B2Image", kB2Image + mem, false);
+  if (sg.method != SigmoidMethod::kPlan) file("SigmoidImage", kSigmoidImage + mem, false);
   return p;
 }
 

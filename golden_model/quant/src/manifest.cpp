@@ -171,8 +171,9 @@ LaidOutNetwork read_network(const std::string& dir_name, json* manifest) {
       throw ManifestError(mpath + ": not valid JSON: " + e.what());
     }
   }
-  if (!m.is_object() || m.value("format", "") != kManifestFormat ||
-      m.value("version", 0) != kManifestVersion)
+  const auto format = m.find("format"), version = m.find("version");
+  if (format == m.end() || !format->is_string() || *format != kManifestFormat ||
+      version == m.end() || !version->is_number_integer() || *version != kManifestVersion)
     throw ManifestError(mpath + ": format: not a " + kManifestFormat + " manifest of version " +
                         std::to_string(kManifestVersion));
   LaidOutNetwork net;

@@ -56,6 +56,16 @@ TEST(Contract, ModeCodesAreThoseOfTheRtlPackage) {
   expect_codes_in_package(kWeightRams, pkg);
 }
 
+TEST(Contract, TheBankPrefixLimitIsThePackages) {
+  const std::string text = read_text(std::string(CARMEN_RTL_DIR) + "/carmen_pkg.sv");
+  std::smatch m;
+  ASSERT_TRUE(
+      std::regex_search(text, m, std::regex(R"(PrefixChars\s*=\s*NameChars\s*-\s*(\d+)\s*;)")))
+      << "rtl/carmen_pkg.sv: PrefixChars is no longer NameChars - N";
+  EXPECT_EQ(static_cast<long>(kRtlPrefixChars),
+            package_localparams().at("NameChars") - std::stol(m[1].str()));
+}
+
 TEST(Contract, ModeSpellingsRoundTripThroughTheFormatParser) {
   for (const auto& q : kQuantModes)
     for (const auto& o : kOverflowModes) {
@@ -122,6 +132,10 @@ TEST(Contract, ParametersCarryTheFormatsAndRefuseWhatTheDataPathCannotTake) {
     EXPECT_NE(std::string(e.what()).find("formats.input"), std::string::npos) << e.what();
   }
   EXPECT_THROW(rtl_parameters(q, 4, "/a \"quoted\" dir"), std::invalid_argument);
+  // The longest directory whose bank prefix the RTL holds, and one character more.
+  const std::string longest(kRtlPrefixChars - 1 - std::string(kW1BankPrefix).size(), 'd');
+  EXPECT_NO_THROW(rtl_parameters(q, 4, longest));
+  EXPECT_THROW(rtl_parameters(q, 4, longest + "d"), std::invalid_argument);
   const std::string vc = verilator_parameter_file(rtl_parameters(q, 4, "/nets/a"), {"test"});
   EXPECT_NE(vc.find("// test\n"), std::string::npos);
   EXPECT_NE(vc.find("\n-GB1Image=\"\\\"/nets/a/b1.mem\\\"\"\n"), std::string::npos) << vc;

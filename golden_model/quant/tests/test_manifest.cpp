@@ -60,6 +60,26 @@ TEST_F(NetworkDir, WritesEveryArtefactAndReadsBackTheSameNetwork) {
             sha256(hls_config_header(b, 6, {"made by a test"})));
 }
 
+TEST_F(NetworkDir, AManifestOfAnotherFormatOrVersionOrTypeIsRefusedNamingFormat) {
+  const nlohmann::json m = write_network(dir(), net_, {}, {});
+  const fs::path path = fs::path(dir()) / kManifestFile;
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"format", 3}, {"format", "other"}, {"version", "1"}, {"version", 99}}) {
+    nlohmann::json edited = m;
+    edited[key] = value;
+    std::ofstream(path) << edited.dump();
+    try {
+      read_network(dir());
+      FAIL() << key << " = " << value.dump() << " was accepted";
+    } catch (const ManifestError& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": format"), std::string::npos)
+          << e.what();
+    }
+  }
+  std::ofstream(path) << "[1, 2]";
+  EXPECT_THROW(read_network(dir()), ManifestError);
+}
+
 TEST_F(NetworkDir, ANetworkTheRtlCannotTakeWritesNothing) {
   net_.q.precision.output.is_signed = true;
   net_.q.precision.act_out.is_signed = true;  // the sigmoid's output must be unsigned

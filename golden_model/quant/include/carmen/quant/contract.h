@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,8 @@ FrameShape frame_shape(const QuantizedNetwork& q);
 
 /// Lane l's bank images are named <prefix><l> (the RTL derives the file names the same way:
 /// carmen_core's W1ImagePrefix / W2ImagePrefix, carmen_pkg::image_name).
+/// The RTL holds a bank prefix (its directory included) in carmen_pkg::PrefixChars characters.
+inline constexpr std::size_t kRtlPrefixChars = 249;
 inline constexpr char kW1BankPrefix[] = "w1_lane";
 inline constexpr char kW2BankPrefix[] = "w2_lane";
 /// The single-bank images.
