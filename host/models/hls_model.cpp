@@ -14,12 +14,6 @@ namespace {
 
 typedef carmen_net Cfg;
 
-long long raw_of(const Cfg::output_t& v) {
-  const long long bits = static_cast<long long>(v.range(Cfg::output_t::width - 1, 0).to_uint64());
-  const bool negative = Cfg::output_t::sign_flag && ((bits >> (Cfg::output_t::width - 1)) & 1);
-  return negative ? bits - (1LL << Cfg::output_t::width) : bits;
-}
-
 int run(const std::int64_t* in, long frames, std::int64_t* out, carmen_model_stats* stats,
         char* err, int err_size) {
   *stats = carmen_model_stats();
@@ -45,7 +39,7 @@ int run(const std::int64_t* in, long frames, std::int64_t* out, carmen_model_sta
                       "frame %ld, Zernike %d: the last flag is off the count", f, m);
         return 1;
       }
-      out[f * Cfg::n_out + m] = raw_of(beat.data);
+      out[f * Cfg::n_out + m] = carmen_hls::to_raw(beat.data);
     }
     if (!slopes.empty() || !zernikes.empty()) {
       std::snprintf(err, static_cast<std::size_t>(err_size),

@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <regex>
+#include <stdexcept>
 #include <string>
 
 #include "carmen/host/backend.h"
@@ -25,19 +28,19 @@ inline BackendOptions options() {
   return o;
 }
 
-/// The same weights at another precision: the default with 13-bit layer-1 weights (every
-/// other format the default's), quantised into `out` (its precision file beside it).
+/// The same weights at another precision: the default (configs/precision/default.yaml) with
+/// one more bit in layer 1's weights, quantised into `out` (its precision file beside it).
 inline void quantize_with_wider_w1(const std::filesystem::path& out) {
   std::filesystem::remove_all(out);
   std::filesystem::create_directories(out.parent_path());
+  std::ifstream in(std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(R"(\nw1:\s*ap_fixed<(\d+),)")))
+    throw std::runtime_error("configs/precision/default.yaml: no 'w1: ap_fixed<W,' line");
   const std::filesystem::path p = out.string() + ".yaml";
-  std::ofstream(p) << "input: ap_fixed<10,3,AP_RND_CONV,AP_SAT>\n"
-                      "w1: ap_fixed<13,auto,AP_RND_CONV,AP_SAT>\n"
-                      "act_in: ap_fixed<11,4,AP_RND_CONV,AP_SAT>\n"
-                      "act_out: ap_ufixed<7,0,AP_RND_CONV,AP_SAT>\n"
-                      "w2: ap_fixed<12,auto,AP_RND_CONV,AP_SAT>\n"
-                      "output: ap_fixed<12,14,AP_RND_CONV,AP_SAT>\nacc2: 22\n"
-                      "sigmoid: {method: table, size: 256, range_log2: 3}\n";
+  std::ofstream(p) << m.prefix() << "\nw1: ap_fixed<" << std::stoi(m[1].str()) + 1 << ","
+                   << m.suffix();
   QuantizeOptions q;
   q.weights = weights();
   q.precision = p.string();

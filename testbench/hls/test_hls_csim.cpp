@@ -33,14 +33,6 @@ quant::RawMatrix test_frames(const quant::QuantizedNetwork& q, quant::Counters* 
   return quant::quantize_inputs(q, x, c);
 }
 
-template <class T>
-long long raw_of(const T& v) {
-  // The raw bits as a signed (or unsigned) integer of the format.
-  const long long bits = static_cast<long long>(v.range(T::width - 1, 0).to_uint64());
-  const bool negative = T::sign_flag && ((bits >> (T::width - 1)) & 1);
-  return negative ? bits - (1LL << T::width) : bits;
-}
-
 class HlsCsim : public ::testing::Test {
  protected:
   void SetUp() override { q_ = quant::read_network(CARMEN_NET_DIR).q; }
@@ -78,13 +70,13 @@ TEST_F(HlsCsim, LayersAreBitExactWithTheIntegerReference) {
     quant::reference_frame(q_, in.col(k).data(), want_z.data(), &fc, want_h.data());
     act_saturations += fc.act_in;
     for (int j = 0; j < Cfg::n_hidden; ++j)
-      ASSERT_EQ(raw_of(h[j]), want_h[j])
+      ASSERT_EQ(carmen_hls::to_raw(h[j]), want_h[j])
           << std::hex << "frame " << std::dec << k << ", layer 1, neuron " << j << ": C-sim 0x"
-          << std::hex << raw_of(h[j]) << ", reference 0x" << want_h[j];
+          << std::hex << carmen_hls::to_raw(h[j]) << ", reference 0x" << want_h[j];
     for (int m = 0; m < Cfg::n_out; ++m)
-      ASSERT_EQ(raw_of(z[m]), want_z[m])
+      ASSERT_EQ(carmen_hls::to_raw(z[m]), want_z[m])
           << std::hex << "frame " << std::dec << k << ", layer 2, mode " << m << ": C-sim 0x"
-          << std::hex << raw_of(z[m]) << ", reference 0x" << want_z[m];
+          << std::hex << carmen_hls::to_raw(z[m]) << ", reference 0x" << want_z[m];
   }
   EXPECT_GT(c.input, 0) << "no frame saturated the input";
   EXPECT_GT(act_saturations, 0) << "no frame saturated the sigmoid input";
@@ -108,9 +100,9 @@ TEST_F(HlsCsim, TheStreamingTopGivesTheReferenceOutputsFrameAfterFrame) {
     for (int m = 0; m < Cfg::n_out; ++m) {
       ASSERT_FALSE(s_out.empty()) << "frame " << k << ": only " << m << " Zernikes";
       const carmen_hls::axis_beat<Cfg::output_t> beat = s_out.read();
-      ASSERT_EQ(raw_of(beat.data), want(m, k))
+      ASSERT_EQ(carmen_hls::to_raw(beat.data), want(m, k))
           << std::hex << "frame " << std::dec << k << ", mode " << m << ": top 0x" << std::hex
-          << raw_of(beat.data) << ", reference 0x" << want(m, k);
+          << carmen_hls::to_raw(beat.data) << ", reference 0x" << want(m, k);
       EXPECT_EQ(beat.last, m == Cfg::n_out - 1) << "frame " << k << ", mode " << m;
     }
     ASSERT_TRUE(s_out.empty()) << "frame " << k << ": more than " << Cfg::n_out << " Zernikes";
@@ -134,7 +126,8 @@ TEST_F(HlsCsim, TheTopReplaysCarmenVectors) {
     carmen_hls::carmen_mlp<Cfg>(s_in, s_out, carmen_net_w1, carmen_net_b1, carmen_net_sigmoid,
                                 carmen_net_w2, carmen_net_b2);
     for (int m = 0; m < Cfg::n_out; ++m)
-      ASSERT_EQ(raw_of(s_out.read().data), v.outputs(m, k)) << "frame " << k << ", mode " << m;
+      ASSERT_EQ(carmen_hls::to_raw(s_out.read().data), v.outputs(m, k))
+          << "frame " << k << ", mode " << m;
   }
 }
 

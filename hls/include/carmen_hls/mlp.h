@@ -45,6 +45,15 @@ T from_raw(R raw) {
   return v;
 }
 
+/// A format's raw bits as a C integer, sign-extended for a signed format (the inverse of
+/// from_raw; what the integer reference computes).
+template <class T>
+long long to_raw(const T& v) {
+  const long long bits = static_cast<long long>(v.range(T::width - 1, 0).to_uint64());
+  const bool negative = T::sign_flag && ((bits >> (T::width - 1)) & 1);
+  return negative ? bits - (1LL << T::width) : bits;
+}
+
 /// |u| of a signed fixed-point value, exact (one more integer bit holds |min|).
 template <class U>
 struct magnitude {
