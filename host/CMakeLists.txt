@@ -1,9 +1,13 @@
 # host/: the carmen command line and its library (configs, datasets, FITS, pipelines).
 
 # Files compiled into carmen (host/embed_files.cmake), so that a moved or installed carmen still
-# has them: the default scenario, the plot scripts, and everything it builds the hls and rtl
-# backends' models from (the RTL and its SPRAM model, the core driver, hls/'s headers and top,
-# the model shims). Paths relative to the source tree, which is the name each keeps.
+# has them: the configurations (the default scenario, `carmen run`'s default run and every file
+# it reads), the synthesis results the run's report cites, the plot scripts, and everything it
+# builds the hls and rtl backends' models from (the RTL and its SPRAM model, the core driver,
+# hls/'s headers and top, the model shims). Paths relative to the source tree, which is the
+# name each keeps.
+file(GLOB_RECURSE _config_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/configs/*.yaml)
 file(GLOB _rtl_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/rtl/*.sv ${PROJECT_SOURCE_DIR}/rtl/*.svh)
 file(GLOB_RECURSE _hls_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
@@ -11,7 +15,7 @@ file(GLOB_RECURSE _hls_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
 file(GLOB _model_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/host/models/*)
 set(CARMEN_EMBEDDED_FILES
-  configs/default.yaml scripts/plot_results.py scripts/plot_quantisation.py
+  ${_config_files} docs/results/hardware.json scripts/plot_results.py scripts/plot_quantisation.py
   rtl/files.f ${_rtl_files} testbench/sv/SB_SPRAM256KA.sv testbench/include/carmen_tb/core_driver.h
   ${_hls_files} hls/src/carmen_top.cpp ${_model_files})
 set(_embedded_deps "")
@@ -42,8 +46,12 @@ add_library(carmen_host
   src/montecarlo.cpp
   src/plots.cpp
   src/process.cpp
+  src/progress.cpp
   src/quantize.cpp
   src/qstudy.cpp
+  src/run.cpp
+  src/run_config.cpp
+  src/run_report.cpp
   src/simulate.cpp
   src/train.cpp
   ${CARMEN_EMBEDDED_CPP})

@@ -1,9 +1,10 @@
 # Compiles files into the carmen binary, so that a moved or installed carmen still has them: the
 # embedded default scenario, the plot scripts, and the sources it builds hardware models from
 # (rtl/, hls/, the model shims). Writes a C++ source defining carmen::host::detail's
-# kEmbeddedFiles[] = {name, contents} (raw string literals) and kEmbeddedFilesHash (the first 16
-# hex digits of the SHA-256 of every name and contents: what a cached model's key includes, so
-# that a model is rebuilt when its sources change).
+# kEmbeddedFiles[] = {name, contents} (raw string literals) and kModelSourcesHash (the first 16
+# hex digits of the SHA-256 of the name and contents of every file a model is built from, those
+# under rtl/, hls/, host/models/ and testbench/: what a cached model's key includes, so that a
+# model is rebuilt when its sources change, and only then).
 #
 #   cmake -DROOT=<source dir> -DLIST=<file> -DOUTPUT=<file.cpp> -P embed_files.cmake
 # LIST holds one path a line, relative to ROOT; each file keeps that name.
@@ -19,7 +20,9 @@ foreach(name IN LISTS FILES)
     message(FATAL_ERROR "embed_files: ${name} holds the raw-string delimiter )${delim}\"")
   endif()
   string(APPEND body "    {\"${name}\", R\"${delim}(${content})${delim}\"},\n")
-  string(APPEND hash_input "${name}\n${content}\n")
+  if(name MATCHES "^(rtl|hls|host/models|testbench)/")
+    string(APPEND hash_input "${name}\n${content}\n")
+  endif()
 endforeach()
 string(SHA256 digest "${hash_input}")
 string(SUBSTRING "${digest}" 0 16 digest)
@@ -29,6 +32,6 @@ file(WRITE "${OUTPUT}.tmp"
   "namespace carmen::host::detail {\n\n"
   "const EmbeddedFile kEmbeddedFiles[] = {\n${body}};\n"
   "const std::size_t kEmbeddedFileCount = sizeof(kEmbeddedFiles) / sizeof(kEmbeddedFiles[0]);\n"
-  "const char kEmbeddedFilesHash[] = \"${digest}\";\n\n"
+  "const char kModelSourcesHash[] = \"${digest}\";\n\n"
   "}  // namespace carmen::host::detail\n")
 file(RENAME "${OUTPUT}.tmp" "${OUTPUT}")

@@ -44,13 +44,15 @@ def read_fits(path):
 def plot_case(out_dir, case):
     name = case["name"]
     recs = case["reconstructors"]
-    order = ["uncorrected", "ideal", "ls", "la", "la_noisy", "carmen_linear", "carmen"]
-    # The L+A convergence entries (la_<frames>) are a study of their own, not plotted here.
-    names = [r for r in order if r in recs] + sorted(
-        r for r in recs if r not in order and not r[3:].isdigit())
-    # PSF images, log stretch, central 2 arcsec.
-    fig, axes = plt.subplots(1, len(names), figsize=(3 * len(names), 3.2))
-    for ax, r in zip(np.atleast_1d(axes), names):
+    # results.json's order; the L+A convergence entries (la_<frames>) are a study of their own.
+    names = [r for r in case["order"] if not (r.startswith("la_") and r[3:].isdigit())]
+    # PSF images, log stretch, central 2 arcsec; at most four a row.
+    cols = min(4, len(names))
+    rows = (len(names) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3 * cols, 3.5 * rows), squeeze=False)
+    for ax in axes.flat[len(names):]:
+        ax.set_visible(False)
+    for ax, r in zip(axes.flat, names):
         img, hdr = read_fits(os.path.join(out_dir, recs[r]["psf_fits"]))
         scale = float(hdr["PIXSCALE"])
         half = min(img.shape[0] // 2, int(1.0 / scale))

@@ -16,8 +16,9 @@ struct EmbeddedFile {
 
 extern const EmbeddedFile kEmbeddedFiles[];
 extern const std::size_t kEmbeddedFileCount;
-/// Identifies the set: the first 16 hex digits of the SHA-256 of every name and contents.
-extern const char kEmbeddedFilesHash[];
+/// Identifies the sources models are built from (rtl/, hls/, host/models/, testbench/): the
+/// first 16 hex digits of the SHA-256 of their names and contents.
+extern const char kModelSourcesHash[];
 
 /// The contents of an embedded file; throws std::logic_error when none has that name.
 const char* embedded_file(const std::string& name);

@@ -1,21 +1,22 @@
 #include "carmen/host/evaluate.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <sstream>
 
 #include "carmen/host/fits.h"
 #include "carmen/host/montecarlo.h"
+#include "carmen/host/progress.h"
 #include "carmen/host/simulate.h"
 #include "carmen/recon/atomic_file.h"
 #include "carmen/recon/weights_file.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
+#include "text_format.h"
 
 namespace carmen::host {
 
@@ -40,12 +41,7 @@ struct CaseResult {
   std::map<std::string, long> differing;
 };
 
-std::string fmt(double v, int prec) {
-  std::ostringstream os;
-  os.precision(prec);
-  os << std::fixed << v;
-  return os.str();
-}
+using detail::fmt;
 
 std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -152,15 +148,16 @@ std::vector<McEntry> la_entries(const EvaluationConfig& cfg, std::size_t ic, con
   return out;
 }
 
-/// A progress line on a terminal: frames done, rate.
+/// The case's progress (carmen/host/progress.h): frames done of the test frames.
 std::function<void(long, long)> progress_line(const std::string& name, bool on) {
-  if (!on || !isatty(STDERR_FILENO)) return {};
-  const auto t0 = std::chrono::steady_clock::now();
-  return [name, t0](long done, long total) {
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "\revaluate: %s %ld/%ld frames (%.0f frames/s)   ", name.c_str(), done,
-                 total, static_cast<double>(done) / dt);
-    if (done == total) std::fprintf(stderr, "\n");
+  if (!on) return {};
+  auto bar = std::make_shared<std::unique_ptr<ProgressBar>>();
+  return [name, bar](long done, long total) {
+    if (!*bar)
+      *bar =
+          std::make_unique<ProgressBar>("evaluate " + name, "frames", total, progress_style(false));
+    (*bar)->update(done);
+    if (done == total) (*bar)->finish();
   };
 }
 

@@ -16,6 +16,7 @@
 #include "carmen/host/plots.h"
 #include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
+#include "carmen/host/run.h"
 #include "carmen/host/simulate.h"
 #include "carmen/host/train.h"
 #include "carmen/quant/manifest.h"
@@ -42,6 +43,51 @@ class Subcommand {
   CLI::App* app_ = nullptr;
 };
 
+class Run : public Subcommand {
+ public:
+  explicit Run(CLI::App& top) {
+    app_ = top.add_subcommand(
+        "run",
+        "the whole flow with a report: train CARMEN, quantise it (ROM images), evaluate it "
+        "beside LS and L+A with its hardware in the same Monte-Carlo, co-simulate hls/ and rtl/");
+    app_->add_option("--config", opt_.config,
+                     "run YAML (configs/run/...); default: the embedded default "
+                     "(configs/run/default.yaml, a few minutes)")
+        ->check(CLI::ExistingFile);
+    app_->add_option("--out", opt_.out_dir,
+                     "output directory: report.md, run.json, training/, net/, evaluation/, "
+                     "cosim/")
+        ->capture_default_str();
+    seed_opt_ = app_->add_option("--seed", seed_,
+                                 "derive every stage's seed from this one (default: the "
+                                 "configuration files' seeds)");
+    app_->add_option("--model-cache", opt_.model_cache,
+                     "where carmen keeps the hls and rtl models it builds");
+    app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
+        ->check(CLI::NonNegativeNumber);
+    app_->add_flag("--force", opt_.force, "rerun every stage, even one whose inputs are unchanged");
+    app_->add_flag("--quiet", opt_.quiet, "no progress and no stage lines");
+  }
+  int run() override {
+    if (*seed_opt_) opt_.seed = seed_;
+    opt_.command = g_command;
+    const nlohmann::json r = run_flow(opt_);
+    if (!opt_.quiet) std::printf("carmen run: %s/report.md\n", opt_.out_dir.c_str());
+    if (!r["passed"].get<bool>()) {
+      std::fprintf(stderr,
+                   "carmen run: the co-simulation found a mismatch (%s/cosim/report.json)\n",
+                   opt_.out_dir.c_str());
+      return 1;
+    }
+    return 0;
+  }
+
+ private:
+  RunOptions opt_;
+  std::uint64_t seed_ = 0;
+  CLI::Option* seed_opt_;
+};
+
 class Simulate : public Subcommand {
  public:
   explicit Simulate(CLI::App& top) {
@@ -66,7 +112,7 @@ class Simulate : public Subcommand {
     if (*frames_opt_) opt_.frames = frames_;
     if (*seed_opt_) opt_.seed = seed_;
     const Scenario sc = config_.empty() ? default_scenario() : load_scenario(config_);
-    opt_.progress = !quiet_ && isatty(STDERR_FILENO);
+    opt_.progress = progress_style(quiet_);
     const SimulateSummary s = run_simulate(sc, opt_);
     if (!quiet_) print(sc, s);
     return 0;
@@ -479,6 +525,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", CARMEN_VERSION);
   std::vector<std::unique_ptr<Subcommand>> commands;
+  commands.push_back(std::make_unique<Run>(app));
   commands.push_back(std::make_unique<Simulate>(app));
   commands.push_back(std::make_unique<Info>(app));
   commands.push_back(std::make_unique<Train>(app));

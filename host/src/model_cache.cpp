@@ -287,7 +287,7 @@ void describe(const fs::path& dir, const char* kind, const std::string& net_dir,
   const nlohmann::json d = {{"kind", kind},
                             {"key", key},
                             {"first_built_for", net_dir},
-                            {"sources", std::string(kEmbeddedFilesHash)},
+                            {"sources", std::string(kModelSourcesHash)},
                             {"carmen", CARMEN_VERSION " " CARMEN_SOURCE_REVISION}};
   recon::write_file_atomically(dir / kDescription, d.dump(1) + "\n");
 }
@@ -340,9 +340,9 @@ std::shared_ptr<ModelLibrary> rtl_model(const quant::LaidOutNetwork& net,
   const std::string parameters = rtl_parameter_text(net);
   fs::path dir = place.prebuilt;
   if (dir.empty()) {
-    const std::string key = key_of(std::string("rtl\n") + kEmbeddedFilesHash + "\n" +
-                                   tool_identity("verilator") + "\n" + parameters +
-                                   std::to_string(weight_ram));
+    const std::string key =
+        key_of(std::string("rtl\n") + kModelSourcesHash + "\n" + tool_identity("verilator") + "\n" +
+               parameters + std::to_string(weight_ram));
     dir = cached_model(place, "rtl-" + key, "RTL", [&](const BuildPlace& b) {
       build_rtl(net, parameters, weight_ram, b);
       describe(b.dir, "rtl", net_dir, key);
@@ -358,7 +358,7 @@ std::shared_ptr<ModelLibrary> hls_model(const quant::LaidOutNetwork& net,
   const std::string config = quant::hls_config_header(net.q, net.lanes, {});
   fs::path dir = place.prebuilt;
   if (dir.empty()) {
-    const std::string key = key_of(std::string("hls\n") + kEmbeddedFilesHash + "\n" +
+    const std::string key = key_of(std::string("hls\n") + kModelSourcesHash + "\n" +
                                    tool_identity("c++") + "\n" + config);
     dir = cached_model(place, "hls-" + key, "HLS", [&](const BuildPlace& b) {
       build_hls(config, b);

@@ -168,6 +168,7 @@ McCase MonteCarlo::run(
     for (McSums& s : per_thread) s.mode_sum = Eigen::VectorXd::Zero(nm);
   std::vector<std::vector<double>> frame_e2(
       ne, std::vector<double>(m.opt.keep_frame_errors ? static_cast<std::size_t>(m.opt.frames) : 0));
+  if (m.opt.progress) m.opt.progress(0, m.opt.frames);  // the clock of its rate starts here
   for (long first = 0; first < m.opt.frames; first += kBlockFrames) {
     const Block b = m.simulate(first, std::min(kBlockFrames, m.opt.frames - first), true);
     std::vector<Eigen::MatrixXd> est(ne);

@@ -15,6 +15,7 @@
 #include "carmen/recon/weights_file.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
+#include "text_format.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -315,11 +316,7 @@ bool passes(const Point& p, double rel, double abs_nm) {
   return p.infeasible.empty() && (rel > 0 ? p.worst_upper_rel <= rel : p.worst_upper_nm <= abs_nm);
 }
 
-std::string fmt(double v, int prec) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
+using detail::fmt;
 
 std::string sigmoid_label(const quant::Sigmoid& s) {
   return s.method == quant::SigmoidMethod::kPlan

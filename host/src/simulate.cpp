@@ -70,32 +70,6 @@ void write_frame0_fits(const Scenario& sc, const sim::MoaoSimulator& simulator,
               {"NORM", 1.0, "peak of the diffraction-limited PSF = 1 (peak = Strehl)"}});
 }
 
-class Progress {
- public:
-  Progress(bool enabled, long total) : enabled_(enabled), total_(total), t0_(now()) {}
-  void update(long done) const {
-    if (!enabled_) return;
-    const double t = now() - t0_;
-    const double rate = static_cast<double>(done) / std::max(t, 1e-9);
-    std::fprintf(stderr, "\rsimulate: %ld/%ld frames (%3.0f%%), %.0f frames/s, ETA %.0f s   ", done,
-                 total_, 100.0 * static_cast<double>(done) / static_cast<double>(total_), rate,
-                 static_cast<double>(total_ - done) / std::max(rate, 1e-9));
-    std::fflush(stderr);
-  }
-  void done() const {
-    if (enabled_) std::fprintf(stderr, "\n");
-  }
-  static double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  }
-
- private:
-  bool enabled_;
-  long total_;
-  double t0_;
-};
-
 }  // namespace
 
 sim::MoaoSimulator make_simulator(const Scenario& sc) {
@@ -159,8 +133,8 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   std::vector<Eigen::VectorXd> slope_ss(sum.threads, Eigen::VectorXd::Zero(nwfs));
   std::vector<double> zern_ss(sum.threads, 0.0), wfe_ss(sum.threads, 0.0);
   std::vector<sim::Frame> frames(sum.threads);
-  const Progress progress(opt.progress, sum.frames);
-  const double t0 = Progress::now();
+  ProgressBar progress("simulate", "frames", sum.frames, opt.progress);
+  const auto t0 = std::chrono::steady_clock::now();
 
   for (long first = 0; first < sum.frames; first += kBlockFrames) {
     const long count = std::min(kBlockFrames, sum.frames - first);
@@ -181,10 +155,10 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
     writer.write(block.data(), count);
     progress.update(first + count);
   }
-  progress.done();
+  progress.finish();
   if (!opt.fits_dir.empty()) write_frame0_fits(sc, simulator, opt.fits_dir);
   writer.finish();
-  sum.seconds = Progress::now() - t0;
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(nwfs);
   double zs = 0.0, ws = 0.0;

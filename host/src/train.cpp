@@ -40,6 +40,7 @@ TrainSummary run_train(const TrainOptions& opt) {
 
   recon::Mlp net(d.header.nslopes, opt.hidden, d.header.nmodes, opt.train.seed);
   auto progress = [&](const recon::EpochStats& e) {
+    if (opt.on_epoch) return opt.on_epoch(e);
     if (!opt.progress) return;
     std::fprintf(stderr,
                  "train: epoch %3d  loss %.5f / %.5f  rms error %.2f / %.2f nm per mode  "

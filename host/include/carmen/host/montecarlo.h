@@ -40,7 +40,7 @@ struct McOptions {
   int threads = 1;
   long psf_frames = -1;     ///< long-exposure PSF of the first psf_frames frames (-1: all)
   bool keep_frame_errors = false;  ///< keep every frame's e2 (for paired differences)
-  /// Called after each block of frames with the frames done so far.
+  /// Called with (0, frames) before the first test frame, then after each block.
   std::function<void(long done, long total)> progress;
 };
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "carmen/host/config.h"
+#include "carmen/host/progress.h"
 
 namespace carmen::host {
 
@@ -15,7 +16,7 @@ struct SimulateOptions {
   std::optional<std::uint64_t> seed;  ///< overrides the scenario's seed
   bool noise = false;                 ///< photon + read noise (switches to the diffractive WFS)
   int threads = 0;                    ///< 0: all hardware threads
-  bool progress = false;              ///< progress line on stderr
+  ProgressStyle progress = ProgressStyle::kNone;  ///< on stderr
   std::string fits_dir;               ///< if set: FITS of frame 0 (screens, target OPD, PSF)
 };
 

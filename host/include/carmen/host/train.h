@@ -1,6 +1,7 @@
 // `carmen train`: dataset -> CARMEN weights (JSON) + loss curve (CSV).
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "carmen/recon/mlp.h"
@@ -13,7 +14,9 @@ struct TrainOptions {
   std::string curve;  ///< loss-curve CSV (default: <out without .json>.curve.csv)
   int hidden = 216;   ///< hidden neurons (the paper: as many as inputs)
   recon::TrainConfig train;
-  bool progress = true;  ///< one line per epoch on stderr
+  bool progress = true;  ///< one line per epoch on stderr (unless on_epoch is set)
+  /// Called after each epoch instead of the line (carmen run draws a bar with it).
+  std::function<void(const recon::EpochStats&)> on_epoch;
   std::string command;   ///< the command line, for provenance
 };
 
