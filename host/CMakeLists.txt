@@ -98,7 +98,7 @@ add_test(NAME trained_net
           -DOUT=${CARMEN_TEST_NETS}/trained -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/trained_net.cmake)
 set_tests_properties(trained_net PROPERTIES FIXTURES_SETUP trained_net)
 add_executable(test_backends tests/test_backend.cpp tests/test_cosim.cpp
-  tests/test_evaluate_hardware.cpp)
+  tests/test_evaluate_hardware.cpp tests/test_run.cpp)
 target_link_libraries(test_backends PRIVATE carmen::host carmen::hls PkgConfig::CFITSIO GTest::gtest_main
   carmen::warnings)
 target_compile_definitions(test_backends PRIVATE

@@ -312,6 +312,13 @@ void check_paths(const RunOptions& opt) {
                       ", which the run rewrites: give another path");
 }
 
+/// Every file a stage will read, read now: a bad one stops the run before any stage starts.
+void check_stage_files(const RunConfig& cfg) {
+  if (!cfg.training.scenario.empty()) load_scenario(cfg.training.scenario);
+  if (cfg.quantize) load_precision(cfg.quantize->precision);
+  if (cfg.evaluation) load_evaluation(cfg.evaluation->config);
+}
+
 /// The stages' records and what each made: run.json.
 json run_record(const RunConfig& cfg, const RunOptions& opt, const std::string& config,
                 const json& stages) {
@@ -355,12 +362,12 @@ json run_flow(const RunOptions& opt) {
   check_paths(opt);
   const fs::path out(opt.out_dir);
   std::string config = opt.config;
-  fs::create_directories(out);
   if (config.empty()) {  // the embedded configs, written out: what ran, runnable again
     detail::write_embedded("configs/", out / "config");
     config = (out / "config" / kEmbeddedRun).string();
   }
   const RunConfig cfg = load_run_config(config);
+  check_stage_files(cfg);
   Stages stages(out, opt.force, opt.quiet);
   const Flow f{
       cfg, opt, out, stages, progress_style(opt.quiet), detail::resolve_threads(opt.threads)};
