@@ -50,9 +50,8 @@ class HlsBackend : public FixedPointBackend {
   std::shared_ptr<detail::ModelLibrary> lib_;
 };
 
-/// The iCE40 SPRAM holds a lane's weights as 16K words of 16 bits (carmen_spram): a network
-/// that does not fit is refused here, naming the field, before any model is built.
-constexpr int kSpramWords = 16384, kSpramBits = 16;
+/// A network whose lane's weights do not fit its SPRAM (kSpramWords, kSpramBits) is refused
+/// here, naming the field, before any model is built.
 
 void check_spram(const quant::LaidOutNetwork& net, const std::string& dir) {
   for (quant::Tensor t : {quant::Tensor::kW1, quant::Tensor::kW2})

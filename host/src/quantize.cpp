@@ -34,17 +34,7 @@ quant::Format format_key(detail::Section& s, const char* key, const quant::Forma
   }
 }
 
-}  // namespace
-
-quant::Precision load_precision(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the precision file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
+quant::Precision precision_from_yaml(const YAML::Node& root, const std::string& path) {
   detail::Section s(root, path, "", fs::path(path).parent_path().string());
   quant::Precision p;
   auto& a = p.auto_int;
@@ -81,6 +71,30 @@ quant::Precision load_precision(const std::string& path) {
   sg.finish();
   s.finish();
   return p;
+}
+
+}  // namespace
+
+quant::Precision load_precision(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot open the precision file");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": YAML syntax error: " + e.what());
+  }
+  return precision_from_yaml(root, path);
+}
+
+quant::Precision parse_precision(const std::string& yaml_text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ": YAML syntax error: " + e.what());
+  }
+  return precision_from_yaml(root, name);
 }
 
 namespace {

@@ -34,6 +34,10 @@ std::vector<BackendKind> parse_backends(const std::string& list,
 /// A weight RAM's code (quant::kWeightRams: "banks", "spram"); ConfigError naming `option`.
 int parse_weight_ram(const std::string& name, const std::string& option = "weight_ram");
 
+/// The iCE40 SPRAM a lane keeps its W1 and W2 banks in (--weight-ram spram, carmen_spram):
+/// 16K words of 16 bits.
+inline constexpr int kSpramWords = 16384, kSpramBits = 16;
+
 /// The cycle model's shape of a network on its lanes (carmen_hls/latency.h).
 carmen_hls::Shape cycle_shape(const quant::LaidOutNetwork& net);
 

@@ -13,6 +13,8 @@ namespace carmen::host {
 
 /// Reads a precision YAML (configs/precision/); throws ConfigError naming the file and key.
 quant::Precision load_precision(const std::string& path);
+/// The same from a precision file's text, `name` standing for the file in messages.
+quant::Precision parse_precision(const std::string& yaml_text, const std::string& name);
 
 struct QuantizeOptions {
   std::string weights;    ///< float weights (carmen train)
