@@ -29,6 +29,26 @@ add_custom_command(
   DEPENDS ${_embedded_deps} ${CARMEN_EMBEDDED_LIST} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
   COMMENT "Embedding the default scenario, the plot scripts and the model sources")
 
+# The data `carmen hwmodel` reads (the synthesised points, the device table, the default
+# precision): a second set, kDataFiles, outside kEmbeddedFilesHash, so that a regenerated
+# hardware report does not rebuild every cached model.
+set(CARMEN_DATA_FILES
+  docs/results/hardware.json configs/devices.yaml configs/precision/default.yaml)
+set(_data_deps "")
+foreach(_f IN LISTS CARMEN_DATA_FILES)
+  list(APPEND _data_deps ${PROJECT_SOURCE_DIR}/${_f})
+endforeach()
+set(CARMEN_DATA_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/data_files.cpp)
+set(CARMEN_DATA_LIST ${CMAKE_CURRENT_BINARY_DIR}/generated/data_files.list)
+list(JOIN CARMEN_DATA_FILES "\n" _data_lines)
+file(CONFIGURE OUTPUT ${CARMEN_DATA_LIST} CONTENT "${_data_lines}\n")
+add_custom_command(
+  OUTPUT ${CARMEN_DATA_CPP}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DLIST=${CARMEN_DATA_LIST}
+          -DOUTPUT=${CARMEN_DATA_CPP} -DSTEM=kData -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  DEPENDS ${_data_deps} ${CARMEN_DATA_LIST} ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Embedding the synthesised points, the device table and the default precision")
+
 add_library(carmen_host
   src/backend.cpp
   src/config.cpp
@@ -38,6 +58,7 @@ add_library(carmen_host
   src/evaluate.cpp
   src/evaluate_config.cpp
   src/fits.cpp
+  src/hwmodel.cpp
   src/model_cache.cpp
   src/montecarlo.cpp
   src/plots.cpp
@@ -46,7 +67,8 @@ add_library(carmen_host
   src/qstudy.cpp
   src/simulate.cpp
   src/train.cpp
-  ${CARMEN_EMBEDDED_CPP})
+  ${CARMEN_EMBEDDED_CPP}
+  ${CARMEN_DATA_CPP})
 add_library(carmen::host ALIAS carmen_host)
 target_include_directories(carmen_host
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -65,7 +87,8 @@ endif()
 target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
   CARMEN_SOURCE_REVISION="${CARMEN_SOURCE_REVISION}")
 # The generated file is mostly string literals: no warnings of the project's own code apply.
-set_source_files_properties(${CARMEN_EMBEDDED_CPP} PROPERTIES COMPILE_OPTIONS "-w")
+set_source_files_properties(${CARMEN_EMBEDDED_CPP} ${CARMEN_DATA_CPP}
+  PROPERTIES COMPILE_OPTIONS "-w")
 
 add_executable(carmen src/main.cpp)
 target_link_libraries(carmen PRIVATE carmen::host CLI11::CLI11 carmen::warnings)
@@ -74,6 +97,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
     tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
+    tests/test_hwmodel.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -6,11 +6,21 @@
 
 namespace carmen::host::detail {
 
-const char* embedded_file(const std::string& name) {
-  for (std::size_t k = 0; k < kEmbeddedFileCount; ++k)
-    if (name == kEmbeddedFiles[k].name) return kEmbeddedFiles[k].contents;
+namespace {
+
+const char* find(const EmbeddedFile* files, std::size_t count, const std::string& name) {
+  for (std::size_t k = 0; k < count; ++k)
+    if (name == files[k].name) return files[k].contents;
   throw std::logic_error("carmen was built without the file " + name);
 }
+
+}  // namespace
+
+const char* embedded_file(const std::string& name) {
+  return find(kEmbeddedFiles, kEmbeddedFileCount, name);
+}
+
+const char* data_file(const std::string& name) { return find(kDataFiles, kDataFileCount, name); }
 
 void write_embedded(const std::string& prefix, const std::filesystem::path& dir) {
   for (std::size_t k = 0; k < kEmbeddedFileCount; ++k) {

@@ -19,8 +19,16 @@ extern const std::size_t kEmbeddedFileCount;
 /// Identifies the set: the first 16 hex digits of the SHA-256 of every name and contents.
 extern const char kEmbeddedFilesHash[];
 
+/// A second set, not in kEmbeddedFilesHash (no model depends on it): the data `carmen hwmodel`
+/// reads (docs/results/hardware.json, configs/devices.yaml, configs/precision/default.yaml).
+extern const EmbeddedFile kDataFiles[];
+extern const std::size_t kDataFileCount;
+extern const char kDataFilesHash[];
+
 /// The contents of an embedded file; throws std::logic_error when none has that name.
 const char* embedded_file(const std::string& name);
+/// The same for the data set (kDataFiles).
+const char* data_file(const std::string& name);
 
 /// Writes every embedded file whose name starts with `prefix` into `dir`, under its name with
 /// the prefix taken off ("rtl/" -> dir/carmen_core.sv).

@@ -13,6 +13,7 @@
 #include "carmen/host/cosim.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/evaluate.h"
+#include "carmen/host/hwmodel.h"
 #include "carmen/host/plots.h"
 #include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
@@ -444,6 +445,66 @@ class Cosim : public Subcommand {
   bool quiet_ = false;
 };
 
+class Hwmodel : public Subcommand {
+ public:
+  explicit Hwmodel(CLI::App& top) {
+    app_ = top.add_subcommand(
+        "hwmodel",
+        "what the data path costs for a system of any size: MACs, cycles and latency (the "
+        "cycle model), weight memory in bits and RAM blocks, lanes for a loop rate, DSPs and "
+        "logic (scaled from docs/results/hardware.json), and the devices it fits "
+        "(configs/devices.yaml). Defaults: CANARY on the UP5K build");
+    auto* wfs = app_->add_option("--wfs", size_.nwfs, "wavefront sensors")->capture_default_str();
+    auto* subaps = app_->add_option("--subaps", size_.nsub,
+                                    "subapertures across each WFS (N for an N x N grid; the "
+                                    "valid ones: at least half lit, as the simulator counts)")
+                       ->capture_default_str();
+    auto* obsc = app_->add_option("--obscuration", size_.obscuration,
+                                  "central obscuration, a fraction of the diameter")
+                     ->capture_default_str();
+    slopes_opt_ = app_->add_option("--slopes", slopes_,
+                                   "slopes a frame (instead of 2 x WFS x valid subapertures)")
+                      ->excludes(wfs)
+                      ->excludes(subaps)
+                      ->excludes(obsc);
+    hidden_opt_ =
+        app_->add_option("--hidden", hidden_, "hidden units (default: as many as slopes)");
+    app_->add_option("--modes", size_.modes, "outputs (modes)")->capture_default_str();
+    app_->add_option("--lanes", size_.lanes, "MAC lanes, 1 to --hidden")->capture_default_str();
+    clock_opt_ =
+        app_->add_option("--clock-mhz", clock_mhz_,
+                         "data-path clock in MHz (default: the UP5K build's Fmax, hardware.json)");
+    app_->add_option("--loop-rate-hz", size_.loop_rate_hz, "AO loop rate in Hz (frames/s)")
+        ->capture_default_str();
+    app_->add_option("--precision", size_.precision,
+                     "formats YAML (default: configs/precision/default.yaml, compiled in)")
+        ->check(CLI::ExistingFile);
+    app_->add_option("--device", device_, "only this device of configs/devices.yaml");
+    app_->add_flag("--json", json_, "JSON instead of text");
+  }
+  int run() override {
+    if (*slopes_opt_) size_.slopes = slopes_;
+    if (*hidden_opt_) size_.hidden = hidden_;
+    if (*clock_opt_) size_.clock_mhz = clock_mhz_;
+    const HwEstimate e = estimate(size_, device_);
+    if (json_)
+      std::cout << to_json(e).dump(1) << "\n";
+    else
+      std::cout << to_text(e);
+    return 0;
+  }
+
+ private:
+  SystemSize size_;
+  int slopes_ = 0, hidden_ = 0;  // derived unless given
+  double clock_mhz_ = 0;
+  std::string device_;
+  bool json_ = false;
+  CLI::Option* slopes_opt_;
+  CLI::Option* hidden_opt_;
+  CLI::Option* clock_opt_;
+};
+
 /// Every subcommand's exceptions become an exit code and one line naming the problem.
 int run_guarded(Subcommand& s) {
   try {
@@ -487,6 +548,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Qstudy>(app));
   commands.push_back(std::make_unique<Vectors>(app));
   commands.push_back(std::make_unique<Cosim>(app));
+  commands.push_back(std::make_unique<Hwmodel>(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
