@@ -203,9 +203,14 @@ def markdown(results, revision):
 
 
 def revision():
+    """HEAD, marked when the tracked sources differ from it (the report itself aside)."""
     r = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short=12", "HEAD"],
                        capture_output=True, text=True)
-    return r.stdout.strip() if r.returncode == 0 else "unknown"
+    if r.returncode != 0:
+        return "unknown"
+    d = subprocess.run(["git", "-C", str(HERE), "diff", "--quiet", "HEAD", "--", ".",
+                        ":(exclude)docs/results/scaling.md"])
+    return r.stdout.strip() + (" with uncommitted changes" if d.returncode != 0 else "")
 
 
 def main():
