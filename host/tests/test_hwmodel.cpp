@@ -148,7 +148,10 @@ TEST(Hwmodel, EltSizesWithinTheCycleModel) {
 class HwmodelCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "carmen_hwmodel_cli";
+    dir_ = fs::temp_directory_path() /
+           ("carmen_hwmodel_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
