@@ -230,13 +230,14 @@ def markdown(results, revision):
 
 
 def revision():
-    """HEAD, marked when the tracked sources differ from it (the report itself aside)."""
-    r = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short=12", "HEAD"],
-                       capture_output=True, text=True)
+    """The last commit of the sources (the report itself aside, so that committing it changes
+    nothing), marked when the tracked sources differ from it."""
+    sources = ["--", ".", ":(exclude)docs/results/scaling.md"]
+    r = subprocess.run(["git", "-C", str(HERE), "log", "-1", "--format=%h", "--abbrev=12"] +
+                       sources, capture_output=True, text=True)
     if r.returncode != 0:
         return "unknown"
-    d = subprocess.run(["git", "-C", str(HERE), "diff", "--quiet", "HEAD", "--", ".",
-                        ":(exclude)docs/results/scaling.md"])
+    d = subprocess.run(["git", "-C", str(HERE), "diff", "--quiet", "HEAD"] + sources)
     return r.stdout.strip() + (" with uncommitted changes" if d.returncode != 0 else "")
 
 
