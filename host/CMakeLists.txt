@@ -2,10 +2,10 @@
 
 # Files compiled into carmen (host/embed_files.cmake), so that a moved or installed carmen still
 # has them: the configurations (the default scenario, `carmen run`'s default run and every file
-# it reads), the synthesis results the run's report cites, the plot scripts, and everything it
-# builds the hls and rtl backends' models from (the RTL and its SPRAM model, the core driver,
-# hls/'s headers and top, the model shims). Paths relative to the source tree, which is the
-# name each keeps.
+# it reads, hwmodel's device table), the synthesis results the run's report and hwmodel cite, the
+# plot scripts, and everything it builds the hls and rtl backends' models from (the RTL and its
+# SPRAM model, the core driver, hls/'s headers and top, the model shims). Paths relative to the
+# source tree, which is the name each keeps.
 file(GLOB_RECURSE _config_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/configs/*.yaml)
 file(GLOB _rtl_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
@@ -42,6 +42,7 @@ add_library(carmen_host
   src/evaluate.cpp
   src/evaluate_config.cpp
   src/fits.cpp
+  src/hwmodel.cpp
   src/model_cache.cpp
   src/montecarlo.cpp
   src/plots.cpp
@@ -82,6 +83,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
     tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
+    tests/test_hwmodel.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"
