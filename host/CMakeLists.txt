@@ -37,13 +37,16 @@ add_library(carmen_host
   src/embedded_files.cpp
   src/evaluate.cpp
   src/evaluate_config.cpp
+  src/exact_sum.cpp
   src/fits.cpp
+  src/merge.cpp
   src/model_cache.cpp
   src/montecarlo.cpp
   src/plots.cpp
   src/process.cpp
   src/quantize.cpp
   src/qstudy.cpp
+  src/shard.cpp
   src/simulate.cpp
   src/train.cpp
   ${CARMEN_EMBEDDED_CPP})
@@ -79,6 +82,22 @@ target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"
   CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
 add_dependencies(test_host carmen)
+
+# Shards and merge through the command line (and the Slurm and GNU parallel examples). The
+# whole evaluations and studies, one run against N shards merged for N = 1, 2, 3, 7, take up to
+# a minute each on a shared machine: labelled slow (ctest -L slow); the engine's slices, the
+# datasets and the refusals run by default.
+add_executable(test_shard tests/test_shard.cpp)
+target_link_libraries(test_shard PRIVATE carmen::host GTest::gtest_main carmen::warnings)
+set(_shard_slow "N/EvaluateShards.*:N/QstudyShards.*:SlurmArray.*:GnuParallel.*")
+gtest_discover_tests(test_shard TEST_FILTER "-${_shard_slow}" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_shard TEST_FILTER "${_shard_slow}" DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS slow)
+target_compile_definitions(test_shard PRIVATE
+  CARMEN_EXE="$<TARGET_FILE:carmen>"
+  CARMEN_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+  CARMEN_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+add_dependencies(test_shard carmen)
 
 # The backends on a network trained by the ctest fixture trained_net (host/tests/
 # trained_net.cmake); the hls and rtl models are built once into the build tree's model cache,

@@ -276,8 +276,9 @@ nlohmann::json to_json(const Scenario& s) {
   return j;
 }
 
-std::string config_hash(const Scenario& s) {
-  const std::string text = to_json(s).dump();
+std::string config_hash(const Scenario& s) { return fnv1a_hex(to_json(s).dump()); }
+
+std::string fnv1a_hex(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : text) {
     h ^= c;

@@ -12,6 +12,7 @@
 #include "carmen/host/fits.h"
 #include "carmen/host/montecarlo.h"
 #include "carmen/host/simulate.h"
+#include "carmen/quant/manifest.h"
 #include "carmen/recon/atomic_file.h"
 #include "carmen/recon/weights_file.h"
 #include "carmen/sim/psf.h"
@@ -167,13 +168,15 @@ std::function<void(long, long)> progress_line(const std::string& name, bool on) 
 /// One case: its calibrated reconstructors, then every entry on the same test frames.
 /// `system`: the optical system every case must share (slopes, modes of the first case).
 CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEntries& shared,
-                    const std::pair<int, int>& system, int threads, bool progress,
-                    const Log& log) {
+                    const std::pair<int, int>& system, const FrameRange& range, int threads,
+                    bool progress, const Log& log) {
   const EvaluationConfig::Case& c = cfg.cases[ic];
   CaseResult r;
   r.name = c.name;
   McOptions o;
   o.frames = cfg.frames;
+  o.first = range.first;
+  o.count = range.count;
   o.seed = cfg.seed;
   o.threads = threads;
   o.keep_frame_errors = shared.hardware;
@@ -206,7 +209,7 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
     }
   });
   r.extra["scenario"] = c.scenario.source;
-  log(c.name + ": " + std::to_string(cfg.frames) + " test frames done");
+  log(c.name + ": " + std::to_string(range.count) + " test frames done");
   return r;
 }
 
@@ -285,12 +288,12 @@ nlohmann::json paired(const CaseResult& r, const EvaluationConfig& cfg) {
 }
 
 nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseResult>& done,
-                            const fs::path& dir) {
+                            const std::string& revision, const fs::path& dir) {
   nlohmann::json results;
   results["name"] = cfg.name;
   results["config"] = cfg.source;
   results["seed"] = cfg.seed;
-  results["source_revision"] = CARMEN_SOURCE_REVISION;
+  results["source_revision"] = revision;
   results["units"] = {{"wfe", "nm rms over the pupil, piston removed, incl. fitting error"},
                       {"psf", "long exposure at the scenario's psf.wavelength_nm"}};
   results["cases"] = nlohmann::json::array();
@@ -386,10 +389,151 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
   return cfg;
 }
 
+/// Everything a shard's numbers depend on, hashed: the evaluation file, the resolved
+/// scenarios, the frames and seed, the training scenario and the bytes of the weights and
+/// networks read.
+std::string evaluation_hash(const EvaluationConfig& cfg) {
+  nlohmann::json id;
+  id["file"] = file_hash(cfg.source);
+  id["frames"] = cfg.frames;
+  id["seed"] = cfg.seed;
+  id["cases"] = nlohmann::json::array();
+  for (const auto& c : cfg.cases)
+    id["cases"].push_back({c.name, to_json(c.scenario),
+                           c.calibrate_on ? to_json(*c.calibrate_on) : nlohmann::json()});
+  if (cfg.carmen_linear) id["carmen_linear"] = to_json(load_scenario(cfg.carmen_linear->training));
+  if (!cfg.carmen_weights.empty()) id["carmen"] = file_hash(cfg.carmen_weights);
+  for (const HardwareEntry& h : cfg.hardware)
+    id["hardware"].push_back(
+        {h.name(), file_hash((fs::path(h.net) / quant::kManifestFile).string())});
+  return fnv1a_hex(id.dump());
+}
+
+/// What the reports need of the configuration, recorded by every shard for the merge.
+nlohmann::json report_record(const EvaluationConfig& cfg) {
+  nlohmann::json r = {{"name", cfg.name},
+                      {"config", cfg.source},
+                      {"seed", cfg.seed},
+                      {"frames", cfg.frames},
+                      {"carmen", !cfg.carmen_weights.empty()},
+                      {"hardware", nlohmann::json::array()},
+                      {"combined", nlohmann::json::array()}};
+  for (const HardwareEntry& h : cfg.hardware) r["hardware"].push_back(to_string(h.kind));
+  for (const auto& c : cfg.combined)
+    r["combined"].push_back({{"name", c.name}, {"cases", c.cases}});
+  return r;
+}
+
+EvaluationConfig report_config(const nlohmann::json& r) {
+  EvaluationConfig cfg;
+  cfg.name = r.at("name").get<std::string>();
+  cfg.source = r.at("config").get<std::string>();
+  cfg.seed = r.at("seed").get<std::uint64_t>();
+  cfg.frames = r.at("frames").get<long>();
+  if (r.at("carmen").get<bool>()) cfg.carmen_weights = "(the shards' carmen)";
+  for (const auto& k : r.at("hardware")) {
+    HardwareEntry h;
+    h.kind = parse_backends(k.get<std::string>(), "report.hardware").front();
+    cfg.hardware.push_back(h);
+  }
+  for (const auto& c : r.at("combined"))
+    cfg.combined.push_back(
+        {c.at("name").get<std::string>(), c.at("cases").get<std::vector<std::string>>()});
+  return cfg;
+}
+
+std::string sums_key(std::size_t ic, const std::string& entry) {
+  return "case" + std::to_string(ic) + "." + entry;
+}
+
+/// A shard's cases: per entry the exact sums (and frame errors) in shard.bin, the rest in
+/// shard.json.
+nlohmann::json write_shard(const EvaluationConfig& cfg, const std::vector<CaseResult>& done,
+                           const ShardInfo& info, const std::string& out_dir) {
+  nlohmann::json rec = {{"report", report_record(cfg)}, {"cases", nlohmann::json::array()}};
+  ShardArrays arrays;
+  for (std::size_t ic = 0; ic < done.size(); ++ic) {
+    const CaseResult& r = done[ic];
+    nlohmann::json c = {{"name", r.name},
+                        {"extra", r.extra},
+                        {"order", r.mc.order},
+                        {"pixel_scale_arcsec", r.mc.pixel_scale_arcsec},
+                        {"wavelength_nm", r.mc.wavelength_nm},
+                        {"differing", r.differing},
+                        {"entries", nlohmann::json::array()}};
+    for (std::size_t e = 0; e < r.mc.sums.size(); ++e) {
+      const McSums& s = r.mc.sums[e];
+      c["entries"].push_back({{"frames", s.frames},
+                              {"psf_frames", s.psf_frames},
+                              {"psf_size", s.exact.psf_size},
+                              {"modes", s.exact.mode.size()},
+                              {"frame_errors", s.frame_e2.size()}});
+      ExactSums scalars = {s.exact.var, s.exact.var2};
+      scalars.insert(scalars.end(), s.exact.mode.begin(), s.exact.mode.end());
+      const std::string key = sums_key(ic, r.mc.order[e]);
+      arrays.add(key + ".sums", to_limbs(scalars));
+      arrays.add(key + ".psf", to_limbs(s.exact.psf));
+      arrays.add(key + ".frame_e2", s.frame_e2);
+    }
+    rec["cases"].push_back(c);
+  }
+  return write_shard_dir(out_dir, rec, info, arrays);
+}
+
+/// Case ic of a shard as its run left it.
+CaseResult read_case(const ShardDir& d, std::size_t ic) {
+  try {
+    const nlohmann::json& c = d.record.at("cases").at(ic);
+    CaseResult r;
+    r.name = c.at("name").get<std::string>();
+    r.extra = c.at("extra");
+    r.mc.order = c.at("order").get<std::vector<std::string>>();
+    r.mc.pixel_scale_arcsec = c.at("pixel_scale_arcsec").get<double>();
+    r.mc.wavelength_nm = c.at("wavelength_nm").get<double>();
+    r.differing = c.at("differing").get<std::map<std::string, long>>();
+    for (std::size_t e = 0; e < r.mc.order.size(); ++e) {
+      const nlohmann::json& en = c.at("entries").at(e);
+      McSums s;
+      s.frames = en.at("frames").get<long>();
+      s.psf_frames = en.at("psf_frames").get<long>();
+      s.exact.psf_size = en.at("psf_size").get<int>();
+      const auto nm = en.at("modes").get<std::size_t>();
+      const auto npsf = static_cast<std::size_t>(s.exact.psf_size) * s.exact.psf_size;
+      const std::string key = sums_key(ic, r.mc.order[e]);
+      const ExactSums scalars = from_limbs(d.u64(key + ".sums", (2 + nm) * ExactSum::kLimbs));
+      s.exact.var = scalars[0];
+      s.exact.var2 = scalars[1];
+      s.exact.mode.assign(scalars.begin() + 2, scalars.end());
+      s.exact.psf = from_limbs(d.u64(key + ".psf", npsf * ExactSum::kLimbs));
+      s.frame_e2 = d.f64(key + ".frame_e2", en.at("frame_errors").get<std::size_t>());
+      s.round();
+      r.mc.sums.push_back(std::move(s));
+    }
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(d.dir + "/shard.json: cases[" + std::to_string(ic) + "]: " + e.what());
+  }
+}
+
+/// The pooled cases, then every output: the same for one run and for merged shards.
+nlohmann::json write_results(const EvaluationConfig& cfg, std::vector<CaseResult> done,
+                             const std::string& revision, const std::string& out_dir) {
+  for (const auto& comb : cfg.combined) done.push_back(pooled(cfg, comb, done));
+  const fs::path dir(out_dir);
+  fs::create_directories(dir);
+  const nlohmann::json results = results_json(cfg, done, revision, dir);
+  recon::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
+  recon::write_file_atomically(dir / "results.csv", results_csv(results));
+  recon::write_file_atomically(dir / "results.md", results_markdown(results, cfg));
+  return results;
+}
+
 }  // namespace
 
 nlohmann::json run_evaluate(const EvaluateOptions& opt) {
   const EvaluationConfig cfg = configure(opt);
+  FrameRange range{0, cfg.frames};
+  if (opt.shard) range = shard_range(*opt.shard, cfg.frames, "test frames per case");
   const int threads = detail::resolve_threads(opt.threads);
   const Log log = [&](const std::string& msg) {
     if (opt.progress) std::fprintf(stderr, "evaluate: %s\n", msg.c_str());
@@ -398,18 +542,39 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
   const SharedEntries shared = shared_entries(cfg, opt, probe, threads, log);
   std::vector<CaseResult> done;
   for (std::size_t ic = 0; ic < cfg.cases.size(); ++ic)
-    done.push_back(run_case(cfg, ic, shared, {probe.nslopes(), probe.nmodes()}, threads,
+    done.push_back(run_case(cfg, ic, shared, {probe.nslopes(), probe.nmodes()}, range, threads,
                             opt.progress, log));
-  for (const auto& comb : cfg.combined) done.push_back(pooled(cfg, comb, done));
-
   // Everything is computed before anything is written: bad input leaves no output behind.
-  const fs::path dir(opt.out_dir);
-  fs::create_directories(dir);
-  const nlohmann::json results = results_json(cfg, done, dir);
-  recon::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
-  recon::write_file_atomically(dir / "results.csv", results_csv(results));
-  recon::write_file_atomically(dir / "results.md", results_markdown(results, cfg));
-  return results;
+  if (opt.shard) {
+    const ShardInfo info{"evaluate", *opt.shard, evaluation_hash(cfg), cfg.seed, source_revision(),
+                         cfg.frames, range,      opt.command};
+    return write_shard(cfg, done, info, opt.out_dir);
+  }
+  return write_results(cfg, std::move(done), source_revision(), opt.out_dir);
+}
+
+nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir) {
+  const nlohmann::json& first = shards.front().record;
+  EvaluationConfig cfg;
+  try {
+    cfg = report_config(first.at("report"));
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(shards.front().dir + "/shard.json: report: " + e.what());
+  }
+  std::vector<CaseResult> done;
+  for (std::size_t ic = 0; ic < first.at("cases").size(); ++ic) {
+    CaseResult r = read_case(shards.front(), ic);
+    for (std::size_t k = 1; k < shards.size(); ++k) {
+      const CaseResult part = read_case(shards[k], ic);
+      if (part.extra != r.extra || part.mc.order != r.mc.order)
+        throw std::runtime_error(shards[k].dir + ": case " + r.name +
+                                 ": its calibration differs from shard 1's (not deterministic)");
+      for (std::size_t e = 0; e < r.mc.sums.size(); ++e) r.mc.sums[e].merge(part.mc.sums[e]);
+      for (const auto& [name, n] : part.differing) r.differing[name] += n;
+    }
+    done.push_back(std::move(r));
+  }
+  return write_results(cfg, std::move(done), shards.front().info.source_revision, out_dir);
 }
 
 }  // namespace carmen::host

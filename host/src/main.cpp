@@ -13,6 +13,7 @@
 #include "carmen/host/cosim.h"
 #include "carmen/host/dataset.h"
 #include "carmen/host/evaluate.h"
+#include "carmen/host/merge.h"
 #include "carmen/host/plots.h"
 #include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
@@ -31,6 +32,15 @@ constexpr int kExitBadInput = 2;
 
 /// The command line as typed, for the provenance of generated files.
 std::string g_command;
+
+/// One line for a shard written: which frames, where.
+void print_shard(const char* command, const nlohmann::json& shard, const std::string& out) {
+  const long first = shard["frames"]["first"].get<long>();
+  std::printf("carmen %s: shard %ld/%ld, frames %ld to %ld of %ld per case, in %s\n", command,
+              shard["index"].get<long>(), shard["count"].get<long>(), first,
+              first + shard["frames"]["count"].get<long>() - 1,
+              shard["frames"]["total"].get<long>(), out.c_str());
+}
 
 class Subcommand {
  public:
@@ -60,11 +70,16 @@ class Simulate : public Subcommand {
         ->check(CLI::NonNegativeNumber);
     app_->add_option("--fits", opt_.fits_dir,
                      "also write FITS of frame 0: layer screens, target OPD, PSF (directory)");
+    app_->add_option(
+        "--shard", shard_,
+        "only shard I of N (1-based): its contiguous slice of the frames, for `carmen merge`");
     app_->add_flag("--quiet", quiet_, "no progress and no summary");
   }
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
     if (*seed_opt_) opt_.seed = seed_;
+    if (!shard_.empty()) opt_.shard = parse_shard(shard_);
+    opt_.command = g_command;
     const Scenario sc = config_.empty() ? default_scenario() : load_scenario(config_);
     opt_.progress = !quiet_ && isatty(STDERR_FILENO);
     const SimulateSummary s = run_simulate(sc, opt_);
@@ -76,6 +91,9 @@ class Simulate : public Subcommand {
   void print(const Scenario& sc, const SimulateSummary& s) const {
     std::printf("carmen simulate: %s (%s)\n", sc.name.c_str(),
                 config_.empty() ? "embedded default configuration" : config_.c_str());
+    if (opt_.shard)
+      std::printf("  shard            %ld/%ld: frames %ld to %ld of %ld\n", opt_.shard->index,
+                  opt_.shard->count, s.range.first, s.range.end() - 1, s.total_frames);
     std::printf("  frames           %ld in %zu case(s), seed %llu%s\n", s.frames, s.cases,
                 static_cast<unsigned long long>(opt_.seed.value_or(sc.seed)),
                 opt_.noise || sc.sim.wfs.noise ? ", photon + read noise" : ", noiseless");
@@ -94,6 +112,7 @@ class Simulate : public Subcommand {
   }
   std::string config_;
   SimulateOptions opt_;
+  std::string shard_;
   long frames_ = 0;
   std::uint64_t seed_ = 0;
   bool quiet_ = false;
@@ -206,14 +225,23 @@ class Evaluate : public Subcommand {
                      "where carmen keeps the hls and rtl models it builds");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
+    app_->add_option("--shard", shard_,
+                     "only shard I of N (1-based) of every case's test frames: --out gets "
+                     "shard.json and shard.bin, `carmen merge` the results");
     app_->add_flag("--quiet", quiet_, "no progress and no table");
   }
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
     if (*seed_opt_) opt_.seed = seed_;
     if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_, "--hardware");
+    if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
-    run_evaluate(opt_);
+    opt_.command = g_command;
+    const nlohmann::json r = run_evaluate(opt_);
+    if (opt_.shard) {
+      if (!quiet_) print_shard("evaluate", r["shard"], opt_.out_dir);
+      return 0;
+    }
     make_plots("scripts/plot_results.py", opt_.out_dir, quiet_);
     if (!quiet_) {
       std::ifstream md(opt_.out_dir + "/results.md");
@@ -224,7 +252,7 @@ class Evaluate : public Subcommand {
 
  private:
   EvaluateOptions opt_;
-  std::string hardware_;
+  std::string hardware_, shard_;
   long frames_ = 0;
   std::uint64_t seed_ = 0;
   bool quiet_ = false;
@@ -290,13 +318,21 @@ class Qstudy : public Subcommand {
         app_->add_option("--frames", frames_, "test frames per case (overrides the config)");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
+    app_->add_option("--shard", shard_,
+                     "only simulate shard I of N (1-based) of every case's test and calibration "
+                     "frames into --out (shard.json, shard.bin); `carmen merge` runs the study");
     app_->add_flag("--quiet", quiet_, "no progress");
   }
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
+    if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
     opt_.command = g_command;
     const nlohmann::json j = run_qstudy(opt_);
+    if (opt_.shard) {
+      if (!quiet_) print_shard("qstudy", j["shard"], opt_.out_dir);
+      return 0;
+    }
     make_plots("scripts/plot_quantisation.py", opt_.out_dir, quiet_);
     if (!quiet_)
       for (const auto& [name, c] : j["choices"].items())
@@ -309,9 +345,45 @@ class Qstudy : public Subcommand {
 
  private:
   QstudyOptions opt_;
+  std::string shard_;
   long frames_ = 0;
   bool quiet_ = false;
   CLI::Option* frames_opt_;
+};
+
+class Merge : public Subcommand {
+ public:
+  explicit Merge(CLI::App& top) {
+    app_ = top.add_subcommand(
+        "merge",
+        "put the N shards of one `--shard I/N` run together: what the run without --shard "
+        "writes (datasets byte for byte; evaluate and qstudy outputs with the same numbers)");
+    app_->add_option("shards", opt_.shards,
+                     "the shards, in any order: dataset files (carmen simulate) or output "
+                     "directories (carmen evaluate, carmen qstudy)")
+        ->required();
+    app_->add_option("--out", opt_.out,
+                     "the merged dataset file, or the output directory (evaluate, qstudy)")
+        ->required();
+    app_->add_option("--threads", opt_.threads, "qstudy: worker threads (0: all cores)")
+        ->check(CLI::NonNegativeNumber);
+    app_->add_flag("--quiet", quiet_, "no progress and no summary");
+  }
+  int run() override {
+    opt_.command = g_command;
+    opt_.progress = !quiet_;
+    const MergeSummary s = run_merge(opt_);
+    if (s.kind == "evaluate") make_plots("scripts/plot_results.py", opt_.out, quiet_);
+    if (s.kind == "qstudy") make_plots("scripts/plot_quantisation.py", opt_.out, quiet_);
+    if (!quiet_)
+      std::printf("carmen merge: %ld %s shards (%ld frames%s) into %s\n", s.shards, s.kind.c_str(),
+                  s.frames, s.kind == "simulate" ? "" : " per case", opt_.out.c_str());
+    return 0;
+  }
+
+ private:
+  MergeOptions opt_;
+  bool quiet_ = false;
 };
 
 class Vectors : public Subcommand {
@@ -485,6 +557,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Evaluate>(app));
   commands.push_back(std::make_unique<Quantize>(app));
   commands.push_back(std::make_unique<Qstudy>(app));
+  commands.push_back(std::make_unique<Merge>(app));
   commands.push_back(std::make_unique<Vectors>(app));
   commands.push_back(std::make_unique<Cosim>(app));
   try {

@@ -12,8 +12,6 @@ namespace carmen::host {
 
 namespace {
 
-constexpr long kBlockFrames = 256;
-
 /// One block of simulated frames: what every entry is run on and scored against.
 struct Block {
   long first = 0, count = 0;
@@ -34,6 +32,8 @@ struct MonteCarlo::Impl {
         threads(detail::resolve_threads(o.threads)) {}
 
   long psf_frames() const { return opt.psf_frames < 0 ? opt.frames : std::min(opt.psf_frames, opt.frames); }
+  long first() const { return opt.first; }
+  long end() const { return opt.count < 0 ? opt.frames : opt.first + opt.count; }
 
   /// Frames [first, first + count); the PSF frames among them keep their OPD when with_opd.
   Block simulate(long first, long count, bool with_opd) const {
@@ -66,21 +66,37 @@ struct MonteCarlo::Impl {
     for (long k = lo; k < hi; ++k) {
       const Eigen::VectorXd d = b.truth.col(k) - est.col(k);
       const double e2 = b.fit_nm2(k) + d.dot(gram * d);
-      s.var_sum += e2;
-      s.var_sum2 += e2 * e2;
-      s.mode_sum += d.cwiseAbs2();
+      s.exact.var.add(e2);
+      s.exact.var2.add(e2 * e2);
+      for (Eigen::Index i = 0; i < d.size(); ++i)
+        s.exact.mode[static_cast<std::size_t>(i)].add(d(i) * d(i));
       ++s.frames;
-      if (frame_e2 != nullptr) (*frame_e2)[static_cast<std::size_t>(b.first + k)] = e2;
+      if (frame_e2 != nullptr) (*frame_e2)[static_cast<std::size_t>(b.first + k - first())] = e2;
       if (k < static_cast<long>(b.opd.size())) {
-        imager.accumulate(b.opd[static_cast<std::size_t>(k)] - simulator.zernike().synthesize(est.col(k)),
-                          s.psf_sum);
+        const sim::Map2D psf = imager.psf(b.opd[static_cast<std::size_t>(k)] -
+                                          simulator.zernike().synthesize(est.col(k)));
+        if (s.exact.psf.empty()) {
+          s.exact.psf_size = static_cast<int>(psf.rows());
+          s.exact.psf.resize(static_cast<std::size_t>(psf.size()));
+        }
+        for (Eigen::Index i = 0; i < psf.size(); ++i)
+          s.exact.psf[static_cast<std::size_t>(i)].add(psf.data()[i]);
         ++s.psf_frames;
       }
     }
   }
 
-  Eigen::MatrixXd estimate(const McEntry& e, const Block& b) const {
-    if (e.recon) return e.recon->reconstruct(b.slopes).cast<double>();
+  /// An entry's estimates of the block's frames. A reconstructor sees the whole aligned block
+  /// [b0, b1) that holds them, the frames outside this run's slice as zero slopes: a matrix
+  /// product rounds a column otherwise in another shape or position, never with other values.
+  Eigen::MatrixXd estimate(const McEntry& e, const Block& b, long b0, long b1) const {
+    if (e.recon && b.first == b0 && b.count == b1 - b0)
+      return e.recon->reconstruct(b.slopes).cast<double>();
+    if (e.recon) {
+      Eigen::MatrixXf padded = Eigen::MatrixXf::Zero(b.slopes.rows(), b1 - b0);
+      padded.middleCols(b.first - b0, b.count) = b.slopes;
+      return e.recon->reconstruct(padded).middleCols(b.first - b0, b.count).cast<double>();
+    }
     if (e.name == "uncorrected") return Eigen::MatrixXd::Zero(b.truth.rows(), b.count);
     if (e.name == "ideal") return b.truth;
     throw std::invalid_argument("montecarlo: entry '" + e.name + "' has no reconstructor");
@@ -93,16 +109,34 @@ struct MonteCarlo::Impl {
   int threads;
 };
 
+/// a += b element by element; an empty `a` takes b's size.
+void add_exact(ExactSums& a, const ExactSums& b) {
+  if (b.empty()) return;
+  if (a.empty()) a.resize(b.size());
+  if (a.size() != b.size()) throw std::logic_error("McSums::merge: sums of different sizes");
+  for (std::size_t i = 0; i < a.size(); ++i) a[i].add(b[i]);
+}
+
 void McSums::merge(const McSums& o) {
   frames += o.frames;
-  var_sum += o.var_sum;
-  var_sum2 += o.var_sum2;
-  if (mode_sum.size() == 0) mode_sum = Eigen::VectorXd::Zero(o.mode_sum.size());
-  mode_sum += o.mode_sum;
-  if (psf_sum.size() == 0) psf_sum = sim::Map2D::Zero(o.psf_sum.rows(), o.psf_sum.cols());
-  if (o.psf_sum.size() > 0) psf_sum += o.psf_sum;
+  exact.var.add(o.exact.var);
+  exact.var2.add(o.exact.var2);
+  add_exact(exact.mode, o.exact.mode);
+  add_exact(exact.psf, o.exact.psf);
+  if (exact.psf_size == 0) exact.psf_size = o.exact.psf_size;
   psf_frames += o.psf_frames;
   frame_e2.insert(frame_e2.end(), o.frame_e2.begin(), o.frame_e2.end());
+  round();
+}
+
+void McSums::round() {
+  var_sum = exact.var.value();
+  var_sum2 = exact.var2.value();
+  mode_sum.resize(static_cast<Eigen::Index>(exact.mode.size()));
+  for (std::size_t i = 0; i < exact.mode.size(); ++i)
+    mode_sum(static_cast<Eigen::Index>(i)) = exact.mode[i].value();
+  psf_sum.resize(exact.psf_size, exact.psf_size);
+  for (std::size_t i = 0; i < exact.psf.size(); ++i) psf_sum.data()[i] = exact.psf[i].value();
 }
 
 Wfe wfe(const McSums& s) {
@@ -118,11 +152,14 @@ Wfe wfe(const McSums& s) {
 Wfe paired_difference(const McSums& a, const McSums& b) {
   if (a.frame_e2.size() != b.frame_e2.size() || a.frame_e2.empty())
     throw std::logic_error("paired_difference: both need the same frames' errors kept");
-  return paired_difference(
-      Eigen::Map<const Eigen::VectorXd>(a.frame_e2.data(),
-                                        static_cast<Eigen::Index>(a.frame_e2.size())),
-      Eigen::Map<const Eigen::VectorXd>(b.frame_e2.data(),
-                                        static_cast<Eigen::Index>(b.frame_e2.size())));
+  // Copied into Eigen's aligned storage: a vectorised sum starts with scalar steps up to the
+  // first aligned element, so over a std::vector's (16-byte aligned) data its rounding would
+  // depend on where the allocator put it, and differ between a run and a merge of shards.
+  const Eigen::VectorXd ea = Eigen::Map<const Eigen::VectorXd>(
+      a.frame_e2.data(), static_cast<Eigen::Index>(a.frame_e2.size()));
+  const Eigen::VectorXd eb = Eigen::Map<const Eigen::VectorXd>(
+      b.frame_e2.data(), static_cast<Eigen::Index>(b.frame_e2.size()));
+  return paired_difference(ea, eb);
 }
 
 Wfe paired_difference(const Eigen::Ref<const Eigen::VectorXd>& ea,
@@ -146,6 +183,11 @@ MonteCarlo::MonteCarlo(const Scenario& sc, const McOptions& opt) {
     throw ConfigError(sc.source + ": holds " + std::to_string(sc.cases.size()) +
                       " atmosphere cases; a Monte-Carlo case needs exactly one");
   if (opt.frames < 2) throw ConfigError("a Monte-Carlo case needs at least 2 frames");
+  if (opt.first < 0 || opt.first >= opt.frames || opt.count == 0 || opt.count < -1 ||
+      (opt.count > 0 && opt.first + opt.count > opt.frames))
+    throw std::invalid_argument("montecarlo: frames [" + std::to_string(opt.first) + ", +" +
+                                std::to_string(opt.count) + ") are not inside the run's " +
+                                std::to_string(opt.frames));
   impl_ = std::make_unique<Impl>(sc, opt);
 }
 
@@ -160,29 +202,33 @@ McCase MonteCarlo::run(
     const std::function<void(long, const std::vector<Eigen::MatrixXf>&)>& on_block) const {
   const Impl& m = *impl_;
   const std::size_t ne = entries.size();
-  const int nm = m.simulator.nmodes();
+  const long count = m.end() - m.first();
   // Per thread and entry, so that no sum is shared between threads.
   std::vector<std::vector<McSums>> part(static_cast<std::size_t>(m.threads),
                                         std::vector<McSums>(ne));
   for (auto& per_thread : part)
-    for (McSums& s : per_thread) s.mode_sum = Eigen::VectorXd::Zero(nm);
+    for (McSums& s : per_thread)
+      s.exact.mode.resize(static_cast<std::size_t>(m.simulator.nmodes()));
   std::vector<std::vector<double>> frame_e2(
-      ne, std::vector<double>(m.opt.keep_frame_errors ? static_cast<std::size_t>(m.opt.frames) : 0));
-  for (long first = 0; first < m.opt.frames; first += kBlockFrames) {
-    const Block b = m.simulate(first, std::min(kBlockFrames, m.opt.frames - first), true);
+      ne, std::vector<double>(m.opt.keep_frame_errors ? static_cast<std::size_t>(count) : 0));
+  // The blocks of the whole run that hold this slice's frames.
+  for (long b0 = m.first() / kBlockFrames * kBlockFrames; b0 < m.end(); b0 += kBlockFrames) {
+    const long b1 = std::min(b0 + kBlockFrames, m.opt.frames);
+    const long lo = std::max(b0, m.first()), hi = std::min(b1, m.end());
+    const Block b = m.simulate(lo, hi - lo, true);
     std::vector<Eigen::MatrixXd> est(ne);
-    for (std::size_t e = 0; e < ne; ++e) est[e] = m.estimate(entries[e], b);
+    for (std::size_t e = 0; e < ne; ++e) est[e] = m.estimate(entries[e], b, b0, b1);
     if (on_block) {
       std::vector<Eigen::MatrixXf> f(ne);
       for (std::size_t e = 0; e < ne; ++e) f[e] = est[e].cast<float>();
-      on_block(first, f);
+      on_block(lo, f);
     }
     detail::parallel_for(m.threads, m.threads, [&](int t, long) {
       for (std::size_t e = 0; e < ne; ++e)
         m.score(b, est[e], t, part[static_cast<std::size_t>(t)][e],
                 m.opt.keep_frame_errors ? &frame_e2[e] : nullptr);
     });
-    if (m.opt.progress) m.opt.progress(first + b.count, m.opt.frames);
+    if (m.opt.progress) m.opt.progress(hi - m.first(), count);
   }
   McCase c;
   c.pixel_scale_arcsec = m.imager.pixel_scale_arcsec();
@@ -190,6 +236,7 @@ McCase MonteCarlo::run(
   for (std::size_t e = 0; e < ne; ++e) {
     McSums total = part[0][e];
     for (std::size_t t = 1; t < part.size(); ++t) total.merge(part[t][e]);
+    total.round();
     total.frame_e2 = std::move(frame_e2[e]);
     c.order.push_back(entries[e].name);
     c.sums.push_back(std::move(total));
@@ -198,7 +245,7 @@ McCase MonteCarlo::run(
 }
 
 McFrames MonteCarlo::frames() const {
-  const Block b = impl_->simulate(0, impl_->opt.frames, false);
+  const Block b = impl_->simulate(impl_->first(), impl_->end() - impl_->first(), false);
   return {b.slopes, b.truth, b.fit_nm2};
 }
 

@@ -163,7 +163,15 @@ class Study {
         threads_(detail::resolve_threads(threads)),
         progress_(progress) {}
 
-  void simulate(long frames);
+  /// A case's frames of one slice: the test frames and the calibration frames' slopes.
+  struct Slice {
+    McFrames test;
+    Eigen::MatrixXf calibration;
+  };
+  /// Every case's test frames `test` of `frames` and calibration frames `cal`.
+  std::vector<Slice> simulate(long frames, const FrameRange& test, const FrameRange& cal) const;
+  /// The study's cases from all their frames (one run's, or the shards' put together).
+  void prepare(long frames, std::vector<Slice> all);
   Point evaluate(const std::string& sweep, const std::string& label, double value,
                  quant::Precision p);
   std::vector<std::vector<double>> psf_strehl(const std::vector<quant::Precision>& ps) const;
@@ -186,13 +194,35 @@ class Study {
   Eigen::MatrixXf calibration_;
 };
 
-void Study::simulate(long frames) {
-  std::vector<Eigen::MatrixXf> cal;
+std::vector<Study::Slice> Study::simulate(long frames, const FrameRange& test,
+                                          const FrameRange& cal) const {
+  std::vector<Slice> out;
+  for (std::size_t ic = 0; ic < cfg_.cases.size(); ++ic) {
+    const Scenario& sc = cfg_.cases[ic];
+    log("simulating " + std::to_string(test.count) + " test and " + std::to_string(cal.count) +
+        " calibration frames of " + sc.name);
+    McOptions o;
+    o.frames = frames;
+    o.first = test.first;
+    o.count = test.count;
+    o.seed = cfg_.seed;
+    o.threads = threads_;
+    const MonteCarlo mc(sc, o);
+    if (mc.nslopes() != net_.n_in())
+      throw ConfigError(sc.source + ": " + std::to_string(mc.nslopes()) +
+                        " slopes per frame, the network takes " + std::to_string(net_.n_in()));
+    out.push_back(
+        {mc.frames(), simulate_samples(sc, cfg_.calibration_frames,
+                                       cfg_.seed + kCalibrationSeedOffset + ic, threads_, cal)
+                          .slopes});
+  }
+  return out;
+}
+
+void Study::prepare(long frames, std::vector<Slice> all) {
   long ncal = 0;
   for (std::size_t ic = 0; ic < cfg_.cases.size(); ++ic) {
     const Scenario& sc = cfg_.cases[ic];
-    log("simulating " + std::to_string(frames) + " test and " +
-        std::to_string(cfg_.calibration_frames) + " calibration frames of " + sc.name);
     CaseData c;
     c.name = sc.name;
     c.scenario = sc;
@@ -201,25 +231,19 @@ void Study::simulate(long frames) {
     o.seed = cfg_.seed;
     o.threads = threads_;
     c.mc = std::make_unique<MonteCarlo>(sc, o);
-    if (c.mc->nslopes() != net_.n_in())
-      throw ConfigError(sc.source + ": " + std::to_string(c.mc->nslopes()) +
-                        " slopes per frame, the network takes " + std::to_string(net_.n_in()));
-    c.frames = c.mc->frames();
+    c.frames = std::move(all[ic].test);
     c.zf = float_->reconstruct(c.frames.slopes).cast<double>();
     c.e2f = c.mc->residual_variance(c.frames, c.zf);
     c.wfe_float_nm = std::sqrt(c.e2f.mean());
     c.strehl_float = marechal(c.e2f, sc.psf.wavelength_nm);
     cases_.push_back(std::move(c));
-    cal.push_back(simulate_samples(sc, cfg_.calibration_frames,
-                                   cfg_.seed + kCalibrationSeedOffset + ic, threads_)
-                      .slopes);
-    ncal += cal.back().cols();
+    ncal += all[ic].calibration.cols();
   }
   calibration_.resize(net_.n_in(), ncal);
   long col = 0;
-  for (const auto& m : cal) {
-    calibration_.middleCols(col, m.cols()) = m;
-    col += m.cols();
+  for (const Slice& sl : all) {
+    calibration_.middleCols(col, sl.calibration.cols()) = sl.calibration;
+    col += sl.calibration.cols();
   }
 }
 
@@ -727,14 +751,11 @@ void write_outputs(const QstudyOptions& opt, const std::vector<Choice>& choices,
 
 }  // namespace
 
-nlohmann::json run_qstudy(const QstudyOptions& opt) {
-  const QstudyConfig cfg = load_qstudy(opt.config);
-  const recon::Mlp net = recon::load_mlp(opt.weights);
-  const long frames = opt.frames.value_or(cfg.frames);
-  if (frames < 100) throw ConfigError("--frames must be >= 100");
-  if (cfg.psf_frames > frames) throw ConfigError(cfg.source + ": psf_frames: must be <= frames");
-  Study st(cfg, net, opt.threads, opt.progress);
-  st.simulate(frames);
+namespace {
+
+/// The search, the PSFs of its choices and every output, on the study's prepared frames.
+nlohmann::json search_and_write(const QstudyOptions& opt, const QstudyConfig& cfg, Study& st,
+                                long frames) {
   Search search{st, cfg, {}};
   const Point base = search.run("base", "base", 0.0, cfg.base);
   if (!base.infeasible.empty())
@@ -748,6 +769,138 @@ nlohmann::json run_qstudy(const QstudyOptions& opt) {
   const Report report{opt, cfg, st, frames, strehl};
   write_outputs(opt, choices, j, study_markdown(report, single, base, choices));
   return j;
+}
+
+/// Everything a shard's frames depend on, hashed: the study file, its resolved cases and
+/// base, the frames and the weights' bytes.
+std::string study_hash(const QstudyConfig& cfg, const std::string& weights, long frames) {
+  nlohmann::json id;
+  id["file"] = file_hash(cfg.source);
+  id["weights"] = file_hash(weights);
+  id["frames"] = frames;
+  id["calibration_frames"] = cfg.calibration_frames;
+  id["base"] = precision_yaml(cfg.base, {});
+  for (const Scenario& sc : cfg.cases) id["cases"].push_back(to_json(sc));
+  return fnv1a_hex(id.dump());
+}
+
+std::string slice_key(std::size_t ic, const char* what) {
+  return "case" + std::to_string(ic) + "." + what;
+}
+
+template <class M>
+std::vector<typename M::Scalar> flat(const M& m) {
+  return std::vector<typename M::Scalar>(m.data(), m.data() + m.size());
+}
+
+/// A shard: its slice of every case's frames; the study itself runs in `carmen merge`.
+nlohmann::json write_study_shard(const QstudyOptions& opt, const std::vector<Study::Slice>& sl,
+                                 const ShardInfo& info, const FrameRange& cal, long cal_total) {
+  nlohmann::json rec;
+  rec["study"] = {
+      {"config", opt.config},
+      {"config_path", fs::absolute(opt.config).string()},
+      {"weights", opt.weights},
+      {"weights_path", fs::absolute(opt.weights).string()},
+      {"calibration", {{"first", cal.first}, {"count", cal.count}, {"total", cal_total}}},
+      {"nslopes", sl.front().test.slopes.rows()},
+      {"nmodes", sl.front().test.truth.rows()}};
+  ShardArrays arrays;
+  for (std::size_t ic = 0; ic < sl.size(); ++ic) {
+    arrays.add(slice_key(ic, "slopes"), flat(sl[ic].test.slopes));
+    arrays.add(slice_key(ic, "truth"), flat(sl[ic].test.truth));
+    arrays.add(slice_key(ic, "fit"), flat(sl[ic].test.fit_nm2));
+    arrays.add(slice_key(ic, "calibration"), flat(sl[ic].calibration));
+  }
+  return write_shard_dir(opt.out_dir, rec, info, arrays);
+}
+
+/// Every case's frames from the shards, in frame order.
+std::vector<Study::Slice> read_study_shards(const std::vector<ShardDir>& shards,
+                                            std::size_t ncases) {
+  std::vector<Study::Slice> all(ncases);
+  const nlohmann::json& st0 = shards.front().record.at("study");
+  const auto ns = st0.at("nslopes").get<Eigen::Index>(), nm = st0.at("nmodes").get<Eigen::Index>();
+  const long cal_total = st0.at("calibration").at("total").get<long>();
+  const long test_total = shards.front().info.total_frames;
+  for (std::size_t ic = 0; ic < ncases; ++ic) {
+    all[ic].test.slopes.resize(ns, test_total);
+    all[ic].test.truth.resize(nm, test_total);
+    all[ic].test.fit_nm2.resize(test_total);
+    all[ic].calibration.resize(ns, cal_total);
+  }
+  for (const ShardDir& d : shards) {
+    const nlohmann::json& cal = d.record.at("study").at("calibration");
+    const FrameRange want = shard_range(d.info.spec, cal_total, "calibration frames");
+    if (cal.at("first").get<long>() != want.first || cal.at("count").get<long>() != want.count)
+      throw ConfigError(d.dir + "/shard.json: study.calibration is not shard " +
+                        std::to_string(d.info.spec.index) + "'s partition");
+    const FrameRange t = d.info.frames;
+    const auto n = static_cast<std::size_t>(t.count);
+    const auto nc = static_cast<std::size_t>(want.count);
+    for (std::size_t ic = 0; ic < ncases; ++ic) {
+      Study::Slice& a = all[ic];
+      using Mf = Eigen::Map<const Eigen::MatrixXf>;
+      using Md = Eigen::Map<const Eigen::MatrixXd>;
+      const auto slopes = d.f32(slice_key(ic, "slopes"), n * ns);
+      const auto truth = d.f64(slice_key(ic, "truth"), n * nm);
+      const auto fit = d.f64(slice_key(ic, "fit"), n);
+      const auto calib = d.f32(slice_key(ic, "calibration"), nc * ns);
+      a.test.slopes.middleCols(t.first, t.count) = Mf(slopes.data(), ns, t.count);
+      a.test.truth.middleCols(t.first, t.count) = Md(truth.data(), nm, t.count);
+      a.test.fit_nm2.segment(t.first, t.count) =
+          Eigen::Map<const Eigen::VectorXd>(fit.data(), t.count);
+      a.calibration.middleCols(want.first, want.count) = Mf(calib.data(), ns, want.count);
+    }
+  }
+  return all;
+}
+
+}  // namespace
+
+nlohmann::json run_qstudy(const QstudyOptions& opt) {
+  const QstudyConfig cfg = load_qstudy(opt.config);
+  const recon::Mlp net = recon::load_mlp(opt.weights);
+  const long frames = opt.frames.value_or(cfg.frames);
+  if (frames < 100) throw ConfigError("--frames must be >= 100");
+  if (cfg.psf_frames > frames) throw ConfigError(cfg.source + ": psf_frames: must be <= frames");
+  Study st(cfg, net, opt.threads, opt.progress);
+  if (opt.shard) {
+    const FrameRange test = shard_range(*opt.shard, frames, "test frames per case");
+    const FrameRange cal =
+        shard_range(*opt.shard, cfg.calibration_frames, "calibration frames per case");
+    const ShardInfo info{"qstudy", *opt.shard,        study_hash(cfg, opt.weights, frames),
+                         cfg.seed, source_revision(), frames,
+                         test,     opt.command};
+    return write_study_shard(opt, st.simulate(frames, test, cal), info, cal,
+                             cfg.calibration_frames);
+  }
+  st.prepare(frames, st.simulate(frames, {0, frames}, {0, cfg.calibration_frames}));
+  return search_and_write(opt, cfg, st, frames);
+}
+
+nlohmann::json merge_qstudy(const std::vector<ShardDir>& shards, QstudyOptions opt) {
+  const ShardDir& first = shards.front();
+  std::string config_path, weights_path;
+  try {
+    const nlohmann::json& st = first.record.at("study");
+    opt.config = st.at("config").get<std::string>();
+    opt.weights = st.at("weights").get<std::string>();
+    config_path = st.at("config_path").get<std::string>();
+    weights_path = st.at("weights_path").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(first.dir + "/shard.json: study: " + e.what());
+  }
+  const QstudyConfig cfg = load_qstudy(config_path);
+  const recon::Mlp net = recon::load_mlp(weights_path);
+  const long frames = first.info.total_frames;
+  if (study_hash(cfg, weights_path, frames) != first.info.config_hash)
+    throw ConfigError(first.dir + "/shard.json: shard.config_hash: " + config_path + " or " +
+                      weights_path + " changed since the shards ran");
+  Study st(cfg, net, opt.threads, opt.progress);
+  st.prepare(frames, read_study_shards(shards, cfg.cases.size()));
+  opt.frames = frames;
+  return search_and_write(opt, cfg, st, frames);
 }
 
 }  // namespace carmen::host

@@ -106,20 +106,27 @@ sim::MoaoSimulator make_simulator(const Scenario& sc) {
 
 SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
                               int threads) {
+  return simulate_samples(sc, frames_per_case, seed, threads,
+                          {0, frames_per_case * static_cast<long>(sc.cases.size())});
+}
+
+SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
+                              int threads, const FrameRange& range) {
   const sim::MoaoSimulator simulator = make_simulator(sc);
-  const long total = frames_per_case * static_cast<long>(sc.cases.size());
+  const long total = range.count;
   SampleMatrix m;
   m.slopes.resize(simulator.nslopes(), total);
   m.zernikes.resize(simulator.nmodes(), total);
   m.wfe_nm2.resize(total);
   const int nt = detail::resolve_threads(threads);
   std::vector<sim::Frame> frames(nt);
-  detail::parallel_for(total, nt, [&](int t, long id) {
+  detail::parallel_for(total, nt, [&](int t, long k) {
+    const long id = range.first + k;
     simulator.simulate(static_cast<std::size_t>(id / frames_per_case), seed,
                        static_cast<std::uint64_t>(id), frames[t]);
-    m.slopes.col(id) = frames[t].slopes_arcsec.cast<float>();
-    m.zernikes.col(id) = frames[t].zernikes_nm.cast<float>();
-    m.wfe_nm2(id) = frames[t].target_wfe_nm2;
+    m.slopes.col(k) = frames[t].slopes_arcsec.cast<float>();
+    m.zernikes.col(k) = frames[t].zernikes_nm.cast<float>();
+    m.wfe_nm2(k) = frames[t].target_wfe_nm2;
   });
   return m;
 }
@@ -139,7 +146,14 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   SimulateSummary sum;
   sum.out = opt.out;
   sum.cases = sc.cases.size();
-  sum.frames = sc.frames * static_cast<long>(sc.cases.size());
+  sum.total_frames = sc.frames * static_cast<long>(sc.cases.size());
+  sum.range = {0, sum.total_frames};
+  if (opt.shard) {
+    if (!opt.fits_dir.empty())
+      throw ConfigError("--fits with --shard: frame 0's FITS come from a run without --shard");
+    sum.range = shard_range(*opt.shard, sum.total_frames, "frames");
+  }
+  sum.frames = sum.range.count;
   sum.screen_size = simulator.screen_size();
   sum.config_hash = config_hash(sc);
   sum.threads = detail::resolve_threads(opt.threads);
@@ -149,6 +163,10 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   header.nslopes = simulator.nslopes();
   header.nmodes = simulator.nmodes();
   header.meta = dataset_meta(sc, simulator);
+  if (opt.shard)
+    header.meta["shard"] =
+        to_json(ShardInfo{"simulate", *opt.shard, sum.config_hash, sc.seed, source_revision(),
+                          sum.total_frames, sum.range, opt.command});
   DatasetWriter writer(opt.out, header);
 
   const int ns = simulator.nslopes(), nm = simulator.nmodes();
@@ -162,8 +180,8 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   const Progress progress(opt.progress, sum.frames);
   const double t0 = Progress::now();
 
-  for (long first = 0; first < sum.frames; first += kBlockFrames) {
-    const long count = std::min(kBlockFrames, sum.frames - first);
+  for (long first = sum.range.first; first < sum.range.end(); first += kBlockFrames) {
+    const long count = std::min(kBlockFrames, sum.range.end() - first);
     const int per = ns / nwfs;
     detail::parallel_for(count, sum.threads, [&](int t, long k) {
       sim::Frame& fr = frames[t];
@@ -179,7 +197,7 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
       wfe_ss[t] += fr.target_wfe_nm2;
     });
     writer.write(block.data(), count);
-    progress.update(first + count);
+    progress.update(first + count - sum.range.first);
   }
   progress.done();
   if (!opt.fits_dir.empty()) write_frame0_fits(sc, simulator, opt.fits_dir);
@@ -201,6 +219,64 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
       sim::kR0WavelengthNm / (2.0 * sim::kPi);
   sum.slope_rms_arcsec = (ss / static_cast<double>(sum.frames)).cwiseSqrt();
   sum.zernike_rms_nm = std::sqrt(zs / static_cast<double>(sum.frames));
+  return sum;
+}
+
+namespace {
+
+/// A shard dataset's header and its record; ConfigError if it is not a shard.
+std::pair<DatasetHeader, ShardInfo> dataset_shard(const std::string& path) {
+  const DatasetHeader h = read_dataset_header(path);
+  if (!h.meta.contains("shard"))
+    throw ConfigError(path + ": shard: missing: a dataset of a run without --shard, not a shard");
+  const ShardInfo info = shard_info_from_json(h.meta["shard"], path);
+  if (info.kind != "simulate")
+    throw ConfigError(path + ": shard.kind is " + info.kind + ", not simulate");
+  if (h.frames != info.frames.count)
+    throw ConfigError(path + ": frames " + std::to_string(h.frames) + " but shard.frames.count " +
+                      std::to_string(info.frames.count));
+  return {h, info};
+}
+
+}  // namespace
+
+SimulateSummary merge_datasets(const std::vector<std::string>& shards, const std::string& out) {
+  check_output_not_input(out, shards);
+  std::vector<DatasetHeader> headers;
+  std::vector<std::pair<std::string, ShardInfo>> infos;
+  for (const std::string& p : shards) {
+    auto [h, info] = dataset_shard(p);
+    headers.push_back(std::move(h));
+    infos.emplace_back(p, std::move(info));
+  }
+  const std::vector<std::size_t> order = check_shard_set(infos);
+  // The header of the run without --shard: the shard's, less its record, with every frame.
+  DatasetHeader header = headers[order.front()];
+  header.meta.erase("shard");
+  header.frames = infos.front().second.total_frames;
+  const double t0 = Progress::now();
+  DatasetWriter writer(out, header);
+  const int stride = header.nslopes + header.nmodes;
+  for (std::size_t k : order) {
+    nlohmann::json meta = headers[k].meta;
+    meta.erase("shard");
+    meta["frames"] = header.meta["frames"];
+    if (meta != header.meta)
+      throw ConfigError(shards[k] + ": its header differs from " + shards[order.front()] +
+                        "'s beyond the shard record");
+    const Dataset d = read_dataset(shards[k]);
+    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows(d.header.frames,
+                                                                               stride);
+    rows << d.slopes, d.zernikes;
+    writer.write(rows.data(), d.header.frames);
+  }
+  writer.finish();
+  SimulateSummary sum;
+  sum.out = out;
+  sum.frames = sum.total_frames = header.frames;
+  sum.range = {0, header.frames};
+  sum.config_hash = infos.front().second.config_hash;
+  sum.seconds = Progress::now() - t0;
   return sum;
 }
 

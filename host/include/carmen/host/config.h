@@ -61,5 +61,7 @@ const std::string& default_scenario_text();
 nlohmann::json to_json(const Scenario& s);
 /// FNV-1a 64-bit hash of the canonical JSON dump, as 16 hex digits.
 std::string config_hash(const Scenario& s);
+/// FNV-1a 64-bit hash of any bytes, as 16 hex digits.
+std::string fnv1a_hex(const std::string& bytes);
 
 }  // namespace carmen::host

@@ -39,6 +39,7 @@
 
 #include "carmen/host/backend.h"
 #include "carmen/host/config.h"
+#include "carmen/host/shard.h"
 #include "carmen/recon/ls.h"
 
 namespace carmen::host {
@@ -112,6 +113,10 @@ struct EvaluateOptions {
   std::string model_cache;  ///< the hls and rtl models' cache (empty: the default)
   int threads = 0;
   bool progress = false;
+  /// Only this shard's test frames of every case: DIR gets shard.json and shard.bin (the exact
+  /// sums, the frames' errors), no results; `carmen merge` makes the results from all N.
+  std::optional<ShardSpec> shard;
+  std::string command;  ///< the command line, recorded by a shard
 };
 
 /// Runs the evaluation and writes DIR/results.json, results.csv, results.md and the
@@ -119,6 +124,12 @@ struct EvaluateOptions {
 /// pupil, piston removed, fitting error included) with its Monte-Carlo error, Strehl, FWHM and
 /// 50% encircled-energy diameter of the long-exposure PSF, residual variance per mode, radial
 /// profile.
+/// With opt.shard: writes the shard instead and returns its record.
 nlohmann::json run_evaluate(const EvaluateOptions& opt);
+
+/// The shards of one `carmen evaluate --shard` run (checked: carmen/host/shard.h) -> the
+/// results the run without --shard writes into out_dir: the same numbers in results.json,
+/// the same PSF FITS.
+nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir);
 
 }  // namespace carmen::host

@@ -12,6 +12,12 @@
 // WFE = sqrt(mean e2), its Monte-Carlo error by the delta method; a paired difference of two
 // reconstructors' WFE on the same frames has the far smaller error of the frame-by-frame
 // differences of their e2.
+//
+// Shards: a run may compute only frames [first, first + count) of its `frames` (McOptions).
+// Every sum is exact (carmen/host/exact_sum.h) and every frame is estimated in the same block
+// of kBlockFrames frames (aligned on multiples of kBlockFrames from frame 0) as in the whole
+// run, so that the sums of the slices, merged, are those of the whole run bit for bit, whatever
+// the slices and the thread count.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +27,7 @@
 #include <vector>
 
 #include "carmen/host/config.h"
+#include "carmen/host/exact_sum.h"
 #include "carmen/recon/reconstructor.h"
 #include "carmen/sim/simulator.h"
 #include "carmen/sim/types.h"
@@ -39,12 +46,14 @@ struct McOptions {
   std::uint64_t seed = 1;   ///< the frames' seed
   int threads = 1;
   long psf_frames = -1;     ///< long-exposure PSF of the first psf_frames frames (-1: all)
+  long first = 0;           ///< this run's slice: frames [first, first + count) of `frames`
+  long count = -1;          ///< -1: to the last frame
   bool keep_frame_errors = false;  ///< keep every frame's e2 (for paired differences)
   /// Called after each block of frames with the frames done so far.
   std::function<void(long done, long total)> progress;
 };
 
-/// Running sums of one reconstructor on one case.
+/// Running sums of one reconstructor on one case. The doubles are the exact sums rounded.
 struct McSums {
   long frames = 0;
   double var_sum = 0.0, var_sum2 = 0.0;  ///< e2 and e2^2 summed, nm^2 and nm^4
@@ -52,8 +61,17 @@ struct McSums {
   sim::Map2D psf_sum;                    ///< PSFs summed (empty without PSF frames)
   long psf_frames = 0;
   std::vector<double> frame_e2;          ///< every frame's e2 in frame order, if kept
-  /// Adds the sums of other frames (o's frame_e2 follows this one's).
+  /// What the doubles above are rounded from: what threads, shards and pooled cases add.
+  struct Exact {
+    ExactSum var, var2;
+    ExactSums mode;  ///< per mode
+    ExactSums psf;   ///< per pixel, row-major, psf_size^2 (empty without PSF frames)
+    int psf_size = 0;
+  } exact;
+  /// Adds the sums of other frames (o's frame_e2 follows this one's), exactly.
   void merge(const McSums& o);
+  /// Sets the doubles from the exact sums.
+  void round();
 };
 
 /// WFE of a reconstructor: sqrt(mean e2) and its Monte-Carlo standard error.
@@ -89,6 +107,8 @@ struct McFrames {
 
 class MonteCarlo {
  public:
+  /// Frames are estimated in blocks of this many, aligned on its multiples from frame 0.
+  static constexpr long kBlockFrames = 256;
   /// sc: a one-case scenario (ConfigError otherwise).
   MonteCarlo(const Scenario& sc, const McOptions& opt);
   ~MonteCarlo();
@@ -107,7 +127,7 @@ class MonteCarlo {
              const std::function<void(long first, const std::vector<Eigen::MatrixXf>&)>&
                  on_block = {}) const;
 
-  /// Every frame's slopes, truth and fitting error, simulated once.
+  /// Every frame's slopes, truth and fitting error (of the slice), simulated once.
   McFrames frames() const;
   /// e2 of every frame of `f` for the estimates (nm, frames as columns).
   Eigen::VectorXd residual_variance(const McFrames& f, const Eigen::MatrixXd& estimates) const;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "carmen/host/config.h"
+#include "carmen/host/shard.h"
 #include "carmen/quant/network.h"
 
 namespace carmen::host {
@@ -57,9 +58,24 @@ struct QstudyOptions {
   int threads = 0;
   bool progress = false;
   std::string command;
+  /// Only simulate this shard's test and calibration frames of every case into out_dir
+  /// (shard.json, shard.bin); `carmen merge` runs the study on all of them.
+  std::optional<ShardSpec> shard;
 };
 
-/// Runs the study and writes its files into out_dir; returns the JSON written.
+/// Runs the study and writes its files into out_dir; returns the JSON written (with
+/// opt.shard: the shard's record).
+///
+/// Shards: the search is adaptive (which formats are measured next depends on the WFE of those
+/// measured before, on all frames), so no shard can know its candidates. A shard therefore
+/// simulates its slice of the frames (the bulk of a study's time on one machine goes to
+/// simulating them), and merge puts the frames together in frame order and runs the same
+/// search on them as one run does: the same numbers bit for bit.
 nlohmann::json run_qstudy(const QstudyOptions& opt);
+
+/// The shards of one `carmen qstudy --shard` run (checked) -> the study one run writes into
+/// opt.out_dir. The study file and weights are re-read from the paths the shards record and
+/// must not have changed (their hash). opt gives out_dir, threads, progress and command.
+nlohmann::json merge_qstudy(const std::vector<ShardDir>& shards, QstudyOptions opt);
 
 }  // namespace carmen::host

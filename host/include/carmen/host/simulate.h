@@ -6,6 +6,7 @@
 #include <string>
 
 #include "carmen/host/config.h"
+#include "carmen/host/shard.h"
 
 namespace carmen::host {
 
@@ -17,11 +18,15 @@ struct SimulateOptions {
   int threads = 0;                    ///< 0: all hardware threads
   bool progress = false;              ///< progress line on stderr
   std::string fits_dir;               ///< if set: FITS of frame 0 (screens, target OPD, PSF)
+  std::optional<ShardSpec> shard;     ///< only this shard's frames (carmen/host/shard.h)
+  std::string command;                ///< the command line, recorded by a shard
 };
 
 struct SimulateSummary {
   std::string out;
-  long frames = 0;
+  long frames = 0;        ///< written (a shard's)
+  long total_frames = 0;  ///< of the whole run
+  FrameRange range;       ///< the frames written
   std::size_t cases = 0;
   int threads = 1;
   int screen_size = 0;
@@ -44,8 +49,17 @@ struct SampleMatrix {
 };
 SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
                               int threads);
+/// Frames [range.first, range.end()) of the same (a shard's slice).
+SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uint64_t seed,
+                              int threads, const FrameRange& range);
 
-/// Applies the options to the scenario (frames, seed, noise) and writes the dataset.
+/// Applies the options to the scenario (frames, seed, noise) and writes the dataset (with
+/// opt.shard: the shard's frames, the header's "shard" field recording it).
 SimulateSummary run_simulate(Scenario scenario, const SimulateOptions& opt);
+
+/// Datasets of the shards of one `carmen simulate --shard` run -> the dataset the run without
+/// --shard writes, byte for byte. ConfigError naming the shard and the field if they are not
+/// the N shards of one run.
+SimulateSummary merge_datasets(const std::vector<std::string>& shards, const std::string& out);
 
 }  // namespace carmen::host
