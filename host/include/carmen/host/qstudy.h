@@ -68,9 +68,10 @@ struct QstudyOptions {
 ///
 /// Shards: the search is adaptive (which formats are measured next depends on the WFE of those
 /// measured before, on all frames), so no shard can know its candidates. A shard therefore
-/// simulates its slice of the frames (the bulk of a study's time on one machine goes to
-/// simulating them), and merge puts the frames together in frame order and runs the same
-/// search on them as one run does: the same numbers bit for bit.
+/// simulates its slice of the test and calibration frames, and merge puts them together in
+/// frame order and runs the same search on them as one run does (the points through the fixed
+/// backend, and the PSFs of the chosen formats on the first psf_frames frames, re-simulated):
+/// the same numbers bit for bit. Only the simulation is spread over the shards.
 nlohmann::json run_qstudy(const QstudyOptions& opt);
 
 /// The shards of one `carmen qstudy --shard` run (checked) -> the study one run writes into
