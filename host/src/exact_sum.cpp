@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace carmen::host {
@@ -37,13 +38,17 @@ void sub_at(ExactSum::Limbs& w, int i, std::uint64_t lo, std::uint64_t hi) {
 }  // namespace
 
 void ExactSum::add(double x) {
-  if (x == 0.0) return;
-  if (!std::isfinite(x)) throw std::domain_error("ExactSum: a non-finite term");
-  int e = 0;
-  const double m = std::frexp(std::fabs(x), &e);  // |x| = m 2^e, m in [0.5, 1)
-  if (e > kMaxExponent) throw std::overflow_error("ExactSum: a term of 2^150 or more");
-  std::uint64_t mant = static_cast<std::uint64_t>(std::ldexp(m, 53));  // exact: < 2^53
-  int p = e - 53 + kFracBits;  // the unit of mant's lowest bit, in bits above 2^-200
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &x, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  std::uint64_t mant = bits & ((std::uint64_t{1} << 52) - 1);
+  if (biased == 0x7ff) throw std::domain_error("ExactSum: a non-finite term");
+  if (biased == 0 && mant == 0) return;             // +-0
+  if (biased != 0) mant |= std::uint64_t{1} << 52;  // normal: the implicit bit
+  // |x| = mant 2^(e - 1075) with e = max(biased, 1); p: mant's lowest bit above 2^-200.
+  int p = std::max(biased, 1) - 1075 + kFracBits;
+  if (p + 53 > kMaxExponent + kFracBits)
+    throw std::overflow_error("ExactSum: a term of 2^150 or more");
   if (p < 0) {
     if (p <= -64) return;
     mant >>= -p;  // the bits below 2^-200 are dropped
@@ -51,7 +56,7 @@ void ExactSum::add(double x) {
   }
   const int i = p / 64, s = p % 64;
   const std::uint64_t lo = mant << s, hi = s == 0 ? 0 : mant >> (64 - s);
-  if (x > 0.0)
+  if ((bits >> 63) == 0)
     add_at(w_, i, lo, hi);
   else
     sub_at(w_, i, lo, hi);

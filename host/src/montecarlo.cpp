@@ -60,6 +60,7 @@ struct MonteCarlo::Impl {
 
   /// Adds one entry's scores of the block into `s` (thread t's share of its frames) and, if
   /// given, each frame's e2 into frame_e2 (indexed by frame: threads write disjoint elements).
+  /// The PSFs are add_psfs'.
   void score(const Block& b, const Eigen::MatrixXd& est, int t, McSums& s,
              std::vector<double>* frame_e2) const {
     const long lo = b.count * t / threads, hi = b.count * (t + 1) / threads;
@@ -72,23 +73,41 @@ struct MonteCarlo::Impl {
         s.exact.mode[static_cast<std::size_t>(i)].add(d(i) * d(i));
       ++s.frames;
       if (frame_e2 != nullptr) (*frame_e2)[static_cast<std::size_t>(b.first + k - first())] = e2;
-      if (k < static_cast<long>(b.opd.size())) {
-        const sim::Map2D psf = imager.psf(b.opd[static_cast<std::size_t>(k)] -
-                                          simulator.zernike().synthesize(est.col(k)));
-        if (s.exact.psf.empty()) {
-          s.exact.psf_size = static_cast<int>(psf.rows());
-          s.exact.psf.resize(static_cast<std::size_t>(psf.size()));
-        }
-        for (Eigen::Index i = 0; i < psf.size(); ++i)
-          s.exact.psf[static_cast<std::size_t>(i)].add(psf.data()[i]);
-        ++s.psf_frames;
-      }
     }
   }
 
   /// An entry's estimates of the block's frames. A reconstructor sees the whole aligned block
   /// [b0, b1) that holds them, the frames outside this run's slice as zero slopes: a matrix
   /// product rounds a column otherwise in another shape or position, never with other values.
+  /// Adds the long-exposure PSF of one entry's estimates of the block's PSF frames into `s`:
+  /// `threads` frames imaged side by side, then their pixels added by the threads, each its own
+  /// pixel range, so that there is one exact accumulator per entry, not one per thread.
+  void add_psfs(const Block& b, const Eigen::MatrixXd& est, McSums& s) const {
+    const long n = static_cast<long>(b.opd.size());
+    std::vector<sim::Map2D> img(static_cast<std::size_t>(threads));
+    for (long k0 = 0; k0 < n; k0 += threads) {
+      const long m = std::min<long>(threads, n - k0);
+      detail::parallel_for(m, threads, [&](int, long j) {
+        const auto k = static_cast<std::size_t>(k0 + j);
+        img[static_cast<std::size_t>(j)] =
+            imager.psf(b.opd[k] - simulator.zernike().synthesize(est.col(k0 + j)));
+      });
+      const auto npix = static_cast<long>(img[0].size());
+      if (s.exact.psf.empty()) {
+        s.exact.psf_size = static_cast<int>(img[0].rows());
+        s.exact.psf.resize(static_cast<std::size_t>(npix));
+      }
+      detail::parallel_for(threads, threads, [&](int t, long) {
+        const long lo = npix * t / threads, hi = npix * (t + 1) / threads;
+        for (long j = 0; j < m; ++j) {
+          const double* px = img[static_cast<std::size_t>(j)].data();
+          for (long i = lo; i < hi; ++i) s.exact.psf[static_cast<std::size_t>(i)].add(px[i]);
+        }
+      });
+      s.psf_frames += m;
+    }
+  }
+
   Eigen::MatrixXd estimate(const McEntry& e, const Block& b, long b0, long b1) const {
     if (e.recon && b.first == b0 && b.count == b1 - b0)
       return e.recon->reconstruct(b.slopes).cast<double>();
@@ -228,6 +247,7 @@ McCase MonteCarlo::run(
         m.score(b, est[e], t, part[static_cast<std::size_t>(t)][e],
                 m.opt.keep_frame_errors ? &frame_e2[e] : nullptr);
     });
+    for (std::size_t e = 0; e < ne; ++e) m.add_psfs(b, est[e], part[0][e]);
     if (m.opt.progress) m.opt.progress(hi - m.first(), count);
   }
   McCase c;

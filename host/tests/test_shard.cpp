@@ -95,7 +95,15 @@ TEST(ExactSum, TheSumDoesNotDependOnTheOrderAndRoundsTheExactValue) {
   for (double t : terms) b.add(-t);
   EXPECT_EQ(b.value(), 0.0);
   EXPECT_TRUE(from_limbs(to_limbs({a}))[0] == a);
-  EXPECT_THROW(a.add(std::ldexp(1.0, 151)), std::overflow_error);
+  for (double x : {0.1, -1e-30, 3.5e40, std::ldexp(1.0, -200), -std::ldexp(1.0, 149)}) {
+    ExactSum one;
+    one.add(x);
+    EXPECT_EQ(one.value(), x) << "a single term is held exactly";
+  }
+  ExactSum tiny;
+  tiny.add(std::ldexp(1.0, -201));  // below the unit: dropped
+  EXPECT_EQ(tiny.value(), 0.0);
+  EXPECT_THROW(a.add(std::ldexp(1.0, 150)), std::overflow_error);
   EXPECT_THROW(a.add(NAN), std::domain_error);
 }
 
