@@ -34,6 +34,11 @@ std::string intro(const json& in) {
         in["config"].get<std::string>() + "`" + (in["embedded_config"].get<bool>() ? ")" : "") +
         "; carmen " + in["carmen"].get<std::string>() + ", source revision " +
         in["source_revision"].get<std::string>() + ".\n\n";
+  return md;
+}
+
+std::string stages_table(const json& in) {
+  std::string md = "## What was run\n\n";
   if (const json* t = stage(in, "training")) {
     const json& s = (*t)["summary"];
     md += "CARMEN was trained on `" + s["scenario"].get<std::string>() + "` (" +
@@ -103,10 +108,11 @@ std::string evaluation(const json& in) {
         res["units"]["psf"].get<std::string>() + ".\n\n";
   for (const json& c : res["cases"]) {
     const std::string name = c["name"].get<std::string>();
+    const bool first = &c == &res["cases"][0];  // its table and PSFs open the page
     md += "### " + name + " (" + std::to_string(c["frames"].get<long>()) + " frames)\n\n" +
-          metrics_table(c) + "\n";
+          (first ? "" : metrics_table(c) + "\n");
     if (!c.contains("scenario")) continue;  // a combined case has no plots of its own
-    md += "![long-exposure PSFs, " + name + "](evaluation/psf_" + name + ".png)\n\n";
+    if (!first) md += "![long-exposure PSFs, " + name + "](evaluation/psf_" + name + ".png)\n\n";
     md += "![residual variance per mode, " + name + "](evaluation/modes_" + name + ".png)\n\n";
     md += "<details><summary>Residual variance per mode, " + name +
           " (nm<sup>2</sup>)</summary>\n\n" + modes_table(c) + "\n</details>\n\n";
@@ -298,8 +304,21 @@ std::string meaning(const json& in) {
 
 }  // namespace
 
+/// The first case's table and PSFs: what the page opens with.
+std::string headline(const json& in) {
+  if (!in.contains("results") || in["results"]["cases"].empty()) return "";
+  const json& c = in["results"]["cases"][0];
+  const std::string name = c["name"].get<std::string>();
+  return "WFE in nm rms over the pupil and the long-exposure PSF's Strehl, FWHM and 50% "
+         "encircled-energy diameter on " +
+         std::to_string(c["frames"].get<long>()) + " frames of " + name +
+         ", every reconstructor on the same frames:\n\n" + metrics_table(c) +
+         "\n![long-exposure PSFs, " + name + "](evaluation/psf_" + name + ".png)\n\n";
+}
+
 std::string render_run_report(const json& in) {
-  return intro(in) + evaluation(in) + quantised_network(in) + hardware(in) + meaning(in);
+  return intro(in) + headline(in) + stages_table(in) + evaluation(in) + quantised_network(in) +
+         hardware(in) + meaning(in);
 }
 
 }  // namespace carmen::host
