@@ -1,7 +1,10 @@
-// The carmen executable as the tests run it (CARMEN_EXE), and reading files back.
+// The carmen executable as the tests run it (CARMEN_EXE), reading files back, and a fixture
+// with a directory of its own per test.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -28,6 +31,25 @@ inline RunResult run(const std::string& args, const std::string& env = "") {
   const int status = p ? pclose(p) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+/// A fresh directory per test, <tmp>/carmen_<stem>_<pid>_<test name>, removed after it: tests
+/// of one binary run in parallel under ctest.
+class DirTest : public ::testing::Test {
+ protected:
+  explicit DirTest(const std::string& stem) : stem_(stem) {}
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("carmen_" + stem_ + "_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+
+ private:
+  std::string stem_;
+};
 
 inline std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -13,17 +13,9 @@ using carmen::testing_cli::run;
 using carmen::testing_cli::RunResult;
 using carmen::testing_cli::slurp;
 
-class Cli : public ::testing::Test {
+class Cli : public carmen::testing_cli::DirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("carmen_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  Cli() : DirTest("cli") {}
 };
 
 TEST_F(Cli, SameSeedSameBytesWhateverTheThreadCount) {

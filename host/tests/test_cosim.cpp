@@ -18,23 +18,15 @@ namespace fs = std::filesystem;
 using testing_cli::run;
 using testing_cli::slurp;
 
-class Cosim : public ::testing::Test {
+class Cosim : public testing_cli::DirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("carmen_cosim_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Cosim() : DirTest("cosim") {}
   /// `carmen cosim --net NET ARGS --out DIR/r.json` on the build tree's model cache.
   testing_cli::RunResult cosim(const std::string& net, const std::string& args) const {
     return run("cosim --net " + net + " " + args + " --threads 2 --model-cache " +
                CARMEN_TEST_MODEL_CACHE + " --out " + (dir_ / "r.json").string());
   }
   nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "r.json")); }
-  fs::path dir_;
 };
 
 TEST_F(Cosim, TheTrainedNetworkThroughEveryBackendMatchesWithTheModelsCycles) {

@@ -145,17 +145,9 @@ TEST(Hwmodel, EltSizesWithinTheCycleModel) {
   EXPECT_EQ(e.interval_cycles, 12 * (48000 + 4000));
 }
 
-class HwmodelCli : public ::testing::Test {
+class HwmodelCli : public carmen::testing_cli::DirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("carmen_hwmodel_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  HwmodelCli() : DirTest("hwmodel") {}
 };
 
 TEST_F(HwmodelCli, BadSizesExit2NamingTheFlag) {

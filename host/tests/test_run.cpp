@@ -17,14 +17,11 @@ namespace fs = std::filesystem;
 using testing_cli::run;
 using testing_cli::slurp;
 
-class Run : public ::testing::Test {
+class Run : public testing_cli::DirTest {
  protected:
+  Run() : DirTest("run") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("carmen_run_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    DirTest::SetUp();
     // A tiny evaluation of atm2: 60 frames, one LS candidate, L+A on 300 frames.
     std::ofstream(dir_ / "eval.yaml")
         << "name: tiny\nframes: 60\nseed: 7\ncases: [" << configs() << "/sim/atm2.yaml]\n"
@@ -33,7 +30,6 @@ class Run : public ::testing::Test {
            "conditionings: [1e-2]}\n"
            "  la: {learn_frames: 300, regularisation: 1e-6}\n";
   }
-  void TearDown() override { fs::remove_all(dir_); }
   static std::string configs() { return CARMEN_CONFIG_DIR; }
   /// `carmen run --config DIR/NAME --out DIR/out ARGS` on the build tree's model cache.
   testing_cli::RunResult carmen_run(const std::string& name, const std::string& args = "") {
@@ -42,7 +38,6 @@ class Run : public ::testing::Test {
   }
   fs::path out() const { return dir_ / "out"; }
   nlohmann::json json_of(const fs::path& p) const { return nlohmann::json::parse(slurp(p)); }
-  fs::path dir_;
 };
 
 TEST_F(Run, TrainsQuantisesEvaluatesAndCosimulatesThenReusesWhatIsUnchanged) {
