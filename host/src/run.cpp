@@ -295,8 +295,18 @@ json cosim_stage(const Flow& f, const std::string& net) {
       });
 }
 
-/// --out must be new, empty or an earlier run's; no input may lie in the stages' folders.
-void check_paths(const RunOptions& opt) {
+/// An input of the run (`what` names it) must not lie in --out's stage folders, which a stage
+/// empties before it runs (OUT/config/, where the embedded default is written, may hold it).
+void check_not_in_out(const std::string& path, const std::string& what, const RunOptions& opt) {
+  const fs::path rel =
+      fs::weakly_canonical(path).lexically_relative(fs::weakly_canonical(opt.out_dir));
+  if (!rel.empty() && *rel.begin() != ".." && *rel.begin() != "config")
+    throw ConfigError(what + " " + path + " is inside --out " + opt.out_dir +
+                      ", which the run rewrites: give another path");
+}
+
+/// --out must be new, empty or an earlier run's.
+void check_out(const RunOptions& opt) {
   const fs::path out = fs::absolute(opt.out_dir).lexically_normal();
   if (fs::exists(out) && !fs::is_directory(out))
     throw ConfigError("--out " + opt.out_dir + " is a file: give a directory");
@@ -304,17 +314,15 @@ void check_paths(const RunOptions& opt) {
     throw ConfigError("--out " + opt.out_dir +
                       " holds files but no earlier run (no stages/): give a new or empty "
                       "directory");
-  if (opt.config.empty()) return;
-  const fs::path config = fs::weakly_canonical(opt.config);
-  const fs::path rel = config.lexically_relative(fs::weakly_canonical(out));
-  if (!rel.empty() && *rel.begin() != ".." && *rel.begin() != "config")
-    throw ConfigError("--config " + opt.config + " is inside --out " + opt.out_dir +
-                      ", which the run rewrites: give another path");
+  if (!opt.config.empty()) check_not_in_out(opt.config, "--config", opt);
 }
 
-/// Every file a stage will read, read now: a bad one stops the run before any stage starts.
-void check_stage_files(const RunConfig& cfg) {
+/// Every file a stage will read, read now: a bad one stops the run before any stage starts;
+/// none may lie where a stage writes.
+void check_stage_files(const RunConfig& cfg, const RunOptions& opt) {
   if (!cfg.training.scenario.empty()) load_scenario(cfg.training.scenario);
+  if (!cfg.training.weights.empty())
+    check_not_in_out(cfg.training.weights, cfg.source + ": training.weights", opt);
   if (cfg.quantize) load_precision(cfg.quantize->precision);
   if (cfg.evaluation) load_evaluation(cfg.evaluation->config);
 }
@@ -359,7 +367,7 @@ json report_input(const json& run, const fs::path& out) {
 }  // namespace
 
 json run_flow(const RunOptions& opt) {
-  check_paths(opt);
+  check_out(opt);
   const fs::path out(opt.out_dir);
   std::string config = opt.config;
   if (config.empty()) {  // the embedded configs, written out: what ran, runnable again
@@ -367,7 +375,7 @@ json run_flow(const RunOptions& opt) {
     config = (out / "config" / kEmbeddedRun).string();
   }
   const RunConfig cfg = load_run_config(config);
-  check_stage_files(cfg);
+  check_stage_files(cfg, opt);
   Stages stages(out, opt.force, opt.quiet);
   const Flow f{
       cfg, opt, out, stages, progress_style(opt.quiet), detail::resolve_threads(opt.threads)};

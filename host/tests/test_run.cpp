@@ -147,6 +147,18 @@ TEST_F(Run, BadRunFilesAndOutputsExit2AndWriteNothing) {
   EXPECT_EQ(occupied.code, 2) << occupied.output;
   EXPECT_NE(occupied.output.find("no earlier run"), std::string::npos) << occupied.output;
   EXPECT_EQ(slurp(out() / "precious.txt"), "a user's file");
+  // Weights inside a stage's folder of --out (which the stage empties) are refused.
+  fs::remove_all(out());
+  fs::create_directories(out() / "stages");
+  fs::create_directories(out() / "net");
+  fs::copy_file(testing_net::weights(), out() / "net" / "carmen.json");
+  std::ofstream(dir_ / "inside.yaml")
+      << "training: {weights: " << (out() / "net" / "carmen.json").string()
+      << "}\nquantize: {precision: " << configs() << "/precision/default.yaml}\n";
+  const auto inside = carmen_run("inside.yaml");
+  EXPECT_EQ(inside.code, 2) << inside.output;
+  EXPECT_NE(inside.output.find("training.weights"), std::string::npos) << inside.output;
+  EXPECT_TRUE(fs::exists(out() / "net" / "carmen.json"));
 }
 
 }  // namespace
