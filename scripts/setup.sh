@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   verilator yosys nextpnr-ice40 fpga-icestorm
   python3 python3-numpy python3-matplotlib parallel
+  clang libclang-rt-14-dev z3 boolector valgrind
 )
 
 if [ "${1:-}" = "--bench" ]; then
