@@ -47,6 +47,7 @@ add_library(carmen_host
   src/merge.cpp
   src/model_cache.cpp
   src/montecarlo.cpp
+  src/outputs.cpp
   src/plots.cpp
   src/process.cpp
   src/progress.cpp
@@ -58,6 +59,7 @@ add_library(carmen_host
   src/shard.cpp
   src/simulate.cpp
   src/train.cpp
+  src/yaml_section.cpp
   ${CARMEN_EMBEDDED_CPP})
 add_library(carmen::host ALIAS carmen_host)
 target_include_directories(carmen_host
@@ -86,7 +88,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
     tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
-    tests/test_hwmodel.cpp
+    tests/test_hwmodel.cpp tests/test_reliability.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -1,7 +1,9 @@
 # carmen::recon - reconstructors: linear MMSE (Learn & Apply, carmen_linear) and the CARMEN MLP,
-# its weight file, and the atomic whole-file writer every output goes through.
+# its weight file, the atomic whole-file writer every output goes through and the check every
+# input file goes through.
 add_library(carmen_recon
   src/atomic_file.cpp
+  src/input_file.cpp
   src/linear.cpp
   src/ls.cpp
   src/mlp.cpp

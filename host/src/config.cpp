@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 
+#include "carmen/recon/input_file.h"
 #include "embedded_files.h"
+#include "resources.h"
+#include "text_format.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -20,14 +22,23 @@ namespace {
 
 using detail::Section;
 
+/// Bounds of what the simulation models (docs/configuration.md): sources within a degree of
+/// the axis, turbulence below 100 km, a few tens of guide stars.
+constexpr double kMaxFieldArcsec = 3600.0;
+constexpr double kMaxAltitudeM = 1e5;
+constexpr std::size_t kMaxGuideStars = 64;
+
 sim::TelescopeConfig read_telescope(Section s) {
+  s.keys({"diameter_m", "obscuration", "nsub", "pixels_per_subap", "valid_fraction"});
   sim::TelescopeConfig t;
-  t.diameter_m = s.positive("diameter_m", t.diameter_m);
+  t.diameter_m = s.number_in("diameter_m", t.diameter_m, 0.1, 100.0);
   t.obscuration = s.number("obscuration", t.obscuration);
   if (!(t.obscuration >= 0.0 && t.obscuration < 1.0)) s.fail("obscuration", "must be in [0, 1)");
-  t.nsub = static_cast<int>(s.integer_at_least("nsub", t.nsub, 1));
+  t.nsub = static_cast<int>(s.integer_in("nsub", t.nsub, 1, 256));
   t.pixels_per_subap =
-      static_cast<int>(s.integer_at_least("pixels_per_subap", t.pixels_per_subap, 2));
+      static_cast<int>(s.integer_in("pixels_per_subap", t.pixels_per_subap, 2, 64));
+  if (t.nsub * t.pixels_per_subap > 4096)
+    s.fail("pixels_per_subap", "nsub x pixels_per_subap must be <= 4096 samples across the pupil");
   t.valid_fraction = s.positive("valid_fraction", t.valid_fraction);
   if (t.valid_fraction > 1.0) s.fail("valid_fraction", "must be <= 1");
   s.finish();
@@ -35,9 +46,10 @@ sim::TelescopeConfig read_telescope(Section s) {
 }
 
 sim::Source read_source(Section s) {
+  s.keys({"x_arcsec", "y_arcsec", "type"});
   sim::Source src;
-  src.x_arcsec = s.number("x_arcsec", 0.0);
-  src.y_arcsec = s.number("y_arcsec", 0.0);
+  src.x_arcsec = s.number_in("x_arcsec", 0.0, -kMaxFieldArcsec, kMaxFieldArcsec);
+  src.y_arcsec = s.number_in("y_arcsec", 0.0, -kMaxFieldArcsec, kMaxFieldArcsec);
   const std::string type = s.string("type", "ngs");
   if (type == "lgs") s.fail("type", "laser guide stars (cone effect) are not implemented yet");
   if (type != "ngs") s.fail("type", "expected 'ngs', got '" + type + "'");
@@ -46,17 +58,21 @@ sim::Source read_source(Section s) {
 }
 
 sim::Asterism read_asterism(Section s) {
+  s.keys({"ring", "guide_stars", "target"});
   sim::Asterism a;
   if (s.has("ring") && s.has("guide_stars"))
     s.fail("ring", "give either 'ring' or 'guide_stars', not both");
   if (s.has("guide_stars")) {
     for (auto& gs : s.list("guide_stars")) a.guide_stars.push_back(read_source(gs));
     if (a.guide_stars.empty()) s.fail("guide_stars", "must not be empty");
+    if (a.guide_stars.size() > kMaxGuideStars)
+      s.fail("guide_stars", "at most " + std::to_string(kMaxGuideStars) + " guide stars");
   } else {
     Section r = s.child("ring");
-    const int count = static_cast<int>(r.integer_at_least("count", 3, 1));
-    const double radius = r.number("radius_arcsec", 30.0);
-    const double angle0 = r.number("angle0_deg", 90.0);
+    r.keys({"count", "radius_arcsec", "angle0_deg"});
+    const int count = static_cast<int>(r.integer_in("count", 3, 1, kMaxGuideStars));
+    const double radius = r.number_in("radius_arcsec", 30.0, 0.0, kMaxFieldArcsec);
+    const double angle0 = r.number_in("angle0_deg", 90.0, -360.0, 360.0);
     r.finish();
     a = sim::ring_asterism(count, radius, angle0);
   }
@@ -66,6 +82,7 @@ sim::Asterism read_asterism(Section s) {
 }
 
 sim::WfsConfig read_wfs(Section s) {
+  s.keys({"model", "noise", "diffractive"});
   sim::WfsConfig w;
   const std::string model = s.string("model", "geometric");
   if (model == "geometric")
@@ -76,15 +93,18 @@ sim::WfsConfig read_wfs(Section s) {
     s.fail("model", "expected 'geometric' or 'diffractive', got '" + model + "'");
   w.noise = s.boolean("noise", false);
   Section d = s.child("diffractive");
+  d.keys({"wavelength_nm", "npix", "pixel_scale_arcsec", "upsample", "binning", "photons_per_subap",
+          "read_noise_e", "threshold_fraction"});
   auto& c = w.diffractive;
-  c.wavelength_nm = d.positive("wavelength_nm", c.wavelength_nm);
-  c.npix = static_cast<int>(d.integer_at_least("npix", c.npix, 2));
-  c.pixel_scale_arcsec = d.positive("pixel_scale_arcsec", c.pixel_scale_arcsec);
-  c.upsample = static_cast<int>(d.integer_at_least("upsample", c.upsample, 1));
-  c.binning = static_cast<int>(d.integer_at_least("binning", c.binning, 1));
-  c.photons_per_subap = d.positive("photons_per_subap", c.photons_per_subap);
-  c.read_noise_e = d.number("read_noise_e", c.read_noise_e);
-  if (c.read_noise_e < 0.0) d.fail("read_noise_e", "must be >= 0");
+  c.wavelength_nm = d.number_in("wavelength_nm", c.wavelength_nm, 100.0, 30000.0);
+  c.npix = static_cast<int>(d.integer_in("npix", c.npix, 2, 256));
+  c.pixel_scale_arcsec = d.number_in("pixel_scale_arcsec", c.pixel_scale_arcsec, 1e-3, 60.0);
+  c.upsample = static_cast<int>(d.integer_in("upsample", c.upsample, 1, 16));
+  c.binning = static_cast<int>(d.integer_in("binning", c.binning, 1, 16));
+  c.photons_per_subap =
+      d.number_in("photons_per_subap", c.photons_per_subap, kPhotonsBounds.lo, kPhotonsBounds.hi);
+  c.read_noise_e =
+      d.number_in("read_noise_e", c.read_noise_e, kReadNoiseBounds.lo, kReadNoiseBounds.hi);
   c.threshold_fraction = d.number("threshold_fraction", c.threshold_fraction);
   if (!(c.threshold_fraction >= 0.0 && c.threshold_fraction < 1.0))
     d.fail("threshold_fraction", "must be in [0, 1)");
@@ -96,13 +116,12 @@ sim::WfsConfig read_wfs(Section s) {
 }
 
 sim::LayerConfig read_layer(Section s) {
+  s.keys({"altitude_m", "fraction", "wind_speed_mps", "wind_direction_deg"});
   sim::LayerConfig l;
-  l.altitude_m = s.number("altitude_m");
-  if (l.altitude_m < 0.0) s.fail("altitude_m", "must be >= 0");
+  l.altitude_m = s.number_in("altitude_m", 0.0, kMaxAltitudeM);
   l.fraction = s.number("fraction");
   if (!(l.fraction >= 0.0 && l.fraction <= 1.0)) s.fail("fraction", "must be in [0, 1]");
-  l.wind_speed_mps = s.number("wind_speed_mps", 0.0);
-  if (l.wind_speed_mps < 0.0) s.fail("wind_speed_mps", "must be >= 0");
+  l.wind_speed_mps = s.number_in("wind_speed_mps", 0.0, 0.0, 300.0);
   l.wind_direction_deg = s.number("wind_direction_deg", 0.0);
   s.finish();
   return l;
@@ -110,9 +129,10 @@ sim::LayerConfig read_layer(Section s) {
 
 std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenario_name,
                                             std::optional<AltitudeSweep>& sweep) {
+  s.keys({"r0_m", "L0_m", "layers", "single_layer_sweep"});
   sim::AtmosphereConfig base;
-  base.r0_m = s.positive("r0_m", base.r0_m);
-  base.L0_m = s.positive("L0_m", base.L0_m);
+  base.r0_m = s.number_in("r0_m", base.r0_m, kR0Bounds.lo, kR0Bounds.hi);
+  base.L0_m = s.number_in("L0_m", base.L0_m, kL0Bounds.lo, kL0Bounds.hi);
   std::vector<AtmosphereCase> cases;
   if (s.has("layers") == s.has("single_layer_sweep"))
     s.fail("layers", "give exactly one of 'layers' or 'single_layer_sweep'");
@@ -120,6 +140,7 @@ std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenar
     base.layers.clear();
     for (auto& l : s.list("layers")) base.layers.push_back(read_layer(l));
     if (base.layers.empty()) s.fail("layers", "must not be empty");
+    if (base.layers.size() > 64) s.fail("layers", "at most 64 layers");
     double sum = 0.0;
     for (const auto& l : base.layers) sum += l.fraction;
     if (std::fabs(sum - 1.0) > 1e-6) {
@@ -130,9 +151,10 @@ std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenar
     cases.push_back({scenario_name, base});
   } else {
     Section w = s.child("single_layer_sweep");
-    const double h0 = w.number("altitude_start_m");
-    const double h1 = w.number("altitude_stop_m");
-    const long count = w.integer_at_least("count", 2, 2);
+    w.keys({"altitude_start_m", "altitude_stop_m", "count"});
+    const double h0 = w.number_in("altitude_start_m", 0.0, kMaxAltitudeM);
+    const double h1 = w.number_in("altitude_stop_m", 0.0, kMaxAltitudeM);
+    const long count = w.integer_in("count", 2, 2, 10000);
     if (h0 < 0.0 || h1 < h0)
       w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
     w.finish();
@@ -152,29 +174,54 @@ std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenar
   return cases;
 }
 
+/// The phase screens' memory (one generator a distinct L0 with its FFT work arrays, one
+/// screen a layer for each of a few frames in flight) against this machine's.
+void check_screen_memory(const Scenario& sc, const sim::PupilGrid& pupil,
+                         const std::string& origin) {
+  std::vector<sim::Source> all = sc.sim.asterism.guide_stars;
+  all.push_back(sc.sim.asterism.target);
+  double hmax = 0.0;
+  std::size_t layers = 0;
+  for (const auto& c : sc.cases) {
+    for (const auto& l : c.atmosphere.layers) hmax = std::max(hmax, l.altitude_m);
+    layers = std::max(layers, c.atmosphere.layers.size());
+  }
+  const double m = sim::derive_screen_size(pupil, all, hmax, sc.sim.screen_min_size_d);
+  const double padded = pupil.n() * static_cast<double>(sc.psf.padding);
+  const double bytes =
+      m * m * 8.0 * (6.0 + 4.0 * static_cast<double>(layers)) + padded * padded * 32.0;
+  detail::check_memory(
+      bytes, origin + ": phase screens of " + std::to_string(static_cast<long>(m)) + " x " +
+                 std::to_string(static_cast<long>(m)) + " samples (the highest layer at " +
+                 detail::fmt(hmax, 0) + " m" + ", the asterism and the pupil sampling)");
+}
+
 Scenario read_scenario(Section top, const std::string& origin, const std::string& default_name) {
+  top.keys(
+      {"name", "seed", "frames", "telescope", "asterism", "wfs", "screens", "psf", "atmosphere"});
   Scenario sc;
   sc.source = origin;
   sc.name = top.string("name", default_name);
   const long seed = top.integer("seed", 1);
   if (seed < 0) top.fail("seed", "must be >= 0");
   sc.seed = static_cast<std::uint64_t>(seed);
-  sc.frames = top.integer_at_least("frames", 1000, 1);
+  sc.frames = top.integer_in("frames", 1000, 1, kMaxFrames);
   sc.sim.telescope = read_telescope(top.child("telescope"));
   sc.sim.asterism = read_asterism(top.child("asterism"));
   sc.sim.wfs = read_wfs(top.child("wfs"));
   {
     Section s = top.child("screens");
+    s.keys({"subharmonic_levels", "min_size_d"});
     sc.sim.subharmonic_levels = static_cast<int>(s.integer_at_least("subharmonic_levels", 3, 0));
     if (sc.sim.subharmonic_levels > 8) s.fail("subharmonic_levels", "must be <= 8");
-    sc.sim.screen_min_size_d = s.number("min_size_d", 2.0);
-    if (sc.sim.screen_min_size_d < 1.0) s.fail("min_size_d", "must be >= 1");
+    sc.sim.screen_min_size_d = s.number_in("min_size_d", 2.0, 1.0, 16.0);
     s.finish();
   }
   {
     Section s = top.child("psf");
-    sc.psf.wavelength_nm = s.positive("wavelength_nm", sc.psf.wavelength_nm);
-    sc.psf.padding = static_cast<int>(s.integer_at_least("padding", sc.psf.padding, 2));
+    s.keys({"wavelength_nm", "padding"});
+    sc.psf.wavelength_nm = s.number_in("wavelength_nm", sc.psf.wavelength_nm, 100.0, 30000.0);
+    sc.psf.padding = static_cast<int>(s.integer_in("padding", sc.psf.padding, 2, 16));
     s.finish();
   }
   sc.cases = read_atmosphere(top.child("atmosphere"), sc.name, sc.sweep);
@@ -184,6 +231,7 @@ Scenario read_scenario(Section top, const std::string& origin, const std::string
     sim::PupilGrid pupil(sc.sim.telescope);
     if (sc.sim.wfs.model == sim::WfsModel::kDiffractive)
       sim::DiffractiveShwfs check(pupil, sc.sim.wfs.diffractive);
+    check_screen_memory(sc, pupil, origin);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(origin + ": " + e.what());
   }
@@ -194,23 +242,20 @@ Scenario read_scenario(Section top, const std::string& origin, const std::string
 
 Scenario load_scenario_text(const std::string& yaml, const std::string& origin,
                             const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(origin + ": YAML syntax error: " + e.what());
-  }
+  const YAML::Node root = detail::parse_yaml(yaml, origin);
   if (!root.IsMap()) throw ConfigError(origin + ": expected a mapping of keys at the top level");
   return read_scenario(Section(root, origin, "", base_dir), origin,
                        fs::path(origin).stem().string());
 }
 
 Scenario load_scenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the configuration file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_scenario_text(ss.str(), path, fs::path(path).parent_path().string());
+  std::string text;
+  try {
+    text = recon::read_input_file(path);
+  } catch (const recon::InputFileError& e) {
+    throw ConfigError(e.what());
+  }
+  return load_scenario_text(text, path, fs::path(path).parent_path().string());
 }
 
 const std::string& default_scenario_text() {
@@ -274,6 +319,11 @@ nlohmann::json to_json(const Scenario& s) {
   }
   j["atmosphere"] = a;
   return j;
+}
+
+int scenario_slopes(const Scenario& s) {
+  const sim::PupilGrid pupil(s.sim.telescope);
+  return 2 * pupil.nvalid() * static_cast<int>(s.sim.asterism.guide_stars.size());
 }
 
 std::string config_hash(const Scenario& s) { return fnv1a_hex(to_json(s).dump()); }

@@ -6,6 +6,7 @@
 
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/outputs.h"
 #include "carmen/host/quantize.h"
 #include "carmen/quant/rom.h"
 #include "carmen/quant/vectors.h"
@@ -79,23 +80,11 @@ Comparison compare(const std::string& backend, const quant::RawMatrix& got,
 /// network's directory, and their directories must exist: refused before any work.
 void check_outputs(const CosimOptions& opt) {
   if (opt.out.empty()) throw ConfigError("--out: give the report's path");
-  const fs::path net = fs::weakly_canonical(opt.net);
-  std::vector<std::pair<std::string, std::string>> outs = {{"--out", opt.out}};
-  if (!opt.backend.fst.empty()) outs.push_back({"--fst", opt.backend.fst});
-  for (const auto& [option, path] : outs) {
-    const fs::path p = fs::weakly_canonical(path);
-    for (const std::string& in : {opt.vectors, opt.slopes, opt.config})
-      if (!in.empty() && fs::weakly_canonical(in) == p)
-        throw ConfigError(option + " " + path + " is also an input: give another path");
-    if (p.parent_path() == net)
-      throw ConfigError(option + " " + path +
-                        " is inside the network directory: give another path");
-    if (fs::is_directory(p)) throw ConfigError(option + " " + path + " is a directory");
-    if (!fs::is_directory(p.parent_path()))
-      throw ConfigError(option + " " + path + ": its directory does not exist");
-  }
-  if (outs.size() == 2 && fs::weakly_canonical(opt.out) == fs::weakly_canonical(opt.backend.fst))
-    throw ConfigError("--fst and --out name the same file");
+  check_paths({{"--net", opt.net},
+               {"--vectors", opt.vectors},
+               {"--slopes", opt.slopes},
+               {"--config", opt.config}},
+              {{"--out", opt.out}, {"--fst", opt.backend.fst}});
 }
 
 void add_cycles(nlohmann::json& r, const FixedPointBackend& rtl) {

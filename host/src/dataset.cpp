@@ -5,6 +5,9 @@
 #include <cstring>
 #include <filesystem>
 
+#include "carmen/host/config.h"
+#include "carmen/recon/input_file.h"
+
 namespace carmen::host {
 
 namespace {
@@ -21,6 +24,46 @@ bool get(std::istream& in, T& v) {
   return static_cast<bool>(in.read(reinterpret_cast<char*>(&v), sizeof v));
 }
 
+/// A header count: a JSON integer in [lo, hi] (no 200.7, no 2^62).
+long header_count(const nlohmann::json& meta, const char* key, long lo, long hi,
+                  const std::string& path) {
+  const auto it = meta.find(key);
+  if (it == meta.end()) throw DatasetError(path + ": bad header: " + key + " is missing");
+  if (!it->is_number_integer() || it->get<long long>() < lo || it->get<long long>() > hi ||
+      (it->is_number_unsigned() &&
+       it->get<unsigned long long>() > static_cast<unsigned long long>(hi)))
+    throw DatasetError(path + ": bad header: " + key + " must be an integer in [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "], got " + it->dump());
+  return it->get<long>();
+}
+
+/// The header describes what its scenario makes: the stored config hash is the scenario's (an
+/// edited scenario or body is caught) and the frame shape is the scenario's geometry (a header
+/// with slopes and modes swapped is caught).
+void check_header_scenario(const DatasetHeader& h, const std::string& path) {
+  const auto scenario = h.meta.find("scenario");
+  const auto hash = h.meta.find("config_hash");
+  if (scenario == h.meta.end() || hash == h.meta.end() || !hash->is_string())
+    throw DatasetError(path + ": bad header: scenario and config_hash are missing");
+  if (fnv1a_hex(scenario->dump()) != hash->get<std::string>())
+    throw DatasetError(path + ": bad header: config_hash " + hash->get<std::string>() +
+                       " is not its scenario's (" + fnv1a_hex(scenario->dump()) +
+                       "): the header was edited");
+  Scenario sc;
+  try {
+    sc = load_scenario_text(scenario->dump(), path + ": header scenario", ".");
+  } catch (const ConfigError& e) {
+    throw DatasetError(std::string("bad header: ") + e.what());
+  }
+  const int nslopes = scenario_slopes(sc);
+  const int nmodes = sc.sim.jmax - 1;
+  if (h.nslopes != nslopes || h.nmodes != nmodes)
+    throw DatasetError(path + ": bad header: nslopes " + std::to_string(h.nslopes) +
+                       " and nmodes " + std::to_string(h.nmodes) + ", but its scenario makes " +
+                       std::to_string(nslopes) + " slopes and " + std::to_string(nmodes) +
+                       " modes a frame");
+}
+
 struct Opened {
   std::ifstream in;
   DatasetHeader header;
@@ -29,6 +72,11 @@ struct Opened {
 
 Opened open_dataset(const std::string& path) {
   Opened o;
+  try {
+    recon::check_input_file(path);
+  } catch (const recon::InputFileError& e) {
+    throw DatasetError(e.what());
+  }
   o.in.open(path, std::ios::binary);
   if (!o.in) throw DatasetError(path + ": cannot open the dataset");
   char magic[8];
@@ -49,14 +97,15 @@ Opened open_dataset(const std::string& path) {
     throw DatasetError(path + ": truncated header");
   try {
     o.header.meta = nlohmann::json::parse(text);
-    o.header.frames = o.header.meta.at("frames").get<long>();
-    o.header.nslopes = o.header.meta.at("nslopes").get<int>();
-    o.header.nmodes = o.header.meta.at("nmodes").get<int>();
   } catch (const nlohmann::json::exception& e) {
     throw DatasetError(path + ": bad header: " + e.what());
   }
-  if (o.header.frames < 0 || o.header.nslopes <= 0 || o.header.nmodes <= 0)
-    throw DatasetError(path + ": bad header: frames, nslopes and nmodes must be positive");
+  if (!o.header.meta.is_object()) throw DatasetError(path + ": bad header: not a JSON object");
+  o.header.frames = header_count(o.header.meta, "frames", 0, kMaxDatasetFrames, path);
+  o.header.nslopes = static_cast<int>(header_count(o.header.meta, "nslopes", 1, kMaxSlopes, path));
+  o.header.nmodes = static_cast<int>(header_count(o.header.meta, "nmodes", 1, kMaxModes, path));
+  check_header_scenario(o.header, path);
+  // Within those limits the size below cannot overflow 64 bits.
   o.data_offset = kFixedHeaderBytes + json_len;
   const std::uint64_t expected =
       o.data_offset + static_cast<std::uint64_t>(o.header.frames) *
@@ -71,8 +120,8 @@ Opened open_dataset(const std::string& path) {
 }  // namespace
 
 DatasetWriter::DatasetWriter(const std::string& path, const DatasetHeader& header)
-    : path_(path), partial_(path + ".partial"), header_(header) {
-  out_.open(partial_, std::ios::binary | std::ios::trunc);
+    : path_(path), file_(path), header_(header) {
+  out_.open(file_.temp(), std::ios::binary | std::ios::trunc);
   if (!out_) throw DatasetError(path + ": cannot create the output file");
   nlohmann::json meta = header.meta;
   meta["frames"] = header.frames;
@@ -86,13 +135,7 @@ DatasetWriter::DatasetWriter(const std::string& path, const DatasetHeader& heade
   out_.write(text.data(), static_cast<std::streamsize>(text.size()));
 }
 
-DatasetWriter::~DatasetWriter() {
-  if (!finished_) {
-    out_.close();
-    std::error_code ec;
-    std::filesystem::remove(partial_, ec);
-  }
-}
+DatasetWriter::~DatasetWriter() = default;
 
 void DatasetWriter::write(const float* block, long nframes) {
   const std::size_t n = static_cast<std::size_t>(nframes) * (header_.nslopes + header_.nmodes);
@@ -107,8 +150,7 @@ void DatasetWriter::finish() {
                        std::to_string(header_.frames));
   out_.close();
   if (!out_) throw DatasetError(path_ + ": write failed");
-  std::filesystem::rename(partial_, path_);
-  finished_ = true;
+  file_.commit();
 }
 
 DatasetHeader read_dataset_header(const std::string& path) { return open_dataset(path).header; }

@@ -10,6 +10,7 @@
 
 #include "carmen/host/fits.h"
 #include "carmen/host/montecarlo.h"
+#include "carmen/host/outputs.h"
 #include "carmen/host/progress.h"
 #include "carmen/host/simulate.h"
 #include "carmen/quant/manifest.h"
@@ -353,12 +354,33 @@ std::string results_markdown(const nlohmann::json& results, const EvaluationConf
 }
 
 /// The options applied to the configuration: --frames, --seed, --weights, --net, --hardware.
+/// Every file the evaluation reads, with the flag or key that named it.
+std::vector<InputPath> evaluation_inputs(const EvaluateOptions& opt, const EvaluationConfig& cfg) {
+  std::vector<InputPath> in = {
+      {"--config", opt.config},
+      {"--weights", opt.weights},
+      {"--net", opt.net},
+      {cfg.source + ": reconstructors.carmen.weights", cfg.carmen_weights}};
+  for (const HardwareEntry& h : cfg.hardware)
+    in.push_back({cfg.source + ": reconstructors.carmen_" + to_string(h.kind) + ".net", h.net});
+  if (cfg.carmen_linear)
+    in.push_back(
+        {cfg.source + ": reconstructors.carmen_linear.training", cfg.carmen_linear->training});
+  for (const auto& c : cfg.cases) {
+    in.push_back({cfg.source + ": cases (" + c.name + ")", c.scenario.source});
+    if (c.calibrate_on)
+      in.push_back({cfg.source + ": cases (" + c.name + ").calibrate_on", c.calibrate_on->source});
+  }
+  return in;
+}
+
 EvaluationConfig configure(const EvaluateOptions& opt) {
   EvaluationConfig cfg = load_evaluation(opt.config);
   if (opt.frames) cfg.frames = *opt.frames;
   if (opt.seed) cfg.seed = *opt.seed;
   if (!opt.weights.empty()) cfg.carmen_weights = opt.weights;
-  if (cfg.frames < 10) throw ConfigError("--frames must be >= 10");
+  if (cfg.frames < 10 || cfg.frames > kMaxFrames)
+    throw ConfigError("--frames must be in [10, " + std::to_string(kMaxFrames) + "]");
   if (!opt.hardware.empty() && opt.net.empty())
     throw ConfigError("--hardware needs --net DIR: the network to run");
   for (BackendKind k : opt.hardware) {
@@ -383,6 +405,8 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
     throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
+  check_paths(evaluation_inputs(opt, cfg), {{"--out", opt.out_dir, OutputPath::Kind::kDirectory,
+                                             opt.shard ? kShardMarker : kResultsFile}});
   return cfg;
 }
 
@@ -514,14 +538,17 @@ CaseResult read_case(const ShardDir& d, std::size_t ic) {
 
 /// The pooled cases, then every output: the same for one run and for merged shards.
 nlohmann::json write_results(const EvaluationConfig& cfg, std::vector<CaseResult> done,
-                             const std::string& revision, const std::string& out_dir) {
+                             const std::string& revision, const std::string& out_dir,
+                             const Plots& plots) {
   for (const auto& comb : cfg.combined) done.push_back(pooled(cfg, comb, done));
-  const fs::path dir(out_dir);
-  fs::create_directories(dir);
+  recon::StagedDirectory staged(out_dir);
+  const fs::path& dir = staged.path();
   const nlohmann::json results = results_json(cfg, done, revision, dir);
-  recon::write_file_atomically(dir / "results.json", results.dump(1) + "\n");
+  recon::write_file_atomically(dir / kResultsFile, results.dump(1) + "\n");
   recon::write_file_atomically(dir / "results.csv", results_csv(results));
   recon::write_file_atomically(dir / "results.md", results_markdown(results, cfg));
+  if (plots.make) make_plots("scripts/plot_results.py", dir.string(), plots.quiet);
+  staged.commit();
   return results;
 }
 
@@ -547,10 +574,11 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt) {
                          cfg.frames, range,      opt.command};
     return write_shard(cfg, done, info, opt.out_dir);
   }
-  return write_results(cfg, std::move(done), source_revision(), opt.out_dir);
+  return write_results(cfg, std::move(done), source_revision(), opt.out_dir, opt.plots);
 }
 
-nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir) {
+nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir,
+                              const Plots& plots) {
   const nlohmann::json& first = shards.front().record;
   EvaluationConfig cfg;
   try {
@@ -571,7 +599,7 @@ nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::st
     }
     done.push_back(std::move(r));
   }
-  return write_results(cfg, std::move(done), shards.front().info.source_revision, out_dir);
+  return write_results(cfg, std::move(done), shards.front().info.source_revision, out_dir, plots);
 }
 
 }  // namespace carmen::host

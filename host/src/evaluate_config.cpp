@@ -1,10 +1,11 @@
 // `carmen evaluate`'s configuration file (carmen/host/evaluate.h), read strictly: unknown keys,
 // wrong types and unphysical values name the file and the key.
 #include <filesystem>
-#include <fstream>
+#include <regex>
 
 #include "carmen/host/evaluate.h"
 #include "carmen/quant/contract.h"
+#include "text_format.h"
 #include "yaml_section.h"
 
 namespace carmen::host {
@@ -17,26 +18,26 @@ using detail::Section;
 
 /// Applies one `set` override to a scenario: the sweeps of the paper (r0, L0, photons).
 void apply_override(Scenario& sc, const std::string& key, const YAML::Node& value, Section& where) {
-  auto number = [&](double lo) {
+  auto number = [&](const Bounds& b) {
     double v = 0.0;
-    if (!value.IsScalar() || !YAML::convert<double>::decode(value, v) || !(v > lo))
-      where.fail(key, "expected a number > " + std::to_string(lo));
+    if (!detail::yaml_number(value, v) || !(v >= b.lo && v <= b.hi))
+      where.fail(key,
+                 "expected a number in [" + detail::fmt_g(b.lo) + ", " + detail::fmt_g(b.hi) + "]");
     return v;
   };
   auto& atm = sc.cases.at(0).atmosphere;
   auto& wfs = sc.sim.wfs;
   if (key == "atmosphere.r0_m") {
-    atm.r0_m = number(0.0);
+    atm.r0_m = number(kR0Bounds);
   } else if (key == "atmosphere.L0_m") {
-    atm.L0_m = number(0.0);
+    atm.L0_m = number(kL0Bounds);
   } else if (key == "wfs.diffractive.photons_per_subap") {
-    wfs.diffractive.photons_per_subap = number(0.0);
+    wfs.diffractive.photons_per_subap = number(kPhotonsBounds);
   } else if (key == "wfs.diffractive.read_noise_e") {
-    wfs.diffractive.read_noise_e = number(-1e-300);
+    wfs.diffractive.read_noise_e = number(kReadNoiseBounds);
   } else if (key == "wfs.noise") {
     bool b = false;
-    if (!value.IsScalar() || !YAML::convert<bool>::decode(value, b))
-      where.fail(key, "expected true or false");
+    if (!detail::yaml_bool(value, b)) where.fail(key, "expected true or false");
     wfs.noise = b;
     if (b) wfs.model = sim::WfsModel::kDiffractive;
   } else if (key == "wfs.model") {
@@ -70,6 +71,7 @@ EvaluationConfig::Case read_case(const YAML::Node& node, const std::string& path
     c.name = c.scenario.name;
   } else {
     Section cs(node, path, key, base);
+    cs.keys({"scenario", "name", "set", "calibrate_on"});
     c.scenario = load_single_case(resolve(cs.string("scenario", "")), cs, "scenario");
     c.name = cs.string("name", c.scenario.name);
     if (cs.has("set")) {
@@ -77,7 +79,7 @@ EvaluationConfig::Case read_case(const YAML::Node& node, const std::string& path
       if (!set.IsMap()) cs.fail("set", "expected a mapping of key: value");
       Section ss(set, path, key + ".set", base);
       for (const auto& kv : set) {
-        const std::string k = kv.first.as<std::string>();
+        const std::string k = kv.first.Scalar();
         apply_override(c.scenario, k, ss.raw(k), ss);
       }
     }
@@ -85,6 +87,12 @@ EvaluationConfig::Case read_case(const YAML::Node& node, const std::string& path
       c.calibrate_on = load_single_case(resolve(cs.string("calibrate_on", "")), cs, "calibrate_on");
     cs.finish();
   }
+  // The name becomes part of file names (psf_<case>_<reconstructor>.fits): no path in it.
+  static const std::regex safe("[A-Za-z0-9_+=-][A-Za-z0-9._+=-]*");
+  if (!std::regex_match(c.name, safe))
+    top.fail(key,
+             "case name '" + c.name +
+                 "': letters, digits and . _ + = - only, not starting with '.' (it names files)");
   c.scenario.name = c.name;
   return c;
 }
@@ -110,13 +118,15 @@ void read_combined(Section& top, const std::string& path, const std::string& bas
   if (!list.IsSequence()) top.fail("combined", "expected a list");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Section cs(list[i], path, "combined[" + std::to_string(i) + "]", base);
+    cs.keys({"name", "cases"});
     EvaluationConfig::Combined comb;
     comb.name = cs.string("name", "");
     if (comb.name.empty()) cs.fail("name", "missing required key");
     const YAML::Node names = cs.raw("cases");
     if (!names.IsSequence() || names.size() < 2) cs.fail("cases", "expected 2 or more names");
     for (const auto& n : names) {
-      const std::string nm = n.as<std::string>();
+      if (!n.IsScalar()) cs.fail("cases", "expected case names");
+      const std::string nm = n.Scalar();
       bool found = false;
       for (const auto& c : cfg.cases) found = found || c.name == nm;
       if (!found) cs.fail("cases", "no case named '" + nm + "'");
@@ -129,8 +139,9 @@ void read_combined(Section& top, const std::string& path, const std::string& bas
 
 LearnApplyConfig read_la(Section& r) {
   Section s = r.child("la");
+  s.keys({"learn_frames", "regularisation", "learn", "convergence_frames"});
   LearnApplyConfig la;
-  la.learn_frames = s.integer_at_least("learn_frames", la.learn_frames, 10);
+  la.learn_frames = s.integer_in("learn_frames", la.learn_frames, 10, kMaxCalibrationFrames);
   la.regularisation = s.number("regularisation", la.regularisation);
   if (la.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
   const std::string learn = s.string("learn", "case");
@@ -147,7 +158,7 @@ LearnApplyConfig read_la(Section& r) {
     if (!list.IsSequence()) s.fail("convergence_frames", "expected a list of frame counts");
     for (const auto& v : list) {
       long n = 0;
-      if (!v.IsScalar() || !YAML::convert<long>::decode(v, n) || n < 10)
+      if (!detail::yaml_integer(v, n) || n < 10)
         s.fail("convergence_frames", "frame counts must be integers >= 10");
       la.convergence_frames.push_back(n);
     }
@@ -158,8 +169,10 @@ LearnApplyConfig read_la(Section& r) {
 
 LsEvalConfig read_ls(Section& r) {
   Section s = r.child("ls");
+  s.keys({"calibration_frames", "altitude_sets", "pitches_m", "conditionings", "inversion"});
   LsEvalConfig ls;
-  ls.calibration_frames = s.integer_at_least("calibration_frames", ls.calibration_frames, 10);
+  ls.calibration_frames =
+      s.integer_in("calibration_frames", ls.calibration_frames, 10, kMaxCalibrationFrames);
   if (s.has("altitude_sets")) {
     const YAML::Node sets = s.raw("altitude_sets");
     ls.search.altitude_sets.clear();
@@ -171,27 +184,30 @@ LsEvalConfig read_ls(Section& r) {
       std::vector<double> v;
       for (const auto& h : set) {
         double x = -1.0;
-        if (!h.IsScalar() || !YAML::convert<double>::decode(h, x) || x < 0.0)
+        if (!detail::yaml_number(h, x) || x < 0.0)
           s.fail("altitude_sets", "altitudes must be numbers >= 0 (m)");
         v.push_back(x);
       }
       ls.search.altitude_sets.push_back(v);
     }
   }
-  auto numbers = [&](const char* key, std::vector<double>& out) {
+  auto numbers = [&](const char* key, std::vector<double>& out, const Bounds& b) {
     if (!s.has(key)) return;
     const YAML::Node list = s.raw(key);
     out.clear();
-    if (!list.IsSequence() || list.size() == 0) s.fail(key, "expected a non-empty list");
+    if (!list.IsSequence() || list.size() == 0 || list.size() > 64)
+      s.fail(key, "expected a list of 1 to 64 values");
     for (const auto& v : list) {
       double x = 0.0;
-      if (!v.IsScalar() || !YAML::convert<double>::decode(v, x) || !(x > 0.0))
-        s.fail(key, "values must be positive numbers");
+      if (!detail::yaml_number(v, x) || !(x >= b.lo && x <= b.hi))
+        s.fail(key, "values must be numbers in [" + detail::fmt_g(b.lo) + ", " +
+                        detail::fmt_g(b.hi) + "]");
       out.push_back(x);
     }
   };
-  numbers("pitches_m", ls.search.pitches_m);
-  numbers("conditionings", ls.search.conditionings);
+  // A virtual DM's pitch: a centimetre (some 400 actuators across CANARY) to 10 m.
+  numbers("pitches_m", ls.search.pitches_m, {0.01, 10.0});
+  numbers("conditionings", ls.search.conditionings, {1e-300, 1e300});
   const std::string inv = s.string("inversion", "tikhonov");
   if (inv == "tikhonov")
     ls.search.inversion = recon::Inversion::kTikhonov;
@@ -205,29 +221,38 @@ LsEvalConfig read_ls(Section& r) {
 
 CarmenLinearConfig read_carmen_linear(Section& r, const std::string& base) {
   Section s = r.child("carmen_linear");
+  s.keys({"training", "frames_per_altitude", "regularisation"});
   CarmenLinearConfig cl;
   cl.training = (fs::path(base) / s.string("training", "")).string();
   if (s.string("training", "").empty()) s.fail("training", "missing required key");
-  cl.frames_per_altitude = s.integer_at_least("frames_per_altitude", cl.frames_per_altitude, 1);
+  cl.frames_per_altitude =
+      s.integer_in("frames_per_altitude", cl.frames_per_altitude, 1, kMaxCalibrationFrames);
   cl.regularisation = s.number("regularisation", cl.regularisation);
   if (cl.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
   s.finish();
   return cl;
 }
 
+constexpr BackendKind kHardwareKinds[] = {BackendKind::kFixed, BackendKind::kHls,
+                                          BackendKind::kRtl};
+
 /// carmen_fixed, carmen_hls, carmen_rtl: {net: DIR} (and for rtl: threads, weight_ram).
 void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
-  for (BackendKind k : {BackendKind::kFixed, BackendKind::kHls, BackendKind::kRtl}) {
+  for (BackendKind k : kHardwareKinds) {
     const std::string key = "carmen_" + to_string(k);
     if (!r.has(key)) continue;
     Section s = r.child(key);
+    if (k == BackendKind::kRtl)
+      s.keys({"net", "threads", "weight_ram"});
+    else
+      s.keys({"net"});
     HardwareEntry h;
     h.kind = k;
     const std::string net = s.string("net", "");
     if (net.empty()) s.fail("net", "missing required key: a `carmen quantize` directory");
     h.net = (fs::path(base) / net).string();
     if (k == BackendKind::kRtl) {
-      h.threads = static_cast<int>(s.integer_at_least("threads", h.threads, 1));
+      h.threads = static_cast<int>(s.integer_in("threads", h.threads, 1, 1024));
       h.weight_ram = s.string("weight_ram", h.weight_ram);
       try {
         parse_weight_ram(h.weight_ram, "weight_ram");
@@ -243,11 +268,15 @@ void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
 
 void read_reconstructors(Section& top, const std::string& base, EvaluationConfig& cfg) {
   Section r = top.child("reconstructors");
+  std::vector<std::string> known = {"la", "ls", "carmen_linear", "carmen"};
+  for (BackendKind k : kHardwareKinds) known.push_back("carmen_" + to_string(k));
+  r.keys(known);
   if (r.has("la")) cfg.la = read_la(r);
   if (r.has("ls")) cfg.ls = read_ls(r);
   if (r.has("carmen_linear")) cfg.carmen_linear = read_carmen_linear(r, base);
   if (r.has("carmen")) {
     Section s = r.child("carmen");
+    s.keys({"weights"});
     const std::string w = s.string("weights", "");
     if (w.empty()) s.fail("weights", "missing required key");
     cfg.carmen_weights = (fs::path(base) / w).string();
@@ -260,20 +289,13 @@ void read_reconstructors(Section& top, const std::string& base, EvaluationConfig
 }  // namespace
 
 EvaluationConfig load_evaluation(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the evaluation file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
   const std::string base = fs::path(path).parent_path().string();
-  Section top(root, path, "", base);
+  Section top(detail::load_yaml_file(path), path, "", base);
+  top.keys({"name", "frames", "seed", "cases", "combined", "reconstructors"});
   EvaluationConfig cfg;
   cfg.source = path;
   cfg.name = top.string("name", fs::path(path).stem().string());
-  cfg.frames = top.integer_at_least("frames", 1000, 10);
+  cfg.frames = top.integer_in("frames", 1000, 10, kMaxFrames);
   const long seed = top.integer("seed", 1000);
   if (seed < 0) top.fail("seed", "must be >= 0");
   cfg.seed = static_cast<std::uint64_t>(seed);

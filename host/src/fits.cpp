@@ -2,8 +2,9 @@
 
 #include <fitsio.h>
 
-#include <filesystem>
 #include <stdexcept>
+
+#include "carmen/recon/atomic_file.h"
 
 namespace carmen::host {
 
@@ -19,13 +20,11 @@ namespace {
 
 void write_fits(const std::string& path, const sim::Map2D& image,
                 const std::vector<FitsKey>& keys) {
-  const std::string tmp = path + ".partial";
-  std::error_code ec;
-  std::filesystem::remove(tmp, ec);
+  recon::TempFile tmp(path);
   fitsfile* f = nullptr;
   int status = 0;
   long naxes[2] = {static_cast<long>(image.cols()), static_cast<long>(image.rows())};
-  fits_create_file(&f, tmp.c_str(), &status);
+  fits_create_file(&f, tmp.temp().c_str(), &status);
   fits_create_img(f, DOUBLE_IMG, 2, naxes, &status);
   // Row-major (iy, ix) storage is exactly FITS order: x fastest, first row = lowest y.
   sim::Map2D copy = image;  // cfitsio takes a non-const pointer
@@ -50,11 +49,8 @@ void write_fits(const std::string& path, const sim::Map2D& image,
   fits_write_comment(f, "written by carmen", &status);
   int close_status = 0;
   fits_close_file(f, &close_status);
-  if (status != 0 || close_status != 0) {
-    std::filesystem::remove(tmp, ec);
-    fits_fail(path, status != 0 ? status : close_status);
-  }
-  std::filesystem::rename(tmp, path);
+  if (status != 0 || close_status != 0) fits_fail(path, status != 0 ? status : close_status);
+  tmp.commit();
 }
 
 sim::Map2D read_fits(const std::string& path) {

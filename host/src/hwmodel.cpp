@@ -254,13 +254,8 @@ const ResourceModel& default_resource_model() {
 }
 
 DeviceTable device_table(const std::string& yaml_text, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ": YAML syntax error: " + e.what());
-  }
-  detail::Section top(root, name, "", ".");
+  detail::Section top(detail::parse_yaml(yaml_text, name), name, "", ".");
+  top.keys({"devices", "offchip"});
   DeviceTable t;
   for (detail::Section& s : top.list("devices")) {
     Device d;
@@ -284,6 +279,7 @@ DeviceTable device_table(const std::string& yaml_text, const std::string& name) 
     t.devices.push_back(d);
   }
   for (detail::Section& s : top.list("offchip")) {
+    s.keys({"name", "gbit_per_s"});
     t.offchip.push_back({s.string("name", ""), s.positive("gbit_per_s", 0)});
     s.finish();
   }

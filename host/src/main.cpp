@@ -1,13 +1,17 @@
 // carmen: the command line. Exit codes: 0 success, 2 bad input (configuration, dataset,
 // arguments: the message names the file and field), 1 internal failure (and, for cosim, a
 // mismatch). Each subcommand is one class below: its options, and what it runs.
+#include <pthread.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "carmen/host/config.h"
 #include "carmen/host/cosim.h"
@@ -24,6 +28,8 @@
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen/quant/vectors.h"
+#include "carmen/recon/atomic_file.h"
+#include "carmen/recon/input_file.h"
 #include "carmen/recon/weights_file.h"
 
 namespace {
@@ -31,6 +37,16 @@ namespace {
 using namespace carmen::host;
 
 constexpr int kExitBadInput = 2;
+
+/// Hidden neurons a network may have (216 in CANARY's; an ELT's tens of thousands).
+constexpr int kMaxHidden = 1 << 17;
+
+/// Refuses a negative value for an unsigned option (CLI11 would wrap "-1" to 2^64 - 1).
+const CLI::Validator kNonNegative(
+    [](std::string& s) {
+      return s.find('-') == std::string::npos ? std::string() : "must be >= 0, got " + s;
+    },
+    "NONNEGATIVE");
 
 /// The command line as typed, for the provenance of generated files.
 std::string g_command;
@@ -71,7 +87,8 @@ class Run : public Subcommand {
         ->capture_default_str();
     seed_opt_ = app_->add_option("--seed", seed_,
                                  "derive every stage's seed from this one (default: the "
-                                 "configuration files' seeds)");
+                                 "configuration files' seeds)")
+                    ->check(kNonNegative);
     app_->add_option("--model-cache", opt_.model_cache,
                      "where carmen keeps the hls and rtl models it builds");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
@@ -110,7 +127,8 @@ class Simulate : public Subcommand {
         ->check(CLI::ExistingFile);
     app_->add_option("--out", opt_.out, "output dataset file")->required();
     frames_opt_ = app_->add_option("--frames", frames_, "frames per atmosphere case");
-    seed_opt_ = app_->add_option("--seed", seed_, "random seed (overrides the config)");
+    seed_opt_ = app_->add_option("--seed", seed_, "random seed (overrides the config)")
+                    ->check(kNonNegative);
     app_->add_flag("--noise", opt_.noise,
                    "photon + read noise: diffractive Shack-Hartmann model (config wfs.diffractive)");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")
@@ -202,22 +220,33 @@ class Train : public Subcommand {
                      "adam (mini-batch Adam) or sgd (the paper's per-sample backpropagation)")
         ->check(CLI::IsMember({"adam", "sgd"}))
         ->capture_default_str();
-    batch_opt_ = app_->add_option("--batch", opt_.train.batch,
-                                  "samples per update (default 128; sgd: 1)");
+    batch_opt_ =
+        app_->add_option("--batch", opt_.train.batch, "samples per update (default 128; sgd: 1)")
+            ->check(CLI::Range(1, 1 << 20));
     lr_opt_ = app_->add_option("--lr", opt_.train.learning_rate,
                                "learning rate (default adam 1e-3, sgd 0.01: the paper's 0.03 "
-                               "diverges with our standardised inputs)");
-    app_->add_option("--epochs", opt_.train.max_epochs, "maximum epochs")->capture_default_str();
+                               "diverges with our standardised inputs)")
+                  ->check(CLI::Range(1e-12, 10.0));
+    app_->add_option("--epochs", opt_.train.max_epochs, "maximum epochs")
+        ->check(CLI::Range(1, 1000000))
+        ->capture_default_str();
     app_->add_option("--patience", opt_.train.patience,
                      "early stopping: epochs without a better validation loss")
+        ->check(CLI::Range(1, 1000000))
         ->capture_default_str();
     app_->add_option("--validation", opt_.train.validation_fraction,
-                     "fraction of the frames held out for validation")
+                     "fraction of the frames held out for validation, in (0, 1)")
+        ->check(CLI::Range(1e-6, 1.0 - 1e-6))
         ->capture_default_str();
-    app_->add_option("--hidden", opt_.hidden, "hidden neurons")->capture_default_str();
+    app_->add_option("--hidden", opt_.hidden, "hidden neurons")
+        ->check(CLI::Range(1, kMaxHidden))
+        ->capture_default_str();
     app_->add_option("--seed", opt_.train.seed, "initial weights, split, shuffling")
+        ->check(kNonNegative)
         ->capture_default_str();
-    app_->add_option("--threads", opt_.train.threads, "threads for the gradient")
+    app_->add_option("--threads", opt_.train.threads,
+                     "threads for the gradient (0: all cores; at most the machine's)")
+        ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     app_->add_flag("--quiet", quiet_, "no per-epoch progress");
   }
@@ -236,6 +265,12 @@ class Train : public Subcommand {
           "per mode; wrote %s\n",
           s.result.curve.size(), s.result.best_epoch, s.seconds, s.best_validation_rmse_nm,
           opt_.out.c_str());
+    if (!(s.best_validation_rmse_nm < s.no_correction_rmse_nm))
+      std::fprintf(stderr,
+                   "carmen train: warning: the network's rms error (%.3g nm per mode) is no "
+                   "better than no correction (%.3g nm): the training diverged or did not "
+                   "learn; try a smaller --lr or more epochs\n",
+                   s.best_validation_rmse_nm, s.no_correction_rmse_nm);
     return 0;
   }
 
@@ -259,7 +294,7 @@ class Evaluate : public Subcommand {
                      "output directory: results.json/.csv/.md, long-exposure PSFs (FITS)")
         ->required();
     frames_opt_ = app_->add_option("--frames", frames_, "test frames per case");
-    seed_opt_ = app_->add_option("--seed", seed_, "test-frame seed");
+    seed_opt_ = app_->add_option("--seed", seed_, "test-frame seed")->check(kNonNegative);
     app_->add_option("--weights", opt_.weights, "CARMEN weights (overrides the config)")
         ->check(CLI::ExistingFile);
     app_->add_option("--net", opt_.net,
@@ -283,13 +318,13 @@ class Evaluate : public Subcommand {
     if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_, "--hardware");
     if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
+    opt_.plots = {true, quiet_};
     opt_.command = g_command;
     const nlohmann::json r = run_evaluate(opt_);
     if (opt_.shard) {
       if (!quiet_) print_shard("evaluate", r["shard"], opt_.out_dir);
       return 0;
     }
-    make_plots("scripts/plot_results.py", opt_.out_dir, quiet_);
     if (!quiet_) {
       std::ifstream md(opt_.out_dir + "/results.md");
       std::cout << md.rdbuf();
@@ -374,13 +409,13 @@ class Qstudy : public Subcommand {
     if (*frames_opt_) opt_.frames = frames_;
     if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
+    opt_.plots = {true, quiet_};
     opt_.command = g_command;
     const nlohmann::json j = run_qstudy(opt_);
     if (opt_.shard) {
       if (!quiet_) print_shard("qstudy", j["shard"], opt_.out_dir);
       return 0;
     }
-    make_plots("scripts/plot_quantisation.py", opt_.out_dir, quiet_);
     if (!quiet_)
       for (const auto& [name, c] : j["choices"].items())
         std::printf("carmen qstudy: %s: %s (worst WFE increase %.3f nm, +2 sigma)\n",
@@ -419,9 +454,8 @@ class Merge : public Subcommand {
   int run() override {
     opt_.command = g_command;
     opt_.progress = !quiet_;
+    opt_.plots = {true, quiet_};
     const MergeSummary s = run_merge(opt_);
-    if (s.kind == "evaluate") make_plots("scripts/plot_results.py", opt_.out, quiet_);
-    if (s.kind == "qstudy") make_plots("scripts/plot_quantisation.py", opt_.out, quiet_);
     if (!quiet_)
       std::printf("carmen merge: %ld %s shards (%ld frames%s) into %s\n", s.shards, s.kind.c_str(),
                   s.frames, s.kind == "simulate" ? "" : " per case", opt_.out.c_str());
@@ -443,7 +477,7 @@ class Vectors : public Subcommand {
         ->check(CLI::ExistingDirectory);
     app_->add_option("--frames", frames_, "frames (the last tenth saturate)")
         ->capture_default_str();
-    app_->add_option("--seed", seed_, "random seed")->capture_default_str();
+    app_->add_option("--seed", seed_, "random seed")->check(kNonNegative)->capture_default_str();
     app_->add_option("--config", config_, "scenario (default: the embedded default)")
         ->check(CLI::ExistingFile);
     app_->add_option("--out", out_, "output file")->required();
@@ -482,7 +516,9 @@ class Cosim : public Subcommand {
     auto* config = app_->add_option("--config", opt_.config,
                                     "scenario of --frames (default: the embedded default)")
                        ->check(CLI::ExistingFile);
-    auto* seed = app_->add_option("--seed", opt_.seed, "seed of --frames")->capture_default_str();
+    auto* seed = app_->add_option("--seed", opt_.seed, "seed of --frames")
+                     ->check(kNonNegative)
+                     ->capture_default_str();
     auto* vectors =
         app_->add_option("--vectors", opt_.vectors, "replay a vectors file (carmen vectors)")
             ->check(CLI::ExistingFile)
@@ -639,8 +675,16 @@ int run_guarded(Subcommand& s) {
     std::fprintf(stderr, "carmen: test vectors error: %s\n", e.what());
   } catch (const carmen::recon::WeightsError& e) {
     std::fprintf(stderr, "carmen: weight file error: %s\n", e.what());
+  } catch (const carmen::recon::InputFileError& e) {
+    std::fprintf(stderr, "carmen: input file error: %s\n", e.what());
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "carmen: invalid input: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "carmen: error: out of memory (%s); the sizes carmen checks before it starts "
+                 "were within bounds, so this is a bug: please report it\n",
+                 g_command.c_str());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "carmen: error: %s\n", e.what());
     return 1;
@@ -648,9 +692,27 @@ int run_guarded(Subcommand& s) {
   return kExitBadInput;
 }
 
+/// SIGINT, SIGTERM and SIGHUP are taken by one thread (blocked in every other, so they never
+/// interrupt a write half way): it removes this process's temporary files and directories
+/// (recon::remove_temporaries) and exits as the signal would have (128 + its number).
+void handle_signals_in_a_thread() {
+  sigset_t set;
+  sigemptyset(&set);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set, s);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    sigwait(&set, &sig);
+    carmen::recon::remove_temporaries();
+    std::fprintf(stderr, "carmen: interrupted (signal %d): no output written\n", sig);
+    std::_Exit(128 + sig);
+  }).detach();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  handle_signals_in_a_thread();
   for (int i = 0; i < argc; ++i) g_command += (i ? " " : "") + std::string(argv[i]);
   CLI::App app{
       "carmen: the CARMEN neural-network tomographic reconstructor, from MOAO "

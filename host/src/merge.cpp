@@ -4,6 +4,7 @@
 
 #include "carmen/host/config.h"
 #include "carmen/host/evaluate.h"
+#include "carmen/host/outputs.h"
 #include "carmen/host/qstudy.h"
 #include "carmen/host/shard.h"
 #include "carmen/host/simulate.h"
@@ -15,7 +16,6 @@ namespace fs = std::filesystem;
 MergeSummary run_merge(const MergeOptions& opt) {
   if (opt.shards.empty()) throw ConfigError("merge: give the shards to merge");
   if (opt.out.empty()) throw ConfigError("merge: --out: give the output path");
-  check_output_not_input(opt.out, opt.shards);
   MergeSummary sum;
   sum.shards = static_cast<long>(opt.shards.size());
   // Dataset shards are files; evaluate and qstudy shards directories.
@@ -27,7 +27,10 @@ MergeSummary run_merge(const MergeOptions& opt) {
                         " a " + (files ? "file" : "directory") +
                         ": shards of one kind only (datasets, or evaluate or qstudy outputs)");
   }
+  std::vector<InputPath> inputs;
+  for (const std::string& s : opt.shards) inputs.push_back({"shard", s});
   if (files) {
+    check_paths(inputs, {{"--out", opt.out}});
     const SimulateSummary s = merge_datasets(opt.shards, opt.out);
     sum.kind = "simulate";
     sum.frames = s.frames;
@@ -44,13 +47,16 @@ MergeSummary run_merge(const MergeOptions& opt) {
   sum.kind = ordered.front().info.kind;
   sum.frames = ordered.front().info.total_frames;
   if (sum.kind == "evaluate") {
-    merge_evaluate(ordered, opt.out);
+    check_paths(inputs, {{"--out", opt.out, OutputPath::Kind::kDirectory, kResultsFile}});
+    merge_evaluate(ordered, opt.out, opt.plots);
   } else if (sum.kind == "qstudy") {
+    check_paths(inputs, {{"--out", opt.out, OutputPath::Kind::kDirectory, kStudyFile}});
     QstudyOptions q;
     q.out_dir = opt.out;
     q.threads = opt.threads;
     q.progress = opt.progress;
     q.command = opt.command;
+    q.plots = opt.plots;
     merge_qstudy(ordered, q);
   } else {
     throw ConfigError(infos.front().first + ": shard.kind " + sum.kind +

@@ -2,16 +2,28 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdio>
 #include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
 namespace carmen::host::detail {
 
-/// Number of worker threads for a request (0: all hardware threads).
+/// Number of worker threads for a request (0: all hardware threads). More than the machine
+/// has gains nothing (and tens of thousands cannot be started): capped, with a note on stderr.
 inline int resolve_threads(int requested) {
-  return requested > 0 ? requested
-                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (requested > hw) {
+    static std::once_flag noted;
+    std::call_once(noted, [&] {
+      std::fprintf(stderr,
+                   "carmen: --threads %d is more than the %d hardware threads here: using %d\n",
+                   requested, hw, hw);
+    });
+    return hw;
+  }
+  return requested > 0 ? requested : hw;
 }
 
 /// Calls fn(thread, k) for k in [0, count), thread t taking the contiguous share

@@ -1,6 +1,7 @@
 #include "process.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +20,11 @@ pid_t spawn(const std::vector<std::string>& argv, int in_fd, int out_fd, int err
   args.push_back(nullptr);
   const pid_t pid = fork();
   if (pid != 0) return pid;
+  // carmen blocks its termination signals in every thread but one (main.cpp); the child must
+  // not inherit that, or Ctrl-C would not stop it.
+  sigset_t none;
+  sigemptyset(&none);
+  pthread_sigmask(SIG_SETMASK, &none, nullptr);
   if (in_fd >= 0) dup2(in_fd, STDIN_FILENO);
   if (out_fd >= 0) dup2(out_fd, STDOUT_FILENO);
   if (err_fd >= 0) dup2(err_fd, STDERR_FILENO);

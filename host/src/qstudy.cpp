@@ -8,6 +8,7 @@
 
 #include "carmen/host/backend.h"
 #include "carmen/host/montecarlo.h"
+#include "carmen/host/outputs.h"
 #include "carmen/host/quantize.h"
 #include "carmen/host/simulate.h"
 #include "carmen/quant/contract.h"
@@ -15,6 +16,7 @@
 #include "carmen/recon/weights_file.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
+#include "resources.h"
 #include "text_format.h"
 #include "yaml_section.h"
 
@@ -41,7 +43,7 @@ std::vector<int> int_list(detail::Section& s, const std::string& key, int lo, in
   if (!n.IsSequence()) s.fail(key, "expected a list of integers");
   for (const auto& e : n) {
     long x = 0;
-    if (!e.IsScalar() || !YAML::convert<long>::decode(e, x) || x < lo || x > hi)
+    if (!detail::yaml_integer(e, x) || x < lo || x > hi)
       s.fail(key, "expected integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     v.push_back(static_cast<int>(x));
   }
@@ -53,16 +55,11 @@ std::vector<int> int_list(detail::Section& s, const std::string& key, int lo, in
 }  // namespace
 
 QstudyConfig load_qstudy(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the study file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
+  const YAML::Node root = detail::load_yaml_file(path);
   const std::string base_dir = fs::path(path).parent_path().string();
   detail::Section top(root, path, "", base_dir);
+  top.keys({"name", "cases", "frames", "calibration_frames", "psf_frames", "seed", "base", "widths",
+            "sigmoid", "accumulators", "thresholds"});
   QstudyConfig c;
   c.source = path;
   c.name = top.string("name", fs::path(path).stem().string());
@@ -78,8 +75,9 @@ QstudyConfig load_qstudy(const std::string& path) {
                    " atmosphere cases; the study needs exactly one per file");
     c.cases.push_back(std::move(sc));
   }
-  c.frames = top.integer_at_least("frames", c.frames, 100);
-  c.calibration_frames = top.integer_at_least("calibration_frames", c.calibration_frames, 10);
+  c.frames = top.integer_in("frames", c.frames, 100, kMaxCalibrationFrames);
+  c.calibration_frames =
+      top.integer_in("calibration_frames", c.calibration_frames, 10, kMaxCalibrationFrames);
   c.psf_frames = top.integer_at_least("psf_frames", c.psf_frames, 0);
   if (c.psf_frames > c.frames) top.fail("psf_frames", "must be <= frames");
   if (c.psf_frames == 1) top.fail("psf_frames", "0 (no PSFs) or at least 2 frames");
@@ -89,6 +87,10 @@ QstudyConfig load_qstudy(const std::string& path) {
   if (!top.has("base")) top.fail("base", "missing: the precision file of the wide reference");
   c.base = load_precision((fs::path(base_dir) / top.string("base", "")).string());
   detail::Section w = top.child("widths");
+  std::vector<std::string> tensors;
+  for (const quant::TensorSpec& t : quant::kTensors)
+    if (t.in_precision) tensors.emplace_back(t.name);
+  w.keys(tensors);
   for (const quant::TensorSpec& t : quant::kTensors) {
     if (!t.in_precision) continue;
     std::vector<int> v = int_list(w, t.name, 2, 32);
@@ -96,6 +98,7 @@ QstudyConfig load_qstudy(const std::string& path) {
   }
   w.finish();
   detail::Section sg = top.child("sigmoid");
+  sg.keys({"table", "interp", "plan"});
   c.table_sizes = int_list(sg, "table", 2, 1 << 16);
   c.interp_sizes = int_list(sg, "interp", 2, 1 << 16);
   for (int n : c.table_sizes)
@@ -106,6 +109,7 @@ QstudyConfig load_qstudy(const std::string& path) {
   sg.finish();
   c.accumulator_widths = int_list(top, "accumulators", 4, 62);
   detail::Section th = top.child("thresholds");
+  th.keys({"relative", "absolute_nm"});
   c.relative = th.positive("relative", c.relative);
   c.absolute_nm = th.positive("absolute_nm", c.absolute_nm);
   th.finish();
@@ -731,8 +735,8 @@ std::string study_markdown(const Report& r, const std::vector<Point>& single, co
 
 void write_outputs(const QstudyOptions& opt, const std::vector<Choice>& choices,
                    const nlohmann::json& j, const std::string& md) {
-  const fs::path dir(opt.out_dir);
-  fs::create_directories(dir);
+  recon::StagedDirectory staged(opt.out_dir);
+  const fs::path& dir = staged.path();
   for (std::size_t k = 0; k < choices.size(); ++k)
     recon::write_file_atomically(
         dir / kChoiceFiles[k],
@@ -742,8 +746,10 @@ void write_outputs(const QstudyOptions& opt, const std::vector<Choice>& choices,
                         "measured by: " + opt.command,
                         "source revision " CARMEN_SOURCE_REVISION
                         " (docs/results/quantisation.md)"}));
-  recon::write_file_atomically(dir / "quantisation.json", j.dump(1) + "\n");
+  recon::write_file_atomically(dir / kStudyFile, j.dump(1) + "\n");
   recon::write_file_atomically(dir / "quantisation.md", md);
+  if (opt.plots.make) make_plots("scripts/plot_quantisation.py", dir.string(), opt.plots.quiet);
+  staged.commit();
 }
 
 }  // namespace
@@ -857,9 +863,18 @@ std::vector<Study::Slice> read_study_shards(const std::vector<ShardDir>& shards,
 
 nlohmann::json run_qstudy(const QstudyOptions& opt) {
   const QstudyConfig cfg = load_qstudy(opt.config);
+  std::vector<InputPath> inputs = {{"--config", opt.config}, {"--weights", opt.weights}};
+  for (const Scenario& sc : cfg.cases) inputs.push_back({opt.config + ": cases", sc.source});
+  check_paths(inputs, {{"--out", opt.out_dir, OutputPath::Kind::kDirectory,
+                        opt.shard ? kShardMarker : kStudyFile}});
   const recon::Mlp net = recon::load_mlp(opt.weights);
   const long frames = opt.frames.value_or(cfg.frames);
-  if (frames < 100) throw ConfigError("--frames must be >= 100");
+  if (frames < 100 || frames > kMaxCalibrationFrames)
+    throw ConfigError("--frames must be in [100, " + std::to_string(kMaxCalibrationFrames) + "]");
+  detail::check_memory(
+      static_cast<double>(frames + cfg.calibration_frames) * static_cast<double>(cfg.cases.size()) *
+          (scenario_slopes(cfg.cases.front()) * 4.0 + (cfg.cases.front().sim.jmax - 1) * 8.0 * 3.0),
+      "the study's " + std::to_string(frames) + " frames per case");
   if (cfg.psf_frames > frames) throw ConfigError(cfg.source + ": psf_frames: must be <= frames");
   Study st(cfg, net, opt.threads, opt.progress);
   if (opt.shard) {

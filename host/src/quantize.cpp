@@ -4,8 +4,10 @@
 
 #include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/outputs.h"
 #include "carmen/host/simulate.h"
 #include "carmen/quant/artefacts.h"
+#include "carmen/quant/contract.h"
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen/quant/vectors.h"
@@ -36,6 +38,10 @@ quant::Format format_key(detail::Section& s, const char* key, const quant::Forma
 
 quant::Precision precision_from_yaml(const YAML::Node& root, const std::string& path) {
   detail::Section s(root, path, "", fs::path(path).parent_path().string());
+  std::vector<std::string> known = {"headroom_bits", "bias_width", "acc1", "acc2", "sigmoid"};
+  for (const quant::TensorSpec& t : quant::kTensors)
+    if (t.in_precision) known.emplace_back(t.name);
+  s.keys(known);
   quant::Precision p;
   auto& a = p.auto_int;
   p.input = format_key(s, "input", p.input, true, &a.input, false);
@@ -61,6 +67,7 @@ quant::Precision precision_from_yaml(const YAML::Node& root, const std::string& 
   p.acc1_width = accumulator("acc1");
   p.acc2_width = accumulator("acc2");
   detail::Section sg = s.child("sigmoid");
+  sg.keys({"method", "size", "range_log2"});
   try {
     p.sigmoid.method = quant::parse_sigmoid_method(sg.string("method", "table"));
   } catch (const std::invalid_argument& e) {
@@ -76,25 +83,11 @@ quant::Precision precision_from_yaml(const YAML::Node& root, const std::string& 
 }  // namespace
 
 quant::Precision load_precision(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the precision file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
-  return precision_from_yaml(root, path);
+  return precision_from_yaml(detail::load_yaml_file(path), path);
 }
 
 quant::Precision parse_precision(const std::string& yaml_text, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ": YAML syntax error: " + e.what());
-  }
-  return precision_from_yaml(root, name);
+  return precision_from_yaml(detail::parse_yaml(yaml_text, name), name);
 }
 
 namespace {
@@ -129,6 +122,10 @@ nlohmann::json manifest_extra(const QuantizeOptions& opt, const quant::LaidOutNe
 }  // namespace
 
 nlohmann::json run_quantize(const QuantizeOptions& opt) {
+  check_paths({{"--weights", opt.weights},
+               {"--precision", opt.precision},
+               {"--calibration", opt.calibration}},
+              {{"--out", opt.out_dir, OutputPath::Kind::kDirectory, quant::kManifestFile}});
   const quant::Precision p = load_precision(opt.precision);
   const recon::Mlp net = recon::load_mlp(opt.weights);
   if (p.auto_int.needs_calibration() && opt.calibration.empty())
@@ -169,7 +166,8 @@ nlohmann::json run_quantize(const QuantizeOptions& opt) {
 }
 
 Eigen::MatrixXf saturating_slopes(const Scenario& sc, long frames, std::uint64_t seed) {
-  if (frames < 10) throw ConfigError("--frames must be >= 10");
+  if (frames < 10 || frames > kMaxCalibrationFrames)
+    throw ConfigError("--frames must be in [10, " + std::to_string(kMaxCalibrationFrames) + "]");
   if (sc.cases.size() != 1) throw ConfigError(sc.source + ": needs a one-case scenario");
   Eigen::MatrixXf slopes = simulate_samples(sc, frames, seed, 0).slopes;
   slopes.rightCols(frames / 10) *= 20.0f;  // drive the input and the sigmoid input into saturation
@@ -179,6 +177,7 @@ Eigen::MatrixXf saturating_slopes(const Scenario& sc, long frames, std::uint64_t
 VectorsSummary write_vectors(const std::string& net_dir, const Scenario& sc, long frames,
                              std::uint64_t seed, const std::string& out,
                              const std::string& command) {
+  check_paths({{"--net", net_dir}, {"--config", sc.source}}, {{"--out", out}});
   const quant::QuantizedNetwork q = quant::read_network(net_dir).q;
   const Eigen::MatrixXf slopes = saturating_slopes(sc, frames, seed);
   VectorsSummary sum;

@@ -255,6 +255,7 @@ json evaluation_stage(const Flow& f, const std::string& weights, const std::stri
   o.model_cache = f.opt.model_cache;
   o.threads = f.threads;
   o.progress = f.style != ProgressStyle::kNone;
+  o.plots = {true, f.style == ProgressStyle::kNone};
   std::vector<std::string> parts = evaluation_inputs(e);
   parts.push_back(quant::sha256_file(weights));
   if (!e.hardware.empty()) parts.push_back(quant::sha256_file(net + "/manifest.json"));
@@ -265,8 +266,6 @@ json evaluation_stage(const Flow& f, const std::string& weights, const std::stri
   return f.stages.run("evaluation", "evaluate " + e.config + (hw.empty() ? "" : " with " + hw),
                       "evaluation", inputs_hash("evaluation", parts), [&] {
                         run_evaluate(o);
-                        make_plots("scripts/plot_results.py", o.out_dir,
-                                   f.style == ProgressStyle::kNone);
                         return StageResult{{o.out_dir}, {{"results", "evaluation/results.json"}}};
                       });
 }

@@ -21,6 +21,8 @@ std::string existing_path(Section& s, const std::string& key, const std::string&
 }
 
 RunConfig::Training read_training(Section s, const std::string& base) {
+  s.keys({"weights", "scenario", "frames", "hidden", "optimizer", "batch", "lr", "epochs",
+          "patience", "validation", "seed"});
   RunConfig::Training t;
   if (s.has("weights") == s.has("scenario"))
     s.fail("", "give exactly one of 'scenario' (a training set to train on) or 'weights'");
@@ -30,8 +32,8 @@ RunConfig::Training read_training(Section s, const std::string& base) {
     return t;
   }
   t.scenario = existing_path(s, "scenario", base);
-  if (s.has("frames")) t.frames = s.integer_at_least("frames", 0, 1);
-  t.hidden = static_cast<int>(s.integer_at_least("hidden", t.hidden, 1));
+  if (s.has("frames")) t.frames = s.integer_in("frames", 0, 1, kMaxFrames);
+  t.hidden = static_cast<int>(s.integer_in("hidden", t.hidden, 1, kMaxSlopes));
   const std::string optimizer = s.string("optimizer", "adam");
   if (optimizer != "adam" && optimizer != "sgd") s.fail("optimizer", "adam or sgd");
   if (optimizer == "sgd") {
@@ -39,10 +41,10 @@ RunConfig::Training read_training(Section s, const std::string& base) {
     t.train.batch = 1;
     t.train.learning_rate = 0.01;
   }
-  t.train.batch = static_cast<int>(s.integer_at_least("batch", t.train.batch, 1));
+  t.train.batch = static_cast<int>(s.integer_in("batch", t.train.batch, 1, 1 << 20));
   t.train.learning_rate = s.positive("lr", t.train.learning_rate);
-  t.train.max_epochs = static_cast<int>(s.integer_at_least("epochs", t.train.max_epochs, 1));
-  t.train.patience = static_cast<int>(s.integer_at_least("patience", t.train.patience, 1));
+  t.train.max_epochs = static_cast<int>(s.integer_in("epochs", t.train.max_epochs, 1, 1000000));
+  t.train.patience = static_cast<int>(s.integer_in("patience", t.train.patience, 1, 1000000));
   t.train.validation_fraction = s.number("validation", t.train.validation_fraction);
   if (!(t.train.validation_fraction > 0.0 && t.train.validation_fraction < 1.0))
     s.fail("validation", "a fraction in (0, 1)");
@@ -76,16 +78,18 @@ std::string joined(const std::vector<BackendKind>& kinds) {
 void read_stages(Section& top, const std::string& base, RunConfig& cfg) {
   if (top.has("quantize")) {
     Section s = top.child("quantize");
+    s.keys({"precision", "lanes"});
     cfg.quantize = RunConfig::Quantize{};
     cfg.quantize->precision = existing_path(s, "precision", base);
-    cfg.quantize->lanes = static_cast<int>(s.integer_at_least("lanes", 4, 1));
+    cfg.quantize->lanes = static_cast<int>(s.integer_in("lanes", 4, 1, kMaxSlopes));
     s.finish();
   }
   if (top.has("evaluation")) {
     Section s = top.child("evaluation");
+    s.keys({"config", "frames", "hardware"});
     cfg.evaluation = RunConfig::Evaluation{};
     cfg.evaluation->config = existing_path(s, "config", base);
-    if (s.has("frames")) cfg.evaluation->frames = s.integer_at_least("frames", 0, 10);
+    if (s.has("frames")) cfg.evaluation->frames = s.integer_in("frames", 0, 10, kMaxFrames);
     if (s.has("hardware")) cfg.evaluation->hardware = backend_list(s, "hardware");
     for (BackendKind k : cfg.evaluation->hardware)
       if (k == BackendKind::kFloat) s.fail("hardware", "float is CARMEN itself, not hardware");
@@ -95,8 +99,9 @@ void read_stages(Section& top, const std::string& base, RunConfig& cfg) {
   }
   if (top.has("cosim")) {
     Section s = top.child("cosim");
+    s.keys({"frames", "backends"});
     cfg.cosim = RunConfig::Cosim{};
-    cfg.cosim->frames = s.integer_at_least("frames", cfg.cosim->frames, 10);
+    cfg.cosim->frames = s.integer_in("frames", cfg.cosim->frames, 10, kMaxCalibrationFrames);
     if (s.has("backends")) cfg.cosim->backends = joined(backend_list(s, "backends"));
     if (!cfg.quantize) s.fail("", "co-simulates the quantised network: add a quantize stage");
     s.finish();
@@ -106,16 +111,10 @@ void read_stages(Section& top, const std::string& base, RunConfig& cfg) {
 }  // namespace
 
 RunConfig load_run_config(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot open the run file");
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": YAML syntax error: " + e.what());
-  }
+  const YAML::Node root = detail::load_yaml_file(path);
   const std::string base = fs::path(path).parent_path().string();
   Section top(root, path, "", base);
+  top.keys({"name", "training", "quantize", "evaluation", "cosim"});
   RunConfig cfg;
   cfg.source = path;
   cfg.name = top.string("name", fs::path(path).stem().string());

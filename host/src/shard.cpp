@@ -160,30 +160,6 @@ std::vector<std::size_t> check_shard_set(
   return order;
 }
 
-namespace {
-
-/// The absolute path without a trailing separator.
-fs::path normal(const std::string& p) {
-  fs::path c = fs::weakly_canonical(p);
-  if (!c.has_filename()) c = c.parent_path();
-  return c;
-}
-
-}  // namespace
-
-void check_output_not_input(const std::string& out, const std::vector<std::string>& inputs) {
-  const fs::path o = normal(out);
-  for (const std::string& in : inputs) {
-    const fs::path i = normal(in);
-    if (i == o) throw ConfigError("--out " + out + " is also an input: give another path");
-    // An output directory inside a shard directory (or a shard inside the output) would mix them.
-    const auto [a, b] = std::mismatch(i.begin(), i.end(), o.begin(), o.end());
-    if (a == i.end() || b == o.end())
-      throw ConfigError("--out " + out + " and the input " + in +
-                        " lie one inside the other: give another path");
-  }
-}
-
 void ShardArrays::add_raw(const std::string& name, const char* type, const void* data,
                           std::size_t n, std::size_t size) {
   if (index_.contains(name)) throw std::logic_error("ShardArrays: " + name + " added twice");
@@ -206,7 +182,7 @@ namespace {
 template <class T>
 std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* type,
                         std::size_t n) {
-  const std::string file = d.dir + "/shard.json";
+  const std::string file = d.dir + "/" + kShardMarker;
   const nlohmann::json& index = d.record.at("arrays");
   if (!index.contains(name)) throw ConfigError(file + ": arrays." + name + ": missing");
   const nlohmann::json& a = index.at(name);
@@ -235,21 +211,22 @@ std::vector<std::uint64_t> ShardDir::u64(const std::string& name, std::size_t n)
 
 nlohmann::json write_shard_dir(const fs::path& dir, nlohmann::json record, const ShardInfo& info,
                                const ShardArrays& arrays) {
-  fs::create_directories(dir);
+  recon::StagedDirectory staged(dir);
   record["format"] = "carmen shard";
   record["version"] = 1;
   record["shard"] = to_json(info);
   record["arrays"] = arrays.index();
   record["bin"] = {{"bytes", arrays.bytes().size()}, {"fnv1a", fnv1a_hex(arrays.bytes())}};
-  recon::write_file_atomically(dir / "shard.bin", arrays.bytes());
-  recon::write_file_atomically(dir / "shard.json", record.dump(1) + "\n");  // last: complete
+  recon::write_file_atomically(staged.path() / "shard.bin", arrays.bytes());
+  recon::write_file_atomically(staged.path() / kShardMarker, record.dump(1) + "\n");
+  staged.commit();
   return record;
 }
 
 ShardDir read_shard_dir(const std::string& dir) {
   ShardDir d;
   d.dir = dir;
-  const std::string file = dir + "/shard.json";
+  const std::string file = dir + "/" + kShardMarker;
   std::ifstream in(file);
   if (!in)
     throw ConfigError(dir +

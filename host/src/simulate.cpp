@@ -4,12 +4,15 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "carmen/host/dataset.h"
 #include "carmen/host/fits.h"
+#include "carmen/host/outputs.h"
 #include "carmen/sim/psf.h"
 #include "parallel.h"
+#include "resources.h"
 
 namespace carmen::host {
 
@@ -42,9 +45,13 @@ nlohmann::json dataset_meta(const Scenario& sc, const sim::MoaoSimulator& simula
   return meta;
 }
 
+/// The FITS of frame 0 into `dir` (built in a staging directory, swapped in whole by the
+/// caller after the dataset).
+/// The file every --fits directory holds (the last written).
+constexpr const char* kFitsMarker = "psf_frame0.fits";
+
 void write_frame0_fits(const Scenario& sc, const sim::MoaoSimulator& simulator,
                        const std::string& dir) {
-  std::filesystem::create_directories(dir);
   sim::Frame frame;
   simulator.simulate(0, sc.seed, 0, frame);
   const double dx = simulator.pupil().dx_m();
@@ -64,7 +71,7 @@ void write_frame0_fits(const Scenario& sc, const sim::MoaoSimulator& simulator,
   write_fits(dir + "/target_opd.fits", frame.target_opd_nm * simulator.pupil().mask(),
              {{"PIXSCALE", dx, "sample pitch [m]"}, {"BUNIT_NM", 1.0, "values are OPD in nm"}});
   const sim::PsfImager imager(simulator.pupil(), sc.psf);
-  write_fits(dir + "/psf_frame0.fits", imager.psf(frame.target_opd_nm),
+  write_fits(dir + "/" + kFitsMarker, imager.psf(frame.target_opd_nm),
              {{"WAVELEN", sc.psf.wavelength_nm, "wavelength [nm]"},
               {"PIXSCALE", imager.pixel_scale_arcsec(), "pixel scale [arcsec]"},
               {"NORM", 1.0, "peak of the diffraction-limited PSF = 1 (peak = Strehl)"}});
@@ -106,8 +113,12 @@ SampleMatrix simulate_samples(const Scenario& sc, long frames_per_case, std::uin
 }
 
 SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
+  check_paths(
+      {{"--config", sc.source}},
+      {{"--out", opt.out}, {"--fits", opt.fits_dir, OutputPath::Kind::kDirectory, kFitsMarker}});
   if (opt.frames) {
-    if (*opt.frames < 1) throw ConfigError("--frames must be >= 1");
+    if (*opt.frames < 1 || *opt.frames > kMaxFrames)
+      throw ConfigError("--frames must be in [1, " + std::to_string(kMaxFrames) + "]");
     sc.frames = *opt.frames;
   }
   if (opt.seed) sc.seed = *opt.seed;
@@ -132,6 +143,9 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
   sum.config_hash = config_hash(sc);
   sum.threads = detail::resolve_threads(opt.threads);
 
+  detail::check_disk(
+      static_cast<double>(sum.frames) * (simulator.nslopes() + simulator.nmodes()) * sizeof(float),
+      opt.out, "--out " + opt.out + ": " + std::to_string(sum.frames) + " frames");
   DatasetHeader header;
   header.frames = sum.frames;
   header.nslopes = simulator.nslopes();
@@ -174,8 +188,13 @@ SimulateSummary run_simulate(Scenario sc, const SimulateOptions& opt) {
     progress.update(first + count - sum.range.first);
   }
   progress.finish();
-  if (!opt.fits_dir.empty()) write_frame0_fits(sc, simulator, opt.fits_dir);
+  std::optional<recon::StagedDirectory> fits;
+  if (!opt.fits_dir.empty()) {
+    fits.emplace(opt.fits_dir);
+    write_frame0_fits(sc, simulator, fits->path().string());
+  }
   writer.finish();
+  if (fits) fits->commit();
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   Eigen::VectorXd ss = Eigen::VectorXd::Zero(nwfs);
@@ -215,7 +234,9 @@ std::pair<DatasetHeader, ShardInfo> dataset_shard(const std::string& path) {
 }  // namespace
 
 SimulateSummary merge_datasets(const std::vector<std::string>& shards, const std::string& out) {
-  check_output_not_input(out, shards);
+  std::vector<InputPath> inputs;
+  for (const std::string& s : shards) inputs.push_back({"shard", s});
+  check_paths(inputs, {{"--out", out}});
   std::vector<DatasetHeader> headers;
   std::vector<std::pair<std::string, ShardInfo>> infos;
   for (const std::string& p : shards) {

@@ -14,4 +14,11 @@ inline std::string fmt(double v, int prec) {
   return b;
 }
 
+/// `v` in the shortest of %g's forms ("1e-03" as "0.001", "1e+05").
+inline std::string fmt_g(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 }  // namespace carmen::host::detail

@@ -1,13 +1,16 @@
 #include "carmen/host/train.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
-#include "carmen/recon/atomic_file.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/outputs.h"
+#include "carmen/recon/atomic_file.h"
 #include "carmen/recon/weights_file.h"
+#include "parallel.h"
 
 namespace carmen::host {
 
@@ -17,19 +20,26 @@ const char* optimizer_name(recon::Optimizer o) {
   return o == recon::Optimizer::kSgd ? "sgd" : "adam";
 }
 
-void write_curve(const std::string& path, const recon::TrainResult& r) {
+std::string curve_csv(const recon::TrainResult& r) {
   std::ostringstream out;
   out << "epoch,train_loss,validation_loss,train_rmse_nm,validation_rmse_nm,learning_rate,"
          "seconds\n";
   for (const auto& e : r.curve)
     out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
         << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
-  recon::write_file_atomically(path, out.str());
+  return out.str();
 }
 
 }  // namespace
 
+std::string curve_path(const TrainOptions& opt) {
+  if (!opt.curve.empty()) return opt.curve;
+  const std::filesystem::path p(opt.out);
+  return (p.parent_path() / (p.stem().string() + ".curve.csv")).string();
+}
+
 TrainSummary run_train(const TrainOptions& opt) {
+  check_paths({{"--data", opt.data}}, {{"--out", opt.out}, {"--curve", curve_path(opt)}});
   const auto t0 = std::chrono::steady_clock::now();
   const Dataset d = read_dataset(opt.data);
   const long n = d.header.frames;
@@ -49,9 +59,13 @@ TrainSummary run_train(const TrainOptions& opt) {
                  e.learning_rate, e.seconds);
   };
   TrainSummary s;
-  s.result = recon::train(net, x, y, opt.train, progress);
+  recon::TrainConfig cfg = opt.train;
+  cfg.threads = detail::resolve_threads(cfg.threads);
+  s.result = recon::train(net, x, y, cfg, progress);
   const auto& best = s.result.curve.at(static_cast<std::size_t>(s.result.best_epoch - 1));
   s.best_validation_rmse_nm = best.validation_rmse_nm;
+  s.no_correction_rmse_nm =
+      std::sqrt(y.cast<double>().squaredNorm() / static_cast<double>(y.size()));
 
   nlohmann::json curve = nlohmann::json::array();
   for (const auto& e : s.result.curve)
@@ -84,13 +98,11 @@ TrainSummary run_train(const TrainOptions& opt) {
       {"dataset_noise", d.header.meta.value("noise", false)},
       {"command", opt.command},
       {"carmen_version", CARMEN_VERSION}};
-  recon::save_mlp(opt.out, net, record);
-  std::string curve_path = opt.curve;
-  if (curve_path.empty()) {
-    std::filesystem::path p(opt.out);
-    curve_path = (p.parent_path() / (p.stem().string() + ".curve.csv")).string();
-  }
-  write_curve(curve_path, s.result);
+  // Both or neither: a failure writing the curve leaves an earlier weights file as it was.
+  recon::FileSet files;
+  files.add(opt.out, recon::mlp_file_text(net, record));
+  files.add(curve_path(opt), curve_csv(s.result));
+  files.commit();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }

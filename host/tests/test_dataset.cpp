@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 
+#include "carmen/host/config.h"
 #include "carmen/host/dataset.h"
 
 namespace carmen::host {
@@ -19,10 +20,17 @@ class DatasetFile : public ::testing::Test {
              ("carmen_ds_" +
               std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".ds"))
                 .string();
+    // A header is its scenario's: one guide star on a one-subaperture pupil, 2 slopes.
+    const Scenario sc = load_scenario_text(
+        "telescope: {nsub: 1, obscuration: 0}\nasterism: {ring: {count: 1}}\n"
+        "atmosphere: {layers: [{altitude_m: 0, fraction: 1}]}\n",
+        "tiny", ".");
     header_.frames = 5;
-    header_.nslopes = 4;
-    header_.nmodes = 2;
+    header_.nslopes = scenario_slopes(sc);
+    header_.nmodes = sc.sim.jmax - 1;
     header_.meta["note"] = "test";
+    header_.meta["scenario"] = to_json(sc);
+    header_.meta["config_hash"] = config_hash(sc);
   }
   void TearDown() override { fs::remove(path_); }
   void write(const std::vector<float>& v) {
@@ -31,10 +39,11 @@ class DatasetFile : public ::testing::Test {
     w.finish();
   }
   std::vector<float> data() const {
-    std::vector<float> v(5 * 6);
+    std::vector<float> v(static_cast<std::size_t>(5 * stride()));
     for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.25f * static_cast<float>(i) - 3.0f;
     return v;
   }
+  int stride() const { return header_.nslopes + header_.nmodes; }
   std::string path_;
   DatasetHeader header_;
 };
@@ -46,8 +55,9 @@ TEST_F(DatasetFile, RoundTripIsExact) {
   EXPECT_EQ(d.header.meta["note"], "test");
   ASSERT_EQ(d.slopes.rows(), 5);
   for (int f = 0; f < 5; ++f) {
-    for (int i = 0; i < 4; ++i) EXPECT_EQ(d.slopes(f, i), v[f * 6 + i]);
-    for (int i = 0; i < 2; ++i) EXPECT_EQ(d.zernikes(f, i), v[f * 6 + 4 + i]);
+    for (int i = 0; i < header_.nslopes; ++i) EXPECT_EQ(d.slopes(f, i), v[f * stride() + i]);
+    for (int i = 0; i < header_.nmodes; ++i)
+      EXPECT_EQ(d.zernikes(f, i), v[f * stride() + header_.nslopes + i]);
   }
 }
 
@@ -70,7 +80,7 @@ TEST_F(DatasetFile, BadMagicIsRefused) {
 
 TEST_F(DatasetFile, NanSlopeIsRefusedWithItsFrame) {
   auto v = data();
-  v[2 * 6 + 1] = std::numeric_limits<float>::quiet_NaN();
+  v[2 * stride() + 1] = std::numeric_limits<float>::quiet_NaN();
   write(v);
   try {
     read_dataset(path_);
@@ -87,7 +97,9 @@ TEST_F(DatasetFile, UnfinishedWriterLeavesNothing) {
     w.write(v.data(), 2);
   }  // destroyed without finish(): as after an exception
   EXPECT_FALSE(fs::exists(path_));
-  EXPECT_FALSE(fs::exists(path_ + ".partial"));
+  for (const auto& e : fs::directory_iterator(fs::path(path_).parent_path()))
+    EXPECT_EQ(e.path().string().find(fs::path(path_).filename().string() + "."), std::string::npos)
+        << "a temporary left: " << e.path();
 }
 
 }  // namespace

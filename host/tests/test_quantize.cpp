@@ -170,7 +170,7 @@ TEST_F(QuantizeRun, MalformedManifestIsRefusedNamingTheManifest) {
     }
   };
   nlohmann::json bad = m;
-  bad["version"] = 2;
+  bad["version"] = 1;
   refused(bad, "version");
   bad = m;
   bad.erase("lanes");

@@ -5,8 +5,9 @@
 #include <fstream>
 
 #include "carmen/quant/artefacts.h"
-#include "carmen/recon/atomic_file.h"
 #include "carmen/quant/rom.h"
+#include "carmen/recon/atomic_file.h"
+#include "carmen/recon/input_file.h"
 
 namespace carmen::quant {
 
@@ -16,7 +17,16 @@ using nlohmann::json;
 namespace {
 
 constexpr char kManifestFormat[] = "carmen-quantized";
-constexpr int kManifestVersion = 1;
+constexpr int kManifestVersion = 2;  // 2: the manifest's own checksum
+
+/// The key of the manifest's own checksum: SHA-256 of the rest of it (compact JSON, keys
+/// sorted), so that an edited format, shape or image entry is caught like an edited image.
+constexpr char kChecksumKey[] = "manifest_sha256";
+
+std::string manifest_checksum(json m) {
+  m.erase(kChecksumKey);
+  return sha256(m.dump());
+}
 
 /// Writes one image in every format; returns its manifest entry.
 json write_image(const fs::path& dir, const Image& img, const Format& f,
@@ -54,7 +64,9 @@ json write_network(const std::string& dir_name, const LaidOutNetwork& net,
   const std::string vc = verilator_parameter_file(rtl_parameters(q, net.lanes, dir.string()),
                                                   comments);
   const std::string hls = hls_config_header(q, net.lanes, comments);
-  fs::create_directories(dir);
+  // Built beside `dir` and swapped in whole: an old network there stays intact until then.
+  recon::StagedDirectory staged(dir);
+  const fs::path& tmp = staged.path();
   json m;
   m["format"] = kManifestFormat;
   m["version"] = kManifestVersion;
@@ -79,11 +91,13 @@ json write_network(const std::string& dir_name, const LaidOutNetwork& net,
        "G = ceil(n_hidden / L)"}};
   m["images"] = json::array();
   for (const Image& img : imgs)
-    m["images"].push_back(write_image(dir, img, format(q, img.tensor), comments));
-  m["hls_header"] = generated_file(dir, kHlsConfigFile, hls);
-  m["rtl_parameters"] = generated_file(dir, kRtlParameterFile, vc);
+    m["images"].push_back(write_image(tmp, img, format(q, img.tensor), comments));
+  m["hls_header"] = generated_file(tmp, kHlsConfigFile, hls);
+  m["rtl_parameters"] = generated_file(tmp, kRtlParameterFile, vc);
   for (const auto& [k, v] : extra.items()) m[k] = v;
-  recon::write_file_atomically(dir / kManifestFile, m.dump(1) + "\n");
+  m[kChecksumKey] = manifest_checksum(m);
+  recon::write_file_atomically(tmp / kManifestFile, m.dump(1) + "\n");
+  staged.commit();
   return m;
 }
 
@@ -115,7 +129,11 @@ std::vector<Image> read_images(const json& m, const fs::path& dir, const Quantiz
     std::vector<std::int64_t> first;
     for (const RomFormatSpelling& r : kRomFormats) {
       const auto& entry = img.at("files").at(r.extension);
-      const std::string path = (dir / entry.at("file").get<std::string>()).string();
+      const std::string name = entry.at("file").get<std::string>();
+      if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos)
+        throw ManifestError("images: " + slots[k].name + ": file '" + name +
+                            "' is not a file name in the network's directory");
+      const std::string path = (dir / name).string();
       if (sha256_file(path) != entry.at("sha256").get<std::string>())
         throw RomError(path + ": SHA-256 differs from the manifest's: the image was changed or "
                               "damaged");
@@ -162,20 +180,23 @@ LaidOutNetwork read_network(const std::string& dir_name, json* manifest) {
   const fs::path dir(dir_name);
   const std::string mpath = (dir / kManifestFile).string();
   json m;
-  {
-    std::ifstream in(mpath);
-    if (!in) throw ManifestError(mpath + ": cannot open the manifest");
-    try {
-      in >> m;
-    } catch (const json::exception& e) {
-      throw ManifestError(mpath + ": not valid JSON: " + e.what());
-    }
+  try {
+    m = json::parse(recon::read_input_file(mpath));
+  } catch (const recon::InputFileError& e) {
+    throw ManifestError(std::string(e.what()) + " (not a carmen quantize directory?)");
+  } catch (const json::exception& e) {
+    throw ManifestError(mpath + ": not valid JSON: " + e.what());
   }
   const auto format = m.find("format"), version = m.find("version");
   if (format == m.end() || !format->is_string() || *format != kManifestFormat ||
       version == m.end() || !version->is_number_integer() || *version != kManifestVersion)
     throw ManifestError(mpath + ": format: not a " + kManifestFormat + " manifest of version " +
                         std::to_string(kManifestVersion));
+  const auto sum = m.find(kChecksumKey);
+  if (sum == m.end() || !sum->is_string() || *sum != manifest_checksum(m))
+    throw ManifestError(mpath + ": " + kChecksumKey +
+                        ": the manifest is not as carmen quantize wrote it (a format, the shape "
+                        "or an image entry was edited): quantize the network again");
   LaidOutNetwork net;
   try {
     read_header(m, net.q);

@@ -1,13 +1,14 @@
 #include "carmen/quant/rom.h"
 
-#include "carmen/recon/atomic_file.h"
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+
+#include "carmen/recon/atomic_file.h"
+#include "carmen/recon/input_file.h"
 
 namespace carmen::quant {
 
@@ -31,9 +32,11 @@ void check_width(int width, const std::string& path) {
 }
 
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RomError(path + ": cannot open the ROM image");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  try {
+    return recon::read_input_file(path);
+  } catch (const recon::InputFileError& e) {
+    throw RomError(e.what());
+  }
 }
 
 /// Parses one hex word of at most `width` bits; throws naming the file and line.

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "carmen/recon/atomic_file.h"
+#include "carmen/recon/input_file.h"
 
 namespace carmen::recon {
 
@@ -35,7 +37,12 @@ class Reader {
   }
   int integer(const json& parent, const std::string& key, const std::string& field) const {
     const json& v = at(parent, key, field);
-    if (!v.is_number_integer() || v.get<long>() < 1) fail(field, "expected a positive integer");
+    // Far beyond any AO system (an ELT's MOAO: ~10^5 slopes), and within int.
+    constexpr long kMax = 1L << 20;
+    if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > kMax ||
+        (v.is_number_unsigned() &&
+         v.get<unsigned long long>() > static_cast<unsigned long long>(kMax)))
+      fail(field, "expected an integer in [1, " + std::to_string(kMax) + "], got " + v.dump());
     return v.get<int>();
   }
   VectorXf vector(const json& v, Eigen::Index n, const std::string& field) const {
@@ -48,6 +55,9 @@ class Reader {
       const json& x = v[static_cast<std::size_t>(i)];
       if (!x.is_number() || !std::isfinite(x.get<double>()))
         fail(field + "[" + std::to_string(i) + "]", "not a finite number");
+      if (std::fabs(x.get<double>()) > std::numeric_limits<float>::max())
+        fail(field + "[" + std::to_string(i) + "]",
+             x.dump() + " is beyond single precision (the network's floats: |value| <= 3.4e38)");
       out(i) = x.get<float>();
     }
     return out;
@@ -59,6 +69,13 @@ class Reader {
       fail(field, "has " + std::to_string(v.size()) + " rows, the architecture needs " +
                       std::to_string(rows) + " (" + std::to_string(rows) + " x " +
                       std::to_string(cols) + ")");
+    // Every row's length first: the matrix is allocated only for what the file holds.
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const json& r = v[static_cast<std::size_t>(i)];
+      if (!r.is_array() || static_cast<Eigen::Index>(r.size()) != cols)
+        fail(field + "[" + std::to_string(i) + "]",
+             "expected an array of " + std::to_string(cols) + " values");
+    }
     MatrixXf m(rows, cols);
     for (Eigen::Index i = 0; i < rows; ++i)
       m.row(i) = vector(v[static_cast<std::size_t>(i)], cols, field + "[" + std::to_string(i) + "]")
@@ -73,7 +90,7 @@ class Reader {
 
 }  // namespace
 
-void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& record) {
+std::string mlp_file_text(const Mlp& net, const nlohmann::json& record) {
   net.check();
   json j;
   j["format"] = "carmen-mlp";
@@ -92,21 +109,25 @@ void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& rec
   j["weights"] = {
       {"w1", mat(net.w1)}, {"b1", vec(net.b1)}, {"w2", mat(net.w2)}, {"b2", vec(net.b2)}};
   for (const auto& [k, v] : record.items()) j[k] = v;
+  // nlohmann writes floats with the shortest representation that round-trips.
+  return j.dump(1) + "\n";
+}
+
+void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& record) {
   try {
-    // nlohmann writes floats with the shortest representation that round-trips.
-    write_file_atomically(path, j.dump(1) + "\n");
+    write_file_atomically(path, mlp_file_text(net, record));
   } catch (const std::runtime_error& e) {
     throw WeightsError(e.what());
   }
 }
 
 Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outputs,
-                    nlohmann::json* record) {
-  std::ifstream in(path);
-  if (!in) throw WeightsError(path + ": cannot open the weight file");
+             nlohmann::json* record) {
   json j;
   try {
-    in >> j;
+    j = json::parse(read_input_file(path));
+  } catch (const InputFileError& e) {
+    throw WeightsError(e.what());
   } catch (const json::exception& e) {
     throw WeightsError(path + ": not valid JSON: " + e.what());
   }

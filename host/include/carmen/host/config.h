@@ -24,6 +24,24 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The largest sizes carmen takes, far beyond any telescope's (an ELT's MOAO: ~10^5 slopes);
+/// docs/configuration.md lists them with the memory and disk checks made before any work.
+inline constexpr long kMaxFrames = 1L << 32;         ///< frames per case
+inline constexpr long kMaxDatasetFrames = 1L << 40;  ///< frames in one dataset
+inline constexpr long kMaxSlopes = 1L << 20;         ///< slopes a frame
+inline constexpr long kMaxModes = 1L << 16;          ///< modes (outputs) a frame
+/// Frames a reconstructor's calibration, a study or a co-simulation holds in memory at once.
+inline constexpr long kMaxCalibrationFrames = 10'000'000;
+
+/// Bounds of the physical quantities a scenario or an evaluation's `set` may give.
+struct Bounds {
+  double lo, hi;
+};
+inline constexpr Bounds kR0Bounds{1e-3, 10.0};       ///< r0 at 500 nm, m
+inline constexpr Bounds kL0Bounds{0.1, 1e5};         ///< outer scale, m
+inline constexpr Bounds kPhotonsBounds{1e-3, 1e12};  ///< photons per subaperture and frame
+inline constexpr Bounds kReadNoiseBounds{0.0, 1e4};  ///< e- rms per pixel
+
 struct AtmosphereCase {
   std::string name;  ///< e.g. "atm2" or "h=2500m"
   sim::AtmosphereConfig atmosphere;
@@ -55,6 +73,9 @@ Scenario load_scenario_text(const std::string& yaml, const std::string& origin,
 /// The embedded default scenario (configs/default.yaml, compiled in).
 Scenario default_scenario();
 const std::string& default_scenario_text();
+
+/// Slopes a frame of the scenario makes: 2 x valid subapertures x guide stars.
+int scenario_slopes(const Scenario& s);
 
 /// The fully resolved scenario as canonical JSON in the scenario schema itself (JSON is YAML):
 /// what a dataset stores, and what `carmen info --scenario` prints to re-create it.

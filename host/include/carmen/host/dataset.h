@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "carmen/recon/atomic_file.h"
+
 namespace carmen::host {
 
 constexpr char kDatasetMagic[8] = {'C', 'A', 'R', 'M', 'E', 'N', 'D', 'S'};
@@ -38,9 +40,9 @@ struct DatasetHeader {
   nlohmann::json meta;  ///< everything else (cases, scenario, units...), stored verbatim
 };
 
-/// Writes a dataset atomically: frames go to "<path>.partial", renamed to `path` by finish().
-/// If finish() is never reached (an error, an exception) the partial file is removed, so a
-/// failed run leaves no output behind.
+/// Writes a dataset atomically: frames go to a temporary file of its own beside `path`
+/// (recon::TempFile), renamed to `path` by finish(). If finish() is never reached (an error,
+/// an exception, a signal) the temporary is removed, so a failed run leaves no output behind.
 class DatasetWriter {
  public:
   DatasetWriter(const std::string& path, const DatasetHeader& header);
@@ -53,11 +55,11 @@ class DatasetWriter {
   void finish();
 
  private:
-  std::string path_, partial_;
+  std::string path_;
+  recon::TempFile file_;
   DatasetHeader header_;
   std::ofstream out_;
   long written_ = 0;
-  bool finished_ = false;
 };
 
 /// A dataset in memory. Slopes and Zernikes are frames x n, row-major (one frame per row).

@@ -39,6 +39,7 @@
 
 #include "carmen/host/backend.h"
 #include "carmen/host/config.h"
+#include "carmen/host/plots.h"
 #include "carmen/host/shard.h"
 #include "carmen/recon/ls.h"
 
@@ -117,7 +118,11 @@ struct EvaluateOptions {
   /// sums, the frames' errors), no results; `carmen merge` makes the results from all N.
   std::optional<ShardSpec> shard;
   std::string command;  ///< the command line, recorded by a shard
+  Plots plots;          ///< PNGs of the results (scripts/plot_results.py) in out_dir
 };
+
+/// The file every evaluation directory holds (its mark for check_paths).
+inline constexpr const char kResultsFile[] = "results.json";
 
 /// Runs the evaluation and writes DIR/results.json, results.csv, results.md and the
 /// long-exposure PSFs (FITS), every reconstructor's metrics per case: WFE (nm rms over the
@@ -130,6 +135,7 @@ nlohmann::json run_evaluate(const EvaluateOptions& opt);
 /// The shards of one `carmen evaluate --shard` run (checked: carmen/host/shard.h) -> the
 /// results the run without --shard writes into out_dir: the same numbers in results.json,
 /// the same PSF FITS.
-nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir);
+nlohmann::json merge_evaluate(const std::vector<ShardDir>& shards, const std::string& out_dir,
+                              const Plots& plots);
 
 }  // namespace carmen::host

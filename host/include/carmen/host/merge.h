@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "carmen/host/plots.h"
+
 namespace carmen::host {
 
 struct MergeOptions {
@@ -14,6 +16,7 @@ struct MergeOptions {
   std::string command;              ///< the command line (qstudy records it)
   int threads = 0;                  ///< qstudy: the study's threads
   bool progress = false;
+  Plots plots;  ///< evaluate, qstudy: their PNGs in out
 };
 
 struct MergeSummary {

@@ -12,4 +12,11 @@ namespace carmen::host {
 /// saying how to make them by hand, when the plots could not be made.
 bool make_plots(const std::string& script, const std::string& dir, bool quiet);
 
+/// Whether a command draws its PNG plots into its output directory (before that directory is
+/// swapped in, so that they appear with it) and whether the script's output is shown.
+struct Plots {
+  bool make = false;
+  bool quiet = false;
+};
+
 }  // namespace carmen::host

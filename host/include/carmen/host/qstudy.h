@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "carmen/host/config.h"
+#include "carmen/host/plots.h"
 #include "carmen/host/shard.h"
 #include "carmen/quant/network.h"
 
@@ -61,7 +62,11 @@ struct QstudyOptions {
   /// Only simulate this shard's test and calibration frames of every case into out_dir
   /// (shard.json, shard.bin); `carmen merge` runs the study on all of them.
   std::optional<ShardSpec> shard;
+  Plots plots;  ///< PNGs of the study (scripts/plot_quantisation.py) in out_dir
 };
+
+/// The file every study directory holds (its mark for check_paths).
+inline constexpr const char kStudyFile[] = "quantisation.json";
 
 /// Runs the study and writes its files into out_dir; returns the JSON written (with
 /// opt.shard: the shard's record).

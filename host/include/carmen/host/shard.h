@@ -65,8 +65,8 @@ std::string file_hash(const std::string& path);
 std::vector<std::size_t> check_shard_set(
     const std::vector<std::pair<std::string, ShardInfo>>& shards);
 
-/// Refuses (ConfigError) an output that is one of the inputs, before any work.
-void check_output_not_input(const std::string& out, const std::vector<std::string>& inputs);
+/// The file every shard directory holds (written last: the shard is complete).
+inline constexpr const char kShardMarker[] = "shard.json";
 
 /// Arrays of numbers beside a shard's JSON record: one binary file, an index of names.
 class ShardArrays {

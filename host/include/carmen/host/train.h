@@ -24,8 +24,13 @@ struct TrainSummary {
   recon::TrainResult result;
   double seconds = 0.0;
   double best_validation_rmse_nm = 0.0;
+  double no_correction_rmse_nm = 0.0;  ///< rms of the targets per mode: predicting zeros
 };
 
+/// Where the loss curve goes: opt.curve, or beside opt.out.
+std::string curve_path(const TrainOptions& opt);
+
+/// Trains and writes the weights and the curve together (both or neither).
 TrainSummary run_train(const TrainOptions& opt);
 
 }  // namespace carmen::host

@@ -37,8 +37,10 @@ inline constexpr char kManifestFile[] = "manifest.json";
 inline constexpr char kHlsConfigFile[] = "carmen_net.h";
 inline constexpr char kRtlParameterFile[] = "carmen_core.vc";
 
-/// Writes the directory (created if absent): every image in every format, carmen_net.h,
-/// carmen_core.vc, then manifest.json last (so that a directory with a manifest is complete).
+/// Writes the directory: every image in every format, carmen_net.h, carmen_core.vc, then
+/// manifest.json, into a temporary directory beside `dir` that replaces `dir` whole when
+/// complete (recon::StagedDirectory; an existing `dir` is replaced, whatever it holds: the
+/// caller checks that it is an earlier network).
 /// `comments` (what made it) head every generated text file; `extra` is merged into the
 /// manifest (the schedule, the command, the inputs' checksums). Returns the manifest.
 nlohmann::json write_network(const std::string& dir, const LaidOutNetwork& net,

@@ -25,8 +25,10 @@ class WeightsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Writes atomically (temporary file, then rename). `record` holds "training" and
-/// "provenance" objects, stored verbatim.
+/// The weight file's text. `record` holds "training" and "provenance" objects, stored verbatim.
+std::string mlp_file_text(const Mlp& net, const nlohmann::json& record);
+
+/// Writes mlp_file_text atomically (temporary file, then rename); WeightsError names the file.
 void save_mlp(const std::string& path, const Mlp& net, const nlohmann::json& record);
 
 /// Reads and checks a weight file: format, version, every tensor's shape against the
