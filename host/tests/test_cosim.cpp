@@ -133,7 +133,7 @@ TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
   const auto inside = run("cosim --net " + testing_net::dir() + " --backends fixed,hls --out " +
                           (fs::path(testing_net::dir()) / "r.json").string());
   EXPECT_EQ(inside.code, 2) << inside.output;
-  EXPECT_NE(inside.output.find("inside the network directory"), std::string::npos)
+  EXPECT_NE(inside.output.find("is inside the input directory"), std::string::npos)
       << inside.output;
   EXPECT_FALSE(fs::exists(fs::path(testing_net::dir()) / "r.json"));
   const auto blank = run("cosim --net " + testing_net::dir() + " --backends fixed,hls --out " +
