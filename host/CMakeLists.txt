@@ -88,7 +88,7 @@ target_compile_definitions(carmen PRIVATE CARMEN_VERSION="${PROJECT_VERSION}")
 carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
     tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
-    tests/test_hwmodel.cpp tests/test_reliability.cpp
+    tests/test_hwmodel.cpp tests/test_reliability.cpp tests/test_determinism.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -128,6 +128,64 @@ double evaluate(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   return loss / static_cast<double>(idx.size());
 }
 
+/// The gradient of a minibatch, split into chunks of at least kChunkSamples samples:
+/// gradient_chunks(count) near-equal contiguous chunks, which the threads share (thread t takes
+/// chunks t, t + threads, ...), their gradients summed in chunk order. The split depends on the
+/// batch alone, never on the thread count, so the weights are the same bits at any thread
+/// count. 32 samples keep a chunk's products efficient (bench_train); batch 128 is 4 chunks,
+/// which up to 4 threads share.
+class BatchGradient {
+ public:
+  static constexpr std::size_t kChunkSamples = 32;
+  static std::size_t gradient_chunks(std::size_t count) {
+    return std::max<std::size_t>(1, count / kChunkSamples);
+  }
+
+  BatchGradient(int threads, int batch)
+      : grads_(gradient_chunks(static_cast<std::size_t>(batch))),
+        threads_(static_cast<int>(
+            std::min<std::size_t>(static_cast<std::size_t>(threads), grads_.size()))),
+        pool_(threads_),
+        xn_(static_cast<std::size_t>(threads_)),
+        tn_(static_cast<std::size_t>(threads_)) {}
+
+  /// The gradient on the columns idx[first, first + count) of x and y (count <= batch).
+  const Gradient& operator()(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
+                             const Eigen::Ref<const MatrixXf>& y,
+                             const std::vector<Eigen::Index>& idx, std::size_t first,
+                             std::size_t count) {
+    const std::size_t chunks = gradient_chunks(count);
+    const std::function<void(int)> work = [&](int t) {
+      const auto ut = static_cast<std::size_t>(t);
+      for (std::size_t c = ut; c < chunks; c += static_cast<std::size_t>(threads_)) {
+        const std::size_t lo = count * c / chunks, hi = count * (c + 1) / chunks;
+        gather(x, y, net.scaling, idx, first + lo, hi - lo, xn_[ut], tn_[ut]);
+        gradient(net, xn_[ut], tn_[ut], grads_[c]);
+      }
+    };
+    if (threads_ == 1 || chunks == 1) {
+      work(0);
+    } else {
+      pool_.run(work);
+    }
+    Gradient& g = grads_[0];
+    for (std::size_t c = 1; c < chunks; ++c) {
+      g.w1 += grads_[c].w1;
+      g.b1 += grads_[c].b1;
+      g.w2 += grads_[c].w2;
+      g.b2 += grads_[c].b2;
+      g.loss += grads_[c].loss;
+    }
+    return g;
+  }
+
+ private:
+  std::vector<Gradient> grads_;  ///< per chunk
+  int threads_;
+  BatchPool pool_;
+  std::vector<MatrixXf> xn_, tn_;  ///< per thread: the chunk it is working on
+};
+
 }  // namespace
 
 Scaling Scaling::fit(const Eigen::Ref<const MatrixXf>& x, const Eigen::Ref<const MatrixXf>& y) {
@@ -357,10 +415,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   double best_loss = std::numeric_limits<double>::infinity();
   int since_best = 0;
   double lr = cfg.learning_rate;
-  const int threads = std::max(1, std::min(cfg.threads, cfg.batch));
-  std::vector<Gradient> grads(threads);
-  BatchPool pool(threads);
-  std::vector<MatrixXf> xb(threads), tb(threads);
+  BatchGradient batch_gradient(cfg.threads, cfg.batch);
   const double to_nm = 1.0 / net.scaling.out_scale;
 
   for (int epoch = 1; epoch <= cfg.max_epochs; ++epoch) {
@@ -369,24 +424,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
     double train_loss = 0.0;
     for (std::size_t first = 0; first < tr.size(); first += cfg.batch) {
       const std::size_t count = std::min<std::size_t>(cfg.batch, tr.size() - first);
-      const std::function<void(int)> work = [&](int t) {
-        const std::size_t lo = count * t / threads, hi = count * (t + 1) / threads;
-        gather(x, y, net.scaling, tr, first + lo, hi - lo, xb[t], tb[t]);
-        gradient(net, xb[t], tb[t], grads[t]);
-      };
-      if (threads == 1) {
-        work(0);
-      } else {
-        pool.run(work);
-        for (int t = 1; t < threads; ++t) {
-          grads[0].w1 += grads[t].w1;
-          grads[0].b1 += grads[t].b1;
-          grads[0].w2 += grads[t].w2;
-          grads[0].b2 += grads[t].b2;
-          grads[0].loss += grads[t].loss;
-        }
-      }
-      Gradient& g = grads[0];
+      const Gradient& g = batch_gradient(net, x, y, tr, first, count);
       train_loss += g.loss;
       const float scale = 1.0f / static_cast<float>(count);  // mean over the batch
       if (cfg.optimizer == Optimizer::kSgd) {

@@ -97,18 +97,32 @@ TEST(Mlp, PaperSgdReducesTheLossToo) {
   EXPECT_LT(r.curve.back().validation_rmse_nm, 0.1 * rms);
 }
 
-TEST(Mlp, TrainingIsDeterministicAndThreadCountFree) {
-  const MatrixXf x = random_matrix(4, 600, 10);
-  const MatrixXf y = random_matrix(2, 600, 11);
-  TrainConfig cfg;
-  cfg.max_epochs = 3;
-  Mlp a(4, 8, 2, 0), b(4, 8, 2, 0), c(4, 8, 2, 0);
-  train(a, x, y, cfg);
-  train(b, x, y, cfg);
-  EXPECT_TRUE(a.w1 == b.w1 && a.w2 == b.w2);
-  cfg.threads = 2;  // gradients summed in a fixed order: equal up to float reassociation
-  train(c, x, y, cfg);
-  EXPECT_LT((a.w1 - c.w1).cwiseAbs().maxCoeff(), 1e-4f);
+TEST(Mlp, TrainingGivesTheSameBitsWhateverTheThreadCount) {
+  // A batch's gradient is summed over chunks that depend on the batch size alone: 128 is 4
+  // chunks of 32, 100 is 3 uneven chunks, each epoch's last batch (540 training samples) is
+  // smaller; SGD's batch of 1 is one chunk. More threads than chunks leave some idle.
+  const MatrixXf x = random_matrix(12, 600, 10);
+  const MatrixXf y = random_matrix(5, 600, 11);
+  for (const int batch : {128, 100, 1}) {
+    TrainConfig cfg;
+    cfg.max_epochs = 3;
+    cfg.batch = batch;
+    if (batch == 1) cfg.optimizer = Optimizer::kSgd;
+    Mlp one(12, 20, 5, 0);
+    const TrainResult r1 = train(one, x, y, cfg);
+    for (const int threads : {1, 2, 3, 4, 7}) {
+      cfg.threads = threads;
+      Mlp net(12, 20, 5, 0);
+      const TrainResult r = train(net, x, y, cfg);
+      EXPECT_TRUE(net.w1 == one.w1 && net.b1 == one.b1 && net.w2 == one.w2 && net.b2 == one.b2)
+          << "batch " << batch << ", " << threads << " threads: largest weight difference "
+          << (net.w1 - one.w1).cwiseAbs().maxCoeff();
+      ASSERT_EQ(r.curve.size(), r1.curve.size());
+      for (std::size_t e = 0; e < r.curve.size(); ++e)
+        EXPECT_EQ(r.curve[e].train_loss, r1.curve[e].train_loss)
+            << "batch " << batch << ", " << threads << " threads, epoch " << e + 1;
+    }
+  }
 }
 
 TEST(Mlp, ShapeMismatchIsRejected) {
