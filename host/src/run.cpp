@@ -147,12 +147,13 @@ std::string file_text(const std::string& path) {
   return s.str();
 }
 
+/// What the weights depend on (not the thread count: training gives the same bits at any).
 std::string describe(const recon::TrainConfig& t, int hidden) {
   std::ostringstream s;
   s << "optimizer " << static_cast<int>(t.optimizer) << " batch " << t.batch << " lr "
     << t.learning_rate << " epochs " << t.max_epochs << " patience " << t.patience << " validation "
-    << t.validation_fraction << " decay " << t.lr_decay << " seed " << t.seed << " threads "
-    << t.threads << " hidden " << hidden;
+    << t.validation_fraction << " decay " << t.lr_decay << " seed " << t.seed << " hidden "
+    << hidden;
   return s.str();
 }
 
