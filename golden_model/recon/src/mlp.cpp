@@ -128,17 +128,13 @@ double evaluate(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   return loss / static_cast<double>(idx.size());
 }
 
-/// The gradient of a minibatch, split into chunks of at least kChunkSamples samples:
-/// gradient_chunks(count) near-equal contiguous chunks, which the threads share (thread t takes
-/// chunks t, t + threads, ...), their gradients summed in chunk order. The split depends on the
-/// batch alone, never on the thread count, so the weights are the same bits at any thread
-/// count. 32 samples keep a chunk's products efficient (bench_train); batch 128 is 4 chunks,
-/// which up to 4 threads share.
+/// The gradient of a minibatch of `count` samples as gradient_chunks(count) chunks of
+/// kGradientChunkSamples or more, thread t taking chunks t, t + threads, ..., their gradients
+/// summed in chunk order: the bits depend on the batch alone, not on the thread count.
 class BatchGradient {
  public:
-  static constexpr std::size_t kChunkSamples = 32;
   static std::size_t gradient_chunks(std::size_t count) {
-    return std::max<std::size_t>(1, count / kChunkSamples);
+    return std::max<std::size_t>(1, count / static_cast<std::size_t>(kGradientChunkSamples));
   }
 
   BatchGradient(int threads, int batch)

@@ -92,6 +92,12 @@ enum class Optimizer {
   kAdam,  ///< mini-batch Adam (Kingma & Ba 2015)
 };
 
+/// A minibatch's gradient is the sum, in chunk order, of the gradients of near-equal
+/// contiguous chunks of at least this many samples (batch / kGradientChunkSamples of them, at
+/// least one), which the training threads share. The chunks depend on the batch alone, so the
+/// weights are the same bits at any thread count; 32 samples keep a chunk's products efficient.
+inline constexpr int kGradientChunkSamples = 32;
+
 struct TrainConfig {
   Optimizer optimizer = Optimizer::kAdam;
   int batch = 128;              ///< samples per update (SGD: the paper's 1)
@@ -101,7 +107,7 @@ struct TrainConfig {
   double validation_fraction = 0.1;
   double lr_decay = 0.5;   ///< learning rate factor after patience/2 epochs of no gain
   std::uint64_t seed = 1;  ///< initial weights, split and shuffling
-  int threads = 1;         ///< data-parallel gradient over the batch
+  int threads = 1;  ///< sharing each batch's gradient chunks (kGradientChunkSamples)
 };
 
 struct EpochStats {
