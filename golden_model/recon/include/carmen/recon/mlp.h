@@ -107,7 +107,7 @@ struct TrainConfig {
   double validation_fraction = 0.1;
   double lr_decay = 0.5;   ///< learning rate factor after patience/2 epochs of no gain
   std::uint64_t seed = 1;  ///< initial weights, split and shuffling
-  int threads = 1;  ///< sharing each batch's gradient chunks (kGradientChunkSamples)
+  int threads = 1;         ///< sharing each batch's gradient chunks (kGradientChunkSamples)
 };
 
 struct EpochStats {
