@@ -128,58 +128,84 @@ double evaluate(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   return loss / static_cast<double>(idx.size());
 }
 
-/// The gradient of a minibatch of `count` samples as gradient_chunks(count) chunks of
-/// kGradientChunkSamples or more, thread t taking chunks t, t + threads, ..., their gradients
-/// summed in chunk order: the bits depend on the batch alone, not on the thread count.
+/// The gradient of a batch (samples are columns) over blocks of kGradientBlockRows hidden
+/// units, which the threads share (thread t takes blocks t, t + threads, ...). Every product is
+/// computed on a block whose shape depends on the network and the batch alone, and each block
+/// writes its own rows of w1 and b1 and its own columns of w2, so nothing is added across
+/// threads: the gradient is the same bits at any thread count. Two passes over the blocks: the
+/// hidden activations, then, from the output error of the whole batch, each block's gradient.
 class BatchGradient {
  public:
-  static std::size_t gradient_chunks(std::size_t count) {
-    return std::max<std::size_t>(1, count / static_cast<std::size_t>(kGradientChunkSamples));
+  /// Block b is the hidden units [edges[b], edges[b + 1]).
+  static std::vector<Eigen::Index> block_edges(int n_hidden) {
+    std::vector<Eigen::Index> edges;
+    for (int r = 0; r < n_hidden; r += kGradientBlockRows) edges.push_back(r);
+    edges.push_back(n_hidden);
+    return edges;
   }
 
-  BatchGradient(int threads, int batch)
-      : grads_(gradient_chunks(static_cast<std::size_t>(batch))),
-        threads_(static_cast<int>(
-            std::min<std::size_t>(static_cast<std::size_t>(threads), grads_.size()))),
-        pool_(threads_),
-        xn_(static_cast<std::size_t>(threads_)),
-        tn_(static_cast<std::size_t>(threads_)) {}
+  BatchGradient(int n_hidden, int threads)
+      : edges_(block_edges(n_hidden)),
+        threads_(std::min(threads, static_cast<int>(edges_.size()) - 1)),
+        pool_(threads_) {}
 
-  /// The gradient on the columns idx[first, first + count) of x and y (count <= batch).
-  const Gradient& operator()(const Mlp& net, const Eigen::Ref<const MatrixXf>& x,
-                             const Eigen::Ref<const MatrixXf>& y,
-                             const std::vector<Eigen::Index>& idx, std::size_t first,
-                             std::size_t count) {
-    const std::size_t chunks = gradient_chunks(count);
-    const std::function<void(int)> work = [&](int t) {
-      const auto ut = static_cast<std::size_t>(t);
-      for (std::size_t c = ut; c < chunks; c += static_cast<std::size_t>(threads_)) {
-        const std::size_t lo = count * c / chunks, hi = count * (c + 1) / chunks;
-        gather(x, y, net.scaling, idx, first + lo, hi - lo, xn_[ut], tn_[ut]);
-        gradient(net, xn_[ut], tn_[ut], grads_[c]);
-      }
-    };
-    if (threads_ == 1 || chunks == 1) {
-      work(0);
-    } else {
-      pool_.run(work);
-    }
-    Gradient& g = grads_[0];
-    for (std::size_t c = 1; c < chunks; ++c) {
-      g.w1 += grads_[c].w1;
-      g.b1 += grads_[c].b1;
-      g.w2 += grads_[c].w2;
-      g.b2 += grads_[c].b2;
-      g.loss += grads_[c].loss;
-    }
-    return g;
+  /// The gradient on normalised inputs xn and targets tn.
+  const Gradient& operator()(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
+                             const Eigen::Ref<const MatrixXf>& tn) {
+    h_.resize(net.n_hidden(), xn.cols());
+    dz_.resize(net.n_hidden(), xn.cols());
+    g_.w1.resize(net.w1.rows(), net.w1.cols());
+    g_.b1.resize(net.b1.size());
+    g_.w2.resize(net.w2.rows(), net.w2.cols());
+    for_blocks(xn.cols(), [&](Eigen::Index r0, Eigen::Index rows) {
+      auto h = h_.middleRows(r0, rows);
+      h.noalias() = net.w1.middleRows(r0, rows) * xn;
+      h.colwise() += net.b1.segment(r0, rows);
+      sigmoid_inplace(h);
+    });
+    xnt_ = xn.transpose();  // a column-major operand: each block's product packs it faster
+    e_.noalias() = net.w2 * h_;
+    e_.colwise() += net.b2;
+    e_ -= tn;
+    g_.loss = 0.5 * static_cast<double>(e_.squaredNorm());
+    g_.b2 = e_.rowwise().sum();
+    for_blocks(xn.cols(), [&](Eigen::Index r0, Eigen::Index rows) {
+      const auto h = h_.middleRows(r0, rows);
+      auto dz = dz_.middleRows(r0, rows);
+      // Back through the sigmoid: d/dz sigmoid = h (1 - h).
+      dz.noalias() = net.w2.middleCols(r0, rows).transpose() * e_;
+      dz = (dz.array() * h.array() * (1.0f - h.array())).matrix();
+      g_.w1.middleRows(r0, rows).noalias() = dz * xnt_;
+      g_.b1.segment(r0, rows) = dz.rowwise().sum();
+      g_.w2.middleCols(r0, rows).noalias() = e_ * h.transpose();
+    });
+    return g_;
   }
 
  private:
-  std::vector<Gradient> grads_;  ///< per chunk
+  /// Below this many samples a block's products are too short to be worth waking the threads
+  /// for (SGD's single samples); which thread takes a block never changes its bits.
+  static constexpr Eigen::Index kParallelSamples = 16;
+
+  /// fn(first row, rows) for every block, on the threads if the batch is large enough.
+  void for_blocks(Eigen::Index samples,
+                  const std::function<void(Eigen::Index, Eigen::Index)>& fn) {
+    const int blocks = static_cast<int>(edges_.size()) - 1;
+    const std::function<void(int)> work = [&](int t) {
+      for (int b = t; b < blocks; b += threads_) fn(edges_[b], edges_[b + 1] - edges_[b]);
+    };
+    if (threads_ > 1 && samples >= kParallelSamples) {
+      pool_.run(work);
+    } else {
+      for (int b = 0; b < blocks; ++b) fn(edges_[b], edges_[b + 1] - edges_[b]);
+    }
+  }
+
+  std::vector<Eigen::Index> edges_;
   int threads_;
   BatchPool pool_;
-  std::vector<MatrixXf> xn_, tn_;  ///< per thread: the chunk it is working on
+  MatrixXf xnt_, h_, e_, dz_;  ///< inputs transposed, hidden activations, output and hidden errors
+  Gradient g_;
 };
 
 }  // namespace
@@ -242,7 +268,7 @@ void Mlp::check() const {
   need(w1.allFinite() && w2.allFinite() && b1.allFinite() && b2.allFinite(), "non-finite weights");
 }
 
-void sigmoid_inplace(MatrixXf& z) { z = (1.0f + (-z.array()).exp()).inverse().matrix(); }
+void sigmoid_inplace(Eigen::Ref<MatrixXf> z) { z = (1.0f + (-z.array()).exp()).inverse().matrix(); }
 
 void Mlp::forward_normalised(const Eigen::Ref<const MatrixXf>& xn, MatrixXf& hidden,
                              MatrixXf& yn) const {
@@ -346,16 +372,7 @@ void FrameEngine::predict(const float* slopes, float* zernikes) {
 
 void gradient(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
               const Eigen::Ref<const MatrixXf>& tn, Gradient& g) {
-  MatrixXf h, yn;
-  net.forward_normalised(xn, h, yn);
-  const MatrixXf e = yn - tn;
-  g.loss = 0.5 * static_cast<double>(e.squaredNorm());
-  g.w2.noalias() = e * h.transpose();
-  g.b2 = e.rowwise().sum();
-  // Back through the sigmoid: d/dz sigmoid = h (1 - h).
-  const MatrixXf dz = ((net.w2.transpose() * e).array() * h.array() * (1.0f - h.array())).matrix();
-  g.w1.noalias() = dz * xn.transpose();
-  g.b1 = dz.rowwise().sum();
+  g = BatchGradient(net.n_hidden(), 1)(net, xn, tn);
 }
 
 TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
@@ -411,7 +428,8 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   double best_loss = std::numeric_limits<double>::infinity();
   int since_best = 0;
   double lr = cfg.learning_rate;
-  BatchGradient batch_gradient(cfg.threads, cfg.batch);
+  BatchGradient batch_gradient(net.n_hidden(), cfg.threads);
+  MatrixXf xb, tb;
   const double to_nm = 1.0 / net.scaling.out_scale;
 
   for (int epoch = 1; epoch <= cfg.max_epochs; ++epoch) {
@@ -420,7 +438,8 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
     double train_loss = 0.0;
     for (std::size_t first = 0; first < tr.size(); first += cfg.batch) {
       const std::size_t count = std::min<std::size_t>(cfg.batch, tr.size() - first);
-      const Gradient& g = batch_gradient(net, x, y, tr, first, count);
+      gather(x, y, net.scaling, tr, first, count, xb, tb);
+      const Gradient& g = batch_gradient(net, xb, tb);
       train_loss += g.loss;
       const float scale = 1.0f / static_cast<float>(count);  // mean over the batch
       if (cfg.optimizer == Optimizer::kSgd) {

@@ -98,9 +98,10 @@ TEST(Mlp, PaperSgdReducesTheLossToo) {
 }
 
 TEST(Mlp, TrainingGivesTheSameBitsWhateverTheThreadCount) {
-  // A batch's gradient is summed over chunks that depend on the batch size alone: 128 is 4
-  // chunks of 32, 100 is 3 uneven chunks, each epoch's last batch (540 training samples) is
-  // smaller; SGD's batch of 1 is one chunk. More threads than chunks leave some idle.
+  // Three blocks of hidden units, the last one short: shared by 2 threads unevenly, by 3 one
+  // each; more threads than blocks leave some idle. Batches of 128 and 100, each epoch's last
+  // one smaller (540 training samples); SGD's single samples run on the caller alone.
+  const int hidden = 2 * kGradientBlockRows + 6;
   const MatrixXf x = random_matrix(12, 600, 10);
   const MatrixXf y = random_matrix(5, 600, 11);
   for (const int batch : {128, 100, 1}) {
@@ -108,11 +109,11 @@ TEST(Mlp, TrainingGivesTheSameBitsWhateverTheThreadCount) {
     cfg.max_epochs = 3;
     cfg.batch = batch;
     if (batch == 1) cfg.optimizer = Optimizer::kSgd;
-    Mlp one(12, 20, 5, 0);
+    Mlp one(12, hidden, 5, 0);
     const TrainResult r1 = train(one, x, y, cfg);
-    for (const int threads : {1, 2, 3, 4, 7}) {
+    for (const int threads : {2, 3, 4, 7}) {
       cfg.threads = threads;
-      Mlp net(12, 20, 5, 0);
+      Mlp net(12, hidden, 5, 0);
       const TrainResult r = train(net, x, y, cfg);
       EXPECT_TRUE(net.w1 == one.w1 && net.b1 == one.b1 && net.w2 == one.w2 && net.b2 == one.b2)
           << "batch " << batch << ", " << threads << " threads: largest weight difference "

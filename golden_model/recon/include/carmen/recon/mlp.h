@@ -82,7 +82,7 @@ class FrameEngine {
 };
 
 /// Logistic sigmoid 1 / (1 + exp(-z)), elementwise.
-void sigmoid_inplace(MatrixXf& z);
+void sigmoid_inplace(Eigen::Ref<MatrixXf> z);
 
 enum class Optimizer {
   /// The paper's plain backpropagation: per-sample updates (batch 1). The paper's learning
@@ -92,11 +92,12 @@ enum class Optimizer {
   kAdam,  ///< mini-batch Adam (Kingma & Ba 2015)
 };
 
-/// A minibatch's gradient is the sum, in chunk order, of the gradients of near-equal
-/// contiguous chunks of at least this many samples (batch / kGradientChunkSamples of them, at
-/// least one), which the training threads share. The chunks depend on the batch alone, so the
-/// weights are the same bits at any thread count; 32 samples keep a chunk's products efficient.
-inline constexpr int kGradientChunkSamples = 32;
+/// Training computes a batch's gradient over blocks of this many hidden units (the last block
+/// the rest: 216 is four of 48 and one of 24), which its threads share. The blocks depend on the
+/// network alone and no block's result is added to another's, so the weights are the same bits
+/// at any thread count. A multiple of 24 rows, the row tile of Eigen's AVX2 float kernel: the
+/// blocked products cost about what one product did (bench_train).
+inline constexpr int kGradientBlockRows = 48;
 
 struct TrainConfig {
   Optimizer optimizer = Optimizer::kAdam;
@@ -107,7 +108,7 @@ struct TrainConfig {
   double validation_fraction = 0.1;
   double lr_decay = 0.5;   ///< learning rate factor after patience/2 epochs of no gain
   std::uint64_t seed = 1;  ///< initial weights, split and shuffling
-  int threads = 1;         ///< sharing each batch's gradient chunks (kGradientChunkSamples)
+  int threads = 1;         ///< sharing each batch's gradient blocks (kGradientBlockRows)
 };
 
 struct EpochStats {
