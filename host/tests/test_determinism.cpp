@@ -1,11 +1,12 @@
 // Determinism: every output of the pipeline is the same whatever --threads. A tiny pipeline
-// (simulate -> train -> quantize -> evaluate, and qstudy) runs at --threads 1, 2 and 3 in the
-// same directory, so that the paths the files record are the same, and each run's directory is
-// moved aside after it. Every file of the 2- and 3-thread runs must be the 1-thread run's byte
-// for byte, but for what records the command line rather than a result: the "--threads N" of
-// the command the weights and the study record, the SHA-256 of the weights file (which holds
-// that command) in the manifest, and the training curve's last column, each epoch's
-// wall-clock seconds.
+// (simulate -> train -> quantize -> evaluate, and qstudy) runs at --threads 1, 2 and 3 (carmen
+// caps --threads at the machine's hardware threads: on two, the third run is a second run at
+// two) in the same directory, so that the paths the files record are the same, and each run's
+// directory is moved aside after it. Every file of the 2- and 3-thread runs must be the
+// 1-thread run's byte for byte, but for what records the command line rather than a result:
+// the "--threads N" of the command the weights and the study record, the SHA-256 of the
+// weights file (which holds that command) in the manifest, and the training curve's last
+// column, each epoch's wall-clock seconds.
 #include <gtest/gtest.h>
 
 #include <filesystem>
