@@ -12,6 +12,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CARMEN_NATIVE "Tune for the build machine (-march=native)" ON)
+option(CARMEN_SANITIZE "AddressSanitizer and UndefinedBehaviorSanitizer on everything compiled \
+(forces CARMEN_NATIVE off)" OFF)
+if(CARMEN_SANITIZE AND CARMEN_NATIVE)
+  message(STATUS "CARMEN_SANITIZE: CARMEN_NATIVE forced off")
+  set(CARMEN_NATIVE OFF CACHE BOOL "Tune for the build machine (-march=native)" FORCE)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -34,10 +40,21 @@ target_compile_options(carmen_warnings INTERFACE
   # GCC 12 reports false positives inside its own AVX-512 intrinsics when Eigen vectorises.
   -Wno-maybe-uninitialized)
 
+# carmen::codegen: the target ISA and the sanitizers, linked by everything the project compiles
+# (libraries, carmen, tests, benchmarks, the Verilated models). CARMEN_SANITIZE_FLAGS is also
+# what carmen's rtl and hls backends compile their run-time models with (host/CMakeLists.txt).
 add_library(carmen_codegen INTERFACE)
 add_library(carmen::codegen ALIAS carmen_codegen)
 if(CARMEN_NATIVE)
   target_compile_options(carmen_codegen INTERFACE -march=native)
+endif()
+set(CARMEN_SANITIZE_FLAGS "")
+if(CARMEN_SANITIZE)
+  # Any UB report fails the run (no recovery); frame pointers and -g for readable stacks.
+  set(CARMEN_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -g)
+  target_compile_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
+  target_link_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
 endif()
 
 # carmen_add_gtest(<name> SOURCES ... LIBS ... [LABELS ...])
@@ -45,7 +62,8 @@ endif()
 function(carmen_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main carmen::warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main carmen::warnings
+    carmen::codegen)
   if(ARG_LABELS)
     gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
   else()
@@ -69,3 +87,18 @@ add_test(NAME no_verilator
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_without_verilator.sh
           ${PROJECT_BINARY_DIR}/no_verilator)
 set_tests_properties(no_verilator PROPERTIES LABELS slow TIMEOUT 3600)
+
+# The default suite built with -DCARMEN_SANITIZE=ON and run under ASan, LSan and UBSan
+# (scripts/test_sanitize.sh), in a tree of its own: about N minutes, labelled sanitize.
+add_test(NAME sanitize
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_sanitize.sh ${PROJECT_BINARY_DIR}/sanitize)
+set_tests_properties(sanitize PROPERTIES LABELS sanitize TIMEOUT 14400)
+
+# carmen built portable (-DCARMEN_NATIVE=OFF) and a tiny flow run under valgrind's memcheck
+# (scripts/test_valgrind.sh), in a tree of its own: about N minutes, labelled sanitize.
+find_program(CARMEN_VALGRIND valgrind)
+if(CARMEN_VALGRIND)
+  add_test(NAME valgrind
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_valgrind.sh ${PROJECT_BINARY_DIR}/portable)
+  set_tests_properties(valgrind PROPERTIES LABELS sanitize TIMEOUT 3600)
+endif()

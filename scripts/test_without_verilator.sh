@@ -9,4 +9,4 @@ build="${1:-$here/build-no-verilator}"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_DISABLE_FIND_PACKAGE_verilator=ON >/dev/null
 cmake --build "$build" -j "$(nproc)"
-ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -LE "slow|synth"
+"$here/scripts/ctest_default.sh" "$build"

@@ -55,9 +55,12 @@ add_library(carmen::tb_driver ALIAS carmen_tb_driver)
 target_include_directories(carmen_tb_driver INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # Every configuration's Verilated model in one library (one copy of the Verilator runtime);
-# generated code is not held to the project's warnings, and its headers are system headers.
+# generated code is not held to the project's warnings, and its headers are system headers. The
+# Verilated libraries are compiled with carmen::codegen, as the benches that include their
+# headers are (the same ISA, and the sanitizers under CARMEN_SANITIZE).
 add_library(carmen_rtl_models STATIC)
 add_library(carmen::rtl_models ALIAS carmen_rtl_models)
+target_link_libraries(carmen_rtl_models PRIVATE carmen::codegen)
 
 # The core benches.
 add_executable(test_rtl_core tests/test_rtl_core.cpp tests/core_bench.cpp)
@@ -196,6 +199,7 @@ gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 # scripts/hardware_report.py, weights in as bytes on the shared bus.
 if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
   add_library(carmen_rtl_ice40_model STATIC)
+  target_link_libraries(carmen_rtl_ice40_model PRIVATE carmen::codegen)
   verilate(carmen_rtl_ice40_model
     SOURCES ${CARMEN_RTL_SOURCES}
     TOP_MODULE carmen_ice40_top
@@ -247,6 +251,7 @@ endif()
 
 # The package's narrowing functions against quant::convert, every mode.
 add_library(carmen_rtl_narrow_model STATIC)
+target_link_libraries(carmen_rtl_narrow_model PRIVATE carmen::codegen)
 verilate(carmen_rtl_narrow_model
   SOURCES ${CARMEN_RTL_DIR}/carmen_pkg.sv ${CMAKE_CURRENT_SOURCE_DIR}/sv/carmen_narrow_tb.sv
   TOP_MODULE carmen_narrow_tb

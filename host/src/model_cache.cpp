@@ -29,6 +29,18 @@ namespace {
 
 constexpr char kLibrary[] = "model.so";
 constexpr char kDescription[] = "model.json";
+/// What the models are compiled and linked with besides their own flags: carmen's sanitizers in
+/// a CARMEN_SANITIZE build (CARMEN_SANITIZE_FLAGS of the top CMakeLists.txt), else nothing. Part
+/// of the models' keys: a sanitized model loads only into a sanitized carmen.
+constexpr char kModelFlags[] = CARMEN_MODEL_FLAGS;
+
+/// kModelFlags as arguments.
+std::vector<std::string> model_flags() {
+  std::vector<std::string> flags;
+  std::istringstream in(kModelFlags);
+  for (std::string f; in >> f;) flags.push_back(f);
+  return flags;
+}
 
 void note(bool progress, const std::string& msg) {
   if (progress) std::fprintf(stderr, "carmen: %s\n", msg.c_str());
@@ -193,6 +205,8 @@ void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, 
       "-fPIC -std=c++17 -I" + src.string() + " -I" + (src / "include").string(), "-LDFLAGS",
       "-shared -Wl,-Bsymbolic", "-MAKEFLAGS", "OPT_FAST=-O2 OPT_SLOW=-O1 OPT_GLOBAL=-O2", "-o",
       kLibrary};
+  // The sanitizers of a CARMEN_SANITIZE build (Verilator appends every -CFLAGS and -LDFLAGS).
+  for (const std::string& f : model_flags()) argv.insert(argv.end(), {"-CFLAGS", f, "-LDFLAGS", f});
   for (const std::string& f : rtl_sources(src)) argv.push_back(f);
   argv.push_back((src / "rtl_model.cpp").string());
   run_tool(argv, place.log, "RTL");
@@ -210,11 +224,12 @@ void build_hls(const std::string& config, const BuildPlace& place) {
                                "// Written by carmen's model builder.\n#pragma once\n"
                                "static const char kModelConfig[] = " +
                                    raw_literal(config) + ";\n");
-  run_tool({"c++", "-std=c++14", "-O2", "-fPIC", "-shared", "-Wl,-Bsymbolic",
-            "-I" + src.string(), "-I" + (src / "include").string(),
-            (src / "carmen_top.cpp").string(), (src / "hls_model.cpp").string(), "-o",
-            (place.dir / kLibrary).string()},
-           place.log, "HLS");
+  std::vector<std::string> argv = model_flags();
+  argv.insert(argv.begin(), {"c++", "-std=c++14", "-O2", "-fPIC", "-shared", "-Wl,-Bsymbolic"});
+  argv.insert(argv.end(), {"-I" + src.string(), "-I" + (src / "include").string(),
+                           (src / "carmen_top.cpp").string(), (src / "hls_model.cpp").string(),
+                           "-o", (place.dir / kLibrary).string()});
+  run_tool(argv, place.log, "HLS");
 }
 
 /// The first line where a model's record and the network's differ, or -1.
@@ -342,7 +357,7 @@ std::shared_ptr<ModelLibrary> rtl_model(const quant::LaidOutNetwork& net,
   if (dir.empty()) {
     const std::string key =
         key_of(std::string("rtl\n") + kModelSourcesHash + "\n" + tool_identity("verilator") + "\n" +
-               parameters + std::to_string(weight_ram));
+               parameters + std::to_string(weight_ram) + kModelFlags);
     dir = cached_model(place, "rtl-" + key, "RTL", [&](const BuildPlace& b) {
       build_rtl(net, parameters, weight_ram, b);
       describe(b.dir, "rtl", net_dir, key);
@@ -359,7 +374,7 @@ std::shared_ptr<ModelLibrary> hls_model(const quant::LaidOutNetwork& net,
   fs::path dir = place.prebuilt;
   if (dir.empty()) {
     const std::string key = key_of(std::string("hls\n") + kModelSourcesHash + "\n" +
-                                   tool_identity("c++") + "\n" + config);
+                                   tool_identity("c++") + "\n" + config + kModelFlags);
     dir = cached_model(place, "hls-" + key, "HLS", [&](const BuildPlace& b) {
       build_hls(config, b);
       describe(b.dir, "hls", net_dir, key);
