@@ -7,7 +7,7 @@
 # Also the ctest test `sanitize` (label sanitize); see docs/reliability.md.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${1:-$here/build-sanitize}"
+build="$(realpath -m "${1:-$here/build-sanitize}")"
 # A report fails its process with exit 86, which no test expects of a carmen (they check exit
 # codes exactly); ASan's and LSan's reports are also kept in sanitizer-reports/asan.<pid>, so that
 # one in a process whose output a test swallows is still seen (UBSan writes to stderr only).

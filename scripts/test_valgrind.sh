@@ -7,7 +7,7 @@
 # definite or indirect leak. Also the ctest test `valgrind` (label sanitize).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${1:-$here/build-portable}"
+build="$(realpath -m "${1:-$here/build-portable}")"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCARMEN_NATIVE=OFF \
   -DCMAKE_DISABLE_FIND_PACKAGE_verilator=ON >/dev/null
 cmake --build "$build" -j "$(nproc)" --target carmen
