@@ -192,6 +192,17 @@ add_custom_target(carmen_rtl_vectors DEPENDS ${CARMEN_RTL_VECTORS})
 add_dependencies(test_rtl_core carmen_rtl_vectors)
 gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 
+# The long stress benches (label long, not in the default run: ctest --test-dir build -L long):
+# 100,000 stress frames bit-exact, and 100,000 with random stalls, reloads and resets, on every
+# configuration; one ctest test each, so that ctest -j runs them side by side.
+add_executable(test_rtl_stress tests/test_rtl_stress.cpp tests/core_bench.cpp)
+target_link_libraries(test_rtl_stress PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
+  carmen::tb_stress GTest::gtest_main carmen::warnings)
+target_include_directories(test_rtl_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+  ${CARMEN_RTL_NETS})
+target_include_directories(test_rtl_stress SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+gtest_discover_tests(test_rtl_stress DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 7200)
+
 # The UP5K top (carmen_ice40_top) with the up5k_l4 parameters: the device build of
 # scripts/hardware_report.py, weights in as bytes on the shared bus.
 if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)

@@ -29,6 +29,14 @@ function(carmen_hls_csim name precision lanes)
   target_compile_definitions(${target} PRIVATE CARMEN_NET_DIR="${dir}"
     CARMEN_NET_VECTORS="${dir}.vectors")
   target_compile_options(${target} PRIVATE -Werror)
+  # The long stress bench (label long): the synthesis top and layer 1 on 100,000 stress frames.
+  set(stress test_hls_stress_${name})
+  carmen_add_gtest(${stress} SOURCES test_hls_stress.cpp ${PROJECT_SOURCE_DIR}/hls/src/carmen_top.cpp
+    LIBS carmen::hls carmen::quant carmen::tb_stress LABELS long)
+  add_dependencies(${stress} carmen_net_${name})
+  target_include_directories(${stress} PRIVATE ${dir})
+  target_compile_definitions(${stress} PRIVATE CARMEN_NET_DIR="${dir}")
+  target_compile_options(${stress} PRIVATE -Werror)
 endfunction()
 
 carmen_hls_csim(default_l8 ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml 8)

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "carmen/quant/contract.h"
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "carmen_hls/latency.h"
@@ -95,15 +96,19 @@ class CoreBench : public ::testing::Test {
   bool error() const { return ctx_->gotError(); }
 
   /// Streams the frames (input raws, frames as columns) through the core and takes every
-  /// Zernike (CoreDriver::stream); a protocol breach, an RTL error or a missing Zernike fails
-  /// the test.
+  /// Zernike (CoreDriver::stream); a protocol breach, an RTL error or a missing Zernike (a slope
+  /// not taken, without opt.drain) fails the test.
   StreamResult stream(const quant::RawMatrix& in, const StreamOptions& opt, long long max_cycles) {
     StreamResult r = driver_->stream(in.data(), in.cols(), opt, max_cycles);
     for (const std::string& v : r.violations) ADD_FAILURE() << v;
     EXPECT_FALSE(r.rtl_error) << "the RTL reported an error (above) at cycle " << driver_->cycle();
-    EXPECT_EQ(static_cast<long>(r.zernikes.size()), in.cols() * n_out_)
-        << "only " << r.zernikes.size() << " of " << in.cols() * n_out_ << " Zernikes in "
-        << r.cycles << " cycles";
+    if (opt.drain)
+      EXPECT_EQ(static_cast<long>(r.zernikes.size()), in.cols() * n_out_)
+          << "only " << r.zernikes.size() << " of " << in.cols() * n_out_ << " Zernikes in "
+          << r.cycles << " cycles";
+    else
+      EXPECT_LT(r.cycles, max_cycles) << "the slopes were not all taken in " << r.cycles
+                                      << " cycles";
     return r;
   }
 
@@ -118,32 +123,49 @@ class CoreBench : public ::testing::Test {
     return r;
   }
 
-  /// Compares the Zernikes word for word with the reference (outputs x frames); reports the
-  /// first mismatch in hex with its frame, mode and cycle, and the number of mismatches.
-  ::testing::AssertionResult matches(const StreamResult& r, const quant::RawMatrix& want) {
-    const int width = net_.precision.output.width;
-    long bad = 0;
-    std::string first;
+  /// Where the Zernikes differ from the reference (outputs x frames): how many words (or
+  /// m_last_o flags) and the index of the first (-1: none).
+  struct Mismatches {
+    long count = 0;
+    long first = -1;
+  };
+  Mismatches mismatches(const StreamResult& r, const quant::RawMatrix& want) const {
+    Mismatches m;
     for (std::size_t k = 0; k < r.zernikes.size(); ++k) {
       const long frame = static_cast<long>(k) / n_out_;
       const int mode = static_cast<int>(static_cast<long>(k) % n_out_);
       if (frame >= want.cols()) break;
       const Zernike& z = r.zernikes[k];
-      const std::int64_t ref = want(mode, frame);
-      const bool last_ok = z.last == (mode == n_out_ - 1);
-      if (z.raw != ref || !last_ok) {
-        if (bad == 0) {
-          first = "frame " + std::to_string(frame) + " mode " + std::to_string(mode) + " cycle " +
-                  std::to_string(z.cycle) + ": rtl 0x" + quant::to_hex(z.raw, width) +
-                  (z.last ? " (last)" : "") + ", reference 0x" + quant::to_hex(ref, width) +
-                  (mode == n_out_ - 1 ? " (last)" : "");
-        }
-        ++bad;
+      if (z.raw != want(mode, frame) || z.last != (mode == n_out_ - 1)) {
+        if (m.count++ == 0) m.first = static_cast<long>(k);
       }
     }
-    if (bad == 0) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure()
-           << bad << " of " << r.zernikes.size() << " Zernikes differ; first: " << first;
+    return m;
+  }
+
+  /// Zernike k against the reference in hex, with its frame (numbered from `first_frame`), mode
+  /// and cycle.
+  std::string describe(const StreamResult& r, const quant::RawMatrix& want, long k,
+                       long first_frame = 0) const {
+    const int width = net_.precision.output.width;
+    const long frame = k / n_out_;
+    const int mode = static_cast<int>(k % n_out_);
+    const Zernike& z = r.zernikes[static_cast<std::size_t>(k)];
+    return "frame " + std::to_string(first_frame + frame) + " mode " + std::to_string(mode) +
+           " cycle " + std::to_string(z.cycle) + ": rtl 0x" + quant::to_hex(z.raw, width) +
+           (z.last ? " (last)" : "") + ", reference 0x" + quant::to_hex(want(mode, frame), width) +
+           (mode == n_out_ - 1 ? " (last)" : "");
+  }
+
+  /// Compares the Zernikes word for word with the reference (outputs x frames); reports the
+  /// first mismatch in hex with its frame, mode and cycle, and the number of mismatches.
+  ::testing::AssertionResult matches(const StreamResult& r, const quant::RawMatrix& want,
+                                     long first_frame = 0) const {
+    const Mismatches m = mismatches(r, want);
+    if (m.count == 0) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << m.count << " of " << r.zernikes.size()
+                                         << " Zernikes differ; first: "
+                                         << describe(r, want, m.first, first_frame);
   }
 
   /// Input raws of the bench frames.
@@ -154,6 +176,22 @@ class CoreBench : public ::testing::Test {
   /// Index of frame f's last Zernike in a StreamResult.
   long last_of(long f) const { return f * n_out_ + n_out_ - 1; }
   carmen_hls::Shape shape() const { return shape_; }
+  long long interval() const { return carmen_hls::interval_cycles(shape_, carmen_hls::kRtlDepths); }
+  long long latency() const { return carmen_hls::latency_cycles(shape_, carmen_hls::kRtlDepths); }
+
+  /// Reset, and ready for slopes: on a configuration whose weights only the load port writes
+  /// (SPRAM), the network's images are loaded first, once per model (a reset keeps RAM).
+  void start() {
+    reset();
+    ASSERT_LE(wait_ready(), lanes_ + 4) << "s_ready_o did not rise after reset";
+    if (Config::kWeightsByPort && !loaded_) {
+      const std::vector<std::uint64_t> words = quant::load_words(net_, lanes_);
+      const LoadResult l = load(words, 2 * static_cast<long long>(words.size()) + 100);
+      ASSERT_FALSE(l.load_err);
+      loaded_ = true;
+      ASSERT_LE(wait_ready(), lanes_ + 4) << "s_ready_o did not rise after the load";
+    }
+  }
 
   quant::QuantizedNetwork net_;
   int lanes_ = 0;
@@ -163,6 +201,7 @@ class CoreBench : public ::testing::Test {
   std::unique_ptr<Model> model_;
   std::unique_ptr<VerilatedFstC> trace_;
   std::unique_ptr<carmen_tb::CoreDriver<Model>> driver_;
+  bool loaded_ = false;  ///< the SPRAM holds the network (start())
 };
 
 }  // namespace carmen::testbench

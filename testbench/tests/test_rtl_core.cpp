@@ -24,36 +24,14 @@ struct ConfigNames {
 template <class Config>
 class Core : public CoreBench<Config> {
  protected:
-  long long interval() const {
-    return carmen_hls::interval_cycles(this->shape(), carmen_hls::kRtlDepths);
-  }
-  long long latency() const {
-    return carmen_hls::latency_cycles(this->shape(), carmen_hls::kRtlDepths);
-  }
   /// Zernike m of frame f, back to back from cycle 0 and never stalled: its last layer-2 step
   /// (m, G - 1) issues at G n_in + B + (m + 1) G, then the MAC, the tree and the output stage.
   long long zernike_cycle(long f, int m) const {
     const auto s = this->shape();
     const auto d = carmen_hls::kRtlDepths;
-    return f * interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
+    return f * this->interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
            (m + 1) * carmen_hls::groups(s) + d.mac + carmen_hls::reduce_depth(s) + d.out;
   }
-  /// Reset, and ready for slopes: on a configuration whose weights only the load port writes
-  /// (SPRAM), the network's images are loaded first, once per model (a reset keeps RAM).
-  void start() {
-    this->reset();
-    ASSERT_LE(this->wait_ready(), this->lanes_ + 4) << "s_ready_o did not rise after reset";
-    if (Config::kWeightsByPort && !loaded_) {
-      const std::vector<std::uint64_t> words = quant::load_words(this->net_, this->lanes_);
-      const LoadResult l = this->load(words, 2 * static_cast<long long>(words.size()) + 100);
-      ASSERT_FALSE(l.load_err);
-      loaded_ = true;
-      ASSERT_LE(this->wait_ready(), this->lanes_ + 4) << "s_ready_o did not rise after the load";
-    }
-  }
-
- private:
-  bool loaded_ = false;
 };
 
 TYPED_TEST_SUITE(Core, Configs, ConfigNames);

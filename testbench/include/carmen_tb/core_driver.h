@@ -61,6 +61,9 @@ struct StreamOptions {
   long long long_stall_cycles = 0;
   std::uint64_t seed = 1;
   bool record_slope_cycles = false;  ///< fill StreamResult::slope_cycles
+  /// Take every Zernike before returning; false: return once the last slope is in, the frames
+  /// still in flight (their Zernikes come out during a load() that follows).
+  bool drain = true;
 };
 
 struct StreamResult {
@@ -192,8 +195,8 @@ class CoreDriver {
   }
 
   /// Streams `frames` frames of input raws (n_in per frame, frame after frame) and takes every
-  /// Zernike; cycles count from the first slope accepted. Stops on an RTL error or when
-  /// max_cycles pass.
+  /// Zernike (or, without opt.drain, those out by the last slope); cycles count from the first
+  /// slope accepted. Stops on an RTL error or when max_cycles pass.
   StreamResult stream(const std::int64_t* in, long frames, const StreamOptions& opt,
                       long long max_cycles) {
     StreamResult r;
@@ -209,7 +212,8 @@ class CoreDriver {
     bool prev_stalled = false;
     std::uint64_t prev_data = 0;
     bool prev_last = false;
-    while (r.zernikes.size() < want && r.cycles < max_cycles && !error()) {
+    while ((opt.drain ? r.zernikes.size() < want : next < total) && r.cycles < max_cycles &&
+           !error()) {
       if (!offered && next < total && rng.percent(opt.valid_percent)) {
         offered = true;
         m_.s_data_i = static_cast<std::remove_reference_t<decltype(m_.s_data_i)>>(
