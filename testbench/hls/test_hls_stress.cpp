@@ -61,7 +61,7 @@ std::string run_frame(const quant::QuantizedNetwork& q, const Block& b, const Ex
   return "";
 }
 
-TEST(HlsStress, TopAndLayersBitExactOn100000StressFrames) {
+TEST(HlsStress, TopAndLayer1BitExactOnStressFrames) {
   const quant::QuantizedNetwork q = quant::read_network(CARMEN_NET_DIR).q;
   const testbench::stress::FrameSource source(q, kSeed);
   testbench::stress::Tally tally;

@@ -16,7 +16,6 @@ namespace {
 
 using quant::QuantizedNetwork;
 using quant::RawMatrix;
-using quant::RawVector;
 
 constexpr std::array<const char*, kKinds> kNames = {
     "gauss",          "uniform_raw", "pattern",         "beyond_full_scale",
@@ -70,41 +69,21 @@ void uniform_raw(const QuantizedNetwork& q, sim::Rng& rng, std::int64_t* x) {
     x[i] = f.raw_min() + static_cast<std::int64_t>(below(rng, span));
 }
 
-/// Full scale, zero and alternating signs, in the input's raw words.
+/// Full scale, zero and alternating signs, in the input's raw words: all at the maximum, the
+/// minimum or zero, alternating maximum and minimum (either first), one slope at the maximum or
+/// the minimum and the rest zero, or alternating at a random magnitude.
 void pattern(const QuantizedNetwork& q, sim::Rng& rng, std::int64_t* x) {
   const std::int64_t hi = q.precision.input.raw_max(), lo = q.precision.input.raw_min();
   const int n = q.n_in();
-  const auto pick = static_cast<int>(below(rng, 8));
+  const auto pick = static_cast<std::size_t>(below(rng, 8));
   const auto at = static_cast<int>(below(rng, static_cast<std::uint64_t>(n)));
   const std::int64_t mag =
       1 + static_cast<std::int64_t>(below(rng, static_cast<std::uint64_t>(hi)));
   for (int i = 0; i < n; ++i) {
-    switch (pick) {
-      case 0:
-        x[i] = hi;
-        break;
-      case 1:
-        x[i] = lo;
-        break;
-      case 2:
-        x[i] = 0;
-        break;
-      case 3:
-        x[i] = i % 2 ? lo : hi;
-        break;
-      case 4:
-        x[i] = i % 2 ? hi : lo;
-        break;
-      case 5:
-        x[i] = i == at ? hi : 0;
-        break;
-      case 6:
-        x[i] = i == at ? lo : 0;
-        break;
-      default:
-        x[i] = i % 2 ? -mag : mag;
-        break;  // alternating at a random magnitude
-    }
+    const bool odd = i % 2 != 0, one = i == at;
+    const std::int64_t v[] = {
+        hi, lo, 0, odd ? lo : hi, odd ? hi : lo, one ? hi : 0, one ? lo : 0, odd ? -mag : mag};
+    x[i] = v[pick];
   }
 }
 

@@ -160,7 +160,8 @@ class Stress : public CoreBench<Config> {
       const LoadResult l =
           this->load(w, 10 * static_cast<long long>(w.size()) + 10 * this->interval());
       EXPECT_FALSE(l.load_err);
-      if (then == Then::kReloadIdle) EXPECT_TRUE(l.zernikes.empty()) << "a Zernike too many";
+      EXPECT_TRUE(then != Then::kReloadIdle || l.zernikes.empty())
+          << "a Zernike from an idle core, during a reload";
       r.zernikes.insert(r.zernikes.end(), l.zernikes.begin(), l.zernikes.end());
       run->longest_wait = std::max(run->longest_wait, l.waited);
       ++(then == Then::kReloadIdle ? run->reloads_idle : run->reloads_in_flight);
@@ -197,7 +198,7 @@ class Stress : public CoreBench<Config> {
 TYPED_TEST_SUITE(Stress, Configs, ConfigNames);
 
 // 1. Bit-exact on the stress frames, flags exact after every frame.
-TYPED_TEST(Stress, BitExactOn100000StressFrames) {
+TYPED_TEST(Stress, BitExactOnStressFrames) {
   this->start();
   const stress::FrameSource source(this->net_, kSeed);
   stress::Tally tally;
@@ -238,7 +239,7 @@ TYPED_TEST(Stress, BitExactOn100000StressFrames) {
 }
 
 // 2. Random stalls on both sides, random reloads and resets between frames.
-TYPED_TEST(Stress, RandomStallsAndReloadsOn100000Frames) {
+TYPED_TEST(Stress, RandomStallsAndReloadsLoseDuplicateOrReorderNothing) {
   this->start();
   const quant::LaidOutNetwork alt = quant::read_network(TypeParam::kAltDir);
   ASSERT_EQ(
@@ -246,7 +247,7 @@ TYPED_TEST(Stress, RandomStallsAndReloadsOn100000Frames) {
       quant::verilator_parameter_file(quant::rtl_parameters(this->net_, this->lanes_, ""), {}))
       << "the variant network needs other parameters";
   const std::vector<const quant::QuantizedNetwork*> nets = {&this->net_, &alt.q};
-  const stress::FrameSource sources[] = {{this->net_, kSeed}, {alt.q, kSeed + 1}};
+  const stress::FrameSource sources[] = {{this->net_, kSeed + 1}, {alt.q, kSeed + 2}};
   this->words_ = {quant::load_words(this->net_, this->lanes_), quant::load_words(alt.q, alt.lanes)};
   sim::Rng rng(kSeed, 0x5354414c4cULL);  // "STALL"
   stress::Tally tally;
