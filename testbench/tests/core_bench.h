@@ -102,13 +102,14 @@ class CoreBench : public ::testing::Test {
     StreamResult r = driver_->stream(in.data(), in.cols(), opt, max_cycles);
     for (const std::string& v : r.violations) ADD_FAILURE() << v;
     EXPECT_FALSE(r.rtl_error) << "the RTL reported an error (above) at cycle " << driver_->cycle();
-    if (opt.drain)
+    if (opt.drain) {
       EXPECT_EQ(static_cast<long>(r.zernikes.size()), in.cols() * n_out_)
           << "only " << r.zernikes.size() << " of " << in.cols() * n_out_ << " Zernikes in "
           << r.cycles << " cycles";
-    else
-      EXPECT_LT(r.cycles, max_cycles) << "the slopes were not all taken in " << r.cycles
-                                      << " cycles";
+    } else {
+      EXPECT_LT(r.cycles, max_cycles)
+          << "the slopes were not all taken in " << r.cycles << " cycles";
+    }
     return r;
   }
 
@@ -163,9 +164,9 @@ class CoreBench : public ::testing::Test {
                                      long first_frame = 0) const {
     const Mismatches m = mismatches(r, want);
     if (m.count == 0) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << m.count << " of " << r.zernikes.size()
-                                         << " Zernikes differ; first: "
-                                         << describe(r, want, m.first, first_frame);
+    return ::testing::AssertionFailure()
+           << m.count << " of " << r.zernikes.size()
+           << " Zernikes differ; first: " << describe(r, want, m.first, first_frame);
   }
 
   /// Input raws of the bench frames.
