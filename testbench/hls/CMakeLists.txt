@@ -30,9 +30,12 @@ function(carmen_hls_csim name precision lanes)
     CARMEN_NET_VECTORS="${dir}.vectors")
   target_compile_options(${target} PRIVATE -Werror)
   # The long stress bench (label long): the synthesis top and layer 1 on 100,000 stress frames.
+  # ctest names it after the configuration (HlsStress.<test>/<name>).
   set(stress test_hls_stress_${name})
-  carmen_add_gtest(${stress} SOURCES test_hls_stress.cpp ${PROJECT_SOURCE_DIR}/hls/src/carmen_top.cpp
-    LIBS carmen::hls carmen::quant carmen::tb_stress LABELS long)
+  add_executable(${stress} test_hls_stress.cpp ${PROJECT_SOURCE_DIR}/hls/src/carmen_top.cpp)
+  target_link_libraries(${stress} PRIVATE carmen::hls carmen::quant carmen::tb_stress
+    GTest::gtest_main carmen::warnings)
+  gtest_discover_tests(${stress} TEST_SUFFIX /${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
   add_dependencies(${stress} carmen_net_${name})
   target_include_directories(${stress} PRIVATE ${dir})
   target_compile_definitions(${stress} PRIVATE CARMEN_NET_DIR="${dir}")
