@@ -87,6 +87,8 @@ TEST(HlsStress, TopAndLayer1BitExactOnStressFrames) {
   EXPECT_GT(tally.input_saturations, 0);
   EXPECT_GT(tally.act_in_saturations, 0);
   EXPECT_GT(tally.output_saturations, 0);
+  EXPECT_GT(tally.act_flag_edges, 0) << "no act_in pair at the threshold";
+  EXPECT_GT(tally.out_flag_edges, 0) << "no output pair at the threshold";
   EXPECT_LE(tally.misses, kFrames / 1000) << "the steered frames missed their targets";
 }
 

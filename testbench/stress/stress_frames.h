@@ -1,17 +1,18 @@
 // Frames for the long stress benches (ctest label long) and the integer reference's answer for
 // them. Every frame is made from a seed and its block's index alone (sim::Rng streams), so a
 // failing block is regenerated exactly from the seed the bench prints. The frames cover the
-// whole input word and the boundaries of each narrowing the data path does: full scale, beyond
-// it, zeros, alternating signs, the input format's rounding ties and saturation thresholds, a
-// layer-1 sum exactly on an act_in rounding tie or a step of the activation, the last sum that
-// fits act_in beside the first that overflows, and two frames one input LSB apart on either
-// side of a Zernike's overflow; and random frames at scales from 1/200 of full scale to 4 times
-// it. Frames are grouped in segments, each meant to start from reset, so that the sticky
-// saturation flags say something about the frames of one segment.
+// whole input word (full scale, beyond it, zeros, alternating signs, random slopes at scales
+// from 1/200 of full scale to 4 times it) and boundaries of the narrowings: the input format's
+// rounding ties and saturation thresholds, a layer-1 sum exactly on an act_in rounding tie or
+// a step of the activation, the last sum that fits act_in beside the first that overflows, and
+// two frames one input LSB apart on either side of the output's overflow (no Zernike over,
+// then one). The output's rounding ties are met at random only. Frames are grouped in
+// segments, each meant to start from reset, so that the sticky saturation flags say something
+// about the frames of one segment.
 //
 // The expected values come from quant::reference_frame (the oracle), checked against
 // quant::reference_batch on the same frames: the fixed implementation under stress too. The
-// generator steers frames with the contract's layer sums (docs/datapath.md) and checks every
+// generator steers frames with the contract's layer-1 sum (docs/datapath.md) and checks every
 // steered frame against the oracle; it never supplies an expected value.
 #pragma once
 
@@ -54,14 +55,11 @@ struct Block {
 /// Deterministic blocks of stress frames for one network.
 class FrameSource {
  public:
-  /// Throws std::invalid_argument if the network has no act_in or output narrowing to steer at
-  /// (a layer-1 sum finer than act_in is required).
+  /// `q` must outlive the source. Throws std::invalid_argument if act_in is finer than the
+  /// layer-1 sum (the frames steer sums onto act_in's grid).
   FrameSource(const quant::QuantizedNetwork& q, std::uint64_t seed);
   /// Block `index` of `frames` frames: the same whatever was asked before.
   Block block(long index, long frames) const;
-  std::uint64_t seed() const { return seed_; }
-  /// Whether inputs in range can take a layer-1 sum over act_in (else: no act_in pairs).
-  bool act_in_overflow_reachable() const { return act_over_hi_ != 0 || act_over_lo_ != 0; }
 
  private:
   long ordinary(Kind k, sim::Rng& rng, std::int64_t* x) const;
