@@ -6,6 +6,7 @@
 #include "carmen/host/config.h"
 #include "carmen/quant/contract.h"
 #include "model_cache.h"
+#include "parallel.h"
 
 namespace carmen::host {
 
@@ -117,8 +118,9 @@ RtlBackend::RtlBackend(quant::LaidOutNetwork net, const std::string& dir,
             q.precision.output.is_signed ? 1 : 0,
             carmen_hls::interval_cycles(cycle_shape(network()), carmen_hls::kRtlDepths)};
   words_ = quant::load_words(q, network().lanes);
-  // A waveform shows consecutive frames of one instance.
-  const int n = opt.fst.empty() ? std::max(1, opt.threads) : 1;
+  // A waveform shows consecutive frames of one instance; more instances than hardware threads
+  // gain nothing (capped, with a note).
+  const int n = opt.fst.empty() ? detail::resolve_threads(std::max(1, opt.threads)) : 1;
   if (!opt.fst.empty()) fst_frames_ = opt.fst_frames;
   try {
     for (int k = 0; k < n; ++k)

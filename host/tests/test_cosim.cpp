@@ -46,6 +46,16 @@ TEST_F(Cosim, TheTrainedNetworkThroughEveryBackendMatchesWithTheModelsCycles) {
   EXPECT_TRUE(j["passed"].get<bool>());
 }
 
+TEST_F(Cosim, MoreRtlInstancesThanHardwareThreadsAreCappedWithANote) {
+  if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
+  const auto r = run("cosim --net " + testing_net::dir() +
+                     " --backends fixed,rtl --frames 20 --threads 100000 --model-cache " +
+                     CARMEN_TEST_MODEL_CACHE + " --out " + (dir_ / "r.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("--threads 100000 is more than the"), std::string::npos) << r.output;
+  EXPECT_EQ(report()["mismatches"]["rtl"], 0);
+}
+
 TEST_F(Cosim, VectorsOfCarmenVectorsReplayWithoutAMismatch) {
   const std::string v = (dir_ / "v.txt").string();
   ASSERT_EQ(run("vectors --net " + testing_net::dir() + " --frames 200 --out " + v).code, 0);

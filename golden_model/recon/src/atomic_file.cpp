@@ -71,28 +71,29 @@ void TempFile::commit() {
   delist(temp_);
 }
 
+namespace {
+
+/// Writes `bytes` to f's temporary; std::runtime_error naming f's target on failure.
+void write_temp(const TempFile& f, const std::string& bytes) {
+  std::ofstream out(f.temp(), std::ios::binary);
+  out << bytes;
+  out.close();
+  if (!out)
+    throw std::runtime_error(f.target().string() +
+                             ": write failed (no such directory, no permission or disk full)");
+}
+
+}  // namespace
+
 void write_file_atomically(const fs::path& path, const std::string& bytes) {
   TempFile f(path);
-  {
-    std::ofstream out(f.temp(), std::ios::binary);
-    out << bytes;
-    out.close();
-    if (!out)
-      throw std::runtime_error(path.string() +
-                               ": write failed (no such directory, "
-                               "no permission or disk full)");
-  }
+  write_temp(f, bytes);
   f.commit();
 }
 
 void FileSet::add(const fs::path& path, const std::string& bytes) {
   files_.push_back(std::make_unique<TempFile>(path));
-  std::ofstream out(files_.back()->temp(), std::ios::binary);
-  out << bytes;
-  out.close();
-  if (!out)
-    throw std::runtime_error(path.string() +
-                             ": write failed (no such directory, no permission or disk full)");
+  write_temp(*files_.back(), bytes);
 }
 
 void FileSet::commit() {
