@@ -5,13 +5,14 @@
 // directory is moved aside after it. Every file of the 2- and 3-thread runs must be the
 // 1-thread run's byte for byte, but for what records the command line rather than a result:
 // the "--threads N" of the command the weights and the study record, the SHA-256 of the
-// weights file (which holds that command) in the manifest, and the training curve's last
-// column, each epoch's wall-clock seconds.
+// weights file (which holds that command) in the manifest, the manifest's own checksum, and
+// the training curve's last column, each epoch's wall-clock seconds.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -47,6 +48,12 @@ std::string without_seconds(const std::string& csv) {
   std::string line, out;
   while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
   return out;
+}
+
+/// The manifest without the value of its own checksum (which covers the weights' checksum).
+std::string without_manifest_checksum(const std::string& manifest) {
+  static const std::regex sum("\"manifest_sha256\": \"[0-9a-f]{64}\"");
+  return std::regex_replace(manifest, sum, "\"manifest_sha256\": \"\"");
 }
 
 /// The offset of the first byte where a and b differ (their common length if one is a prefix).
@@ -134,6 +141,10 @@ TEST_F(Determinism, DatasetsWeightsRomImagesAndResultsAreTheSameAtOneTwoAndThree
       if (name == kCurve) {
         want = without_seconds(want);
         got = without_seconds(got);
+      }
+      if (name == "net/manifest.json") {
+        want = without_manifest_checksum(want);
+        got = without_manifest_checksum(got);
       }
       EXPECT_TRUE(got == want) << name << " at " << threads
                                << " threads differs from 1 thread's at byte "
