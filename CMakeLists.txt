@@ -79,6 +79,7 @@ add_subdirectory(hls)
 add_subdirectory(host)
 add_subdirectory(testbench/tools)
 add_subdirectory(testbench/stress)
+add_subdirectory(testbench/formal)
 add_subdirectory(testbench/hls)
 add_subdirectory(testbench)
 
