@@ -11,7 +11,7 @@ with z3:
 
   stream     bounded proof of the stream properties (CheckStream) to --depth cycles after
              reset, the lanes cut (their outputs free: a sound over-approximation). Yosys checks
-             that the cut reaches no property but the two that hold for any data
+             that the cut reaches no property but the three that hold for any data
              (DATA_PROPERTIES): every other one, and every cover, reads control only, which no
              data value changes;
   covers     every cover of CheckStream reached within --cover-depth (on the same model);
@@ -58,9 +58,13 @@ PRECISION = FORMAL / "precision.yaml"
 # The harness's Check values (carmen_core_props.sv).
 CHECK_STREAM = 0
 CHECK_REFERENCE = 1
-# The stream properties that read data words (the Zernike held while stalled, the sticky
-# saturation flags in reset): both hold whatever the words are.
-DATA_PROPERTIES = ("zernike_held", "reset_status")
+# The stream properties that read the data path's words (the Zernike held while stalled, the
+# sticky saturation flags in reset, the FIFO scoreboard): each holds whatever the words are.
+DATA_PROPERTIES = ("zernike_held", "reset_status", "fifo_word_kept")
+# Default depths (cycles from the first, in reset): docs/reliability.md gives each one's time.
+DEPTH = 40
+COVER_DEPTH = 80
+REFERENCE_DEPTH = 50
 
 
 def quantise(build, shape, lanes, work):
@@ -77,9 +81,10 @@ def quantise(build, shape, lanes, work):
     return manifest, qdir / manifest["rtl_parameters"]["file"]
 
 
-def harness_parameters(manifest, vc, check, work):
-    """chparam arguments for the harness: each of its parameters (Yosys lists them) from the
-    `.vc` (same name) or the manifest's schedule (interval_cycles -> IntervalCycles), and Check."""
+def harness_parameters(manifest, vc, own, work):
+    """chparam arguments for the harness: each of its parameters (Yosys lists them) from `own`
+    (the script's: Check, CoverLaterFrame), the `.vc` (same name) or the manifest's schedule
+    (interval_cycles -> IntervalCycles)."""
     listing = work / "harness_parameters.log"
     run(["yosys", "-p", f"read_verilog -sv -I{RTL} {RTL / 'carmen_pkg.sv'}; "
          f"read_verilog -defer -formal -sv -I{RTL} {HARNESS}; chparam -list"], listing)
@@ -87,32 +92,35 @@ def harness_parameters(manifest, vc, check, work):
     names = re.findall(r"^  (\w+)$", text.split(f"$abstract\\{TOP}:", 1)[1], re.MULTILINE)
     args = yosys_params(vc, {})
     core = {args[i + 1]: args[i + 2] for i in range(0, len(args), 3)}
-    schedule = {"".join(w.capitalize() for w in k.split("_")): v
+    schedule = {"".join(w.capitalize() for w in k.split("_")): str(v)
                 for k, v in manifest["schedule"].items() if isinstance(v, int)}
     out = []
     for name in names:
-        if name == "Check":
-            value = str(check)
-        elif name in core:
-            value = core[name]
-        elif name in schedule:
-            value = str(schedule[name])
-        else:
-            raise ReportError(f"{HARNESS}: parameter {name} is neither in {vc} nor in the "
-                              f"manifest's schedule")
-        out += ["-set", name, value]
+        value = own.get(name, core.get(name, schedule.get(name)))
+        if value is None:
+            raise ReportError(f"{HARNESS}: parameter {name} is neither the script's nor in {vc} "
+                              "nor in the manifest's schedule")
+        out += ["-set", name, str(value)]
     return out
+
+
+def harness_probes():
+    """The harness's probe_<name> wires: (name, the u_core signal it reads)."""
+    names = sorted(set(re.findall(r"\bprobe_(\w+)", HARNESS.read_text())))
+    return [(n, n.replace("__", ".")) for n in names]
 
 
 def write_model(name, check, cut_lanes, core_params, harness_params, work):
     """Yosys: rtl/ and the harness -> WORK/<name>.smt2 (returns its path)."""
     smt2 = work / f"{name}.smt2"
+    probes = "".join(f"select -assert-count 1 w:u_core.{p}\nconnect -set probe_{w} u_core.{p}\n"
+                     for w, p in harness_probes())
     cut = "cutpoint *carmen_lane\n" if cut_lanes else ""
     # Bit-level cones (gates, one-bit wires) of the cut points' free values: they must reach no
     # assertion or cover but DATA_PROPERTIES.
     cone = ("design -save model\ntechmap\nsplitnets\nselect -assert-none t:$anyseq %co* "
             "t:$assert t:$cover %u %i " + " ".join(f"c:{p}" for p in DATA_PROPERTIES) +
-            " %u %d\ndesign -load model\n") if cut_lanes else ""
+            " %u" * (len(DATA_PROPERTIES) - 1) + " %d\ndesign -load model\n") if cut_lanes else ""
     script = work / f"{name}.ys"
     script.write_text(
         # rtl/ as synthesis reads it (its own assertions are Verilator's, which Yosys does not
@@ -125,10 +133,9 @@ def write_model(name, check, cut_lanes, core_params, harness_params, work):
         "proc\n"
         f"{cut}"
         "flatten\n"
-        # the harness's probe of the FIFO fill (Yosys 0.23 has no hierarchical references); an
-        # unconnected probe would be a free input, which check -assert refuses
-        "select -assert-count 1 w:u_core.fifo_count\n"
-        "connect -set fifo_count_probe u_core.fifo_count\n"
+        # the harness's probes of u_core's internals (Yosys 0.23 has no hierarchical
+        # references); an unconnected probe would be a free input, which check -assert refuses
+        f"{probes}"
         "opt_clean\n"
         "check -assert\n"
         # memories as registers (pure bit-vectors: z3 solves QF_BV far faster than arrays); a read
@@ -183,16 +190,17 @@ def count_cells(work, name, kind):
     return int(m.group(1)) if m else 0
 
 
-def main():
+def parse_args():
+    """The command line, checked (exits 2 on bad usage)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--build", type=Path, required=True, help="a built carmen tree")
     ap.add_argument("--work", type=Path, help="scratch directory (default BUILD/formal)")
-    ap.add_argument("--depth", type=int, default=40,
-                    help="cycles of the stream proof (default 40)")
-    ap.add_argument("--cover-depth", type=int, default=80,
-                    help="cycles within which every cover must be reached (default 80)")
-    ap.add_argument("--reference-depth", type=int, default=50,
-                    help="cycles of the reference proof (default 50)")
+    ap.add_argument("--depth", type=int, default=DEPTH,
+                    help=f"cycles of the stream proof (default {DEPTH})")
+    ap.add_argument("--cover-depth", type=int, default=COVER_DEPTH,
+                    help=f"cycles within which every cover must be reached (default {COVER_DEPTH})")
+    ap.add_argument("--reference-depth", type=int, default=REFERENCE_DEPTH,
+                    help=f"cycles of the reference proof (default {REFERENCE_DEPTH})")
     ap.add_argument("--only", default="stream,covers,reference",
                     help="comma-separated proofs (default: stream,covers,reference)")
     ap.add_argument("--shape", default=",".join(map(str, SHAPE)),
@@ -203,11 +211,11 @@ def main():
     args = ap.parse_args()
     if not re.fullmatch(r"[1-9][0-9]{0,2},[1-9][0-9]{0,2},[1-9][0-9]{0,2}", args.shape):
         ap.error(f"--shape: '{args.shape}' is not N_IN,N_HIDDEN,N_OUT (each in [1, 999])")
-    shape = tuple(int(n) for n in args.shape.split(","))
-    if not 1 <= args.lanes <= shape[1]:
-        ap.error(f"--lanes: {args.lanes} is not in [1, N_HIDDEN = {shape[1]}]")
-    proofs = args.only.split(",")
-    unknown = set(proofs) - {"stream", "covers", "reference"}
+    args.shape = tuple(int(n) for n in args.shape.split(","))
+    if not 1 <= args.lanes <= args.shape[1]:
+        ap.error(f"--lanes: {args.lanes} is not in [1, N_HIDDEN = {args.shape[1]}]")
+    args.proofs = args.only.split(",")
+    unknown = set(args.proofs) - {"stream", "covers", "reference"}
     if unknown:
         ap.error(f"--only: unknown proof(s) {', '.join(sorted(unknown))} "
                  "(have stream, covers, reference)")
@@ -215,8 +223,7 @@ def main():
         if not 1 <= getattr(args, flag) <= 1000:
             ap.error(f"--{flag.replace('_', '-')}: {getattr(args, flag)} is not in [1, 1000]")
     args.build = args.build.resolve()
-    work = (args.work or args.build / "formal").resolve()
-    work.mkdir(parents=True, exist_ok=True)
+    args.work = (args.work or args.build / "formal").resolve()
     for tool in ("yosys", "yosys-smtbmc", "z3"):
         if shutil.which(tool) is None:
             ap.error(f"{tool} not found (scripts/setup.sh installs it)")
@@ -224,28 +231,45 @@ def main():
                 args.build / "testbench" / "tools" / "carmen_rtl_make_net"):
         if not exe.exists():
             ap.error(f"--build: {exe} not found: build carmen first (scripts/build.sh)")
+    return args
 
-    manifest, vc = quantise(args.build, shape, args.lanes, work)
-    core = yosys_params(vc, {})
-    sched = manifest["schedule"]
-    print(f"formal: carmen_core {'-'.join(map(str, shape))}, {args.lanes} lanes, {PRECISION.name}: "
-          f"interval {sched['interval_cycles']}, latency {sched['latency_cycles']} cycles")
-    runs = []  # (proof, model name, check, cut lanes, depth, cover mode)
-    if "stream" in proofs:
+
+def plan(args):
+    """The proofs to run: (proof, model name, check, cut lanes, depth, cover mode)."""
+    runs = []
+    if "stream" in args.proofs:
         runs.append(("stream", "stream_cut", CHECK_STREAM, True, args.depth, False))
-    if "covers" in proofs:
+    if "covers" in args.proofs:
         runs.append(("covers", "stream_cut", CHECK_STREAM, True, args.cover_depth, True))
-    if "reference" in proofs:
+    if "reference" in args.proofs:
         runs.append(("reference", "reference", CHECK_REFERENCE, False, args.reference_depth,
                      False))
         runs.append(("reference cover", "reference", CHECK_REFERENCE, False,
                      args.reference_depth, True))
+    return runs
+
+
+def main():
+    args = parse_args()
+    work = args.work
+    work.mkdir(parents=True, exist_ok=True)
+    manifest, vc = quantise(args.build, args.shape, args.lanes, work)
+    core = yosys_params(vc, {})
+    sched = manifest["schedule"]
+    print(f"formal: carmen_core {'-'.join(map(str, args.shape))}, {args.lanes} lanes, "
+          f"{PRECISION.name}: interval {sched['interval_cycles']}, latency "
+          f"{sched['latency_cycles']} cycles")
+    # The core's second frame is out at the earliest after the reset, the bias chain's first load
+    # (NumLanes + 2 cycles: s_ready_o rises the cycle after) and the latency plus an interval.
+    second_frame = args.lanes + 3 + sched["latency_cycles"] + sched["interval_cycles"]
+    own = {"CoverLaterFrame": int(args.reference_depth > second_frame)}
     models = {}
     failed = False
-    for proof, model, check, cut, depth, cover in runs:
+    for proof, model, check, cut, depth, cover in plan(args):
         if model not in models:
+            own["Check"] = check
             models[model] = write_model(model, check, cut, core,
-                                        harness_parameters(manifest, vc, check, work), work)
+                                        harness_parameters(manifest, vc, own, work), work)
         name = proof.replace(" ", "_")
         ok, lines, seconds = smtbmc(name, models[model], depth, cover, work)
         what = (f"{count_cells(work, model, 'cover')} covers" if cover else

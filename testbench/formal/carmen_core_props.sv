@@ -22,6 +22,9 @@
 module carmen_core_props #(
   /// which properties (CheckStream, CheckReference)
   parameter int unsigned Check          = 0,
+  /// CheckReference: cover a comparison of a frame after the first (the script sets it when the
+  /// proof is deep enough for the core's second frame to be out)
+  parameter bit          CoverLaterFrame = 1'b0,
   /// the network's shape and the port formats (the `.vc`'s values)
   parameter int unsigned NumInputs      = 4,
   parameter int unsigned NumOutputs     = 3,
@@ -39,6 +42,7 @@ module carmen_core_props #(
   localparam int unsigned LoadWidth     =
       carmen_pkg::load_width(W1Width, W2Width, B1Width, B2Width, ActOutWidth),
   localparam int unsigned FifoCountWidth = carmen_pkg::clog2(NumOutputs + 1),
+  localparam int unsigned InIdxWidth     = carmen_pkg::index_width(NumInputs),
   localparam int unsigned CheckStream    = 0,
   localparam int unsigned CheckReference = 1
 ) (
@@ -91,9 +95,18 @@ module carmen_core_props #(
     .load_err_o (load_err)
   );
 
-  /// u_core's output FIFO fill (u_core.fifo_count), connected by the script after flattening
-  /// (Yosys 0.23 has no hierarchical references or bind); only a cover reads it.
-  logic [FifoCountWidth-1:0] fifo_count_probe;
+  // Probes of u_core's internals: the script connects each probe_<name> to u_core.<name>
+  // (`__` for a `.`) after flattening (Yosys 0.23 has no hierarchical references or bind).
+  /// output FIFO fill (a cover)
+  logic [FifoCountWidth-1:0] probe_fifo_count;
+  /// a layer-1 step issued, the input it reads; its slope in the next cycle; layer 1 done with a
+  /// frame's slopes (the slope-buffer scoreboard)
+  logic                      probe_issue1, probe_release_buf;
+  logic [InIdxWidth-1:0]     probe_in_q;
+  logic [InWidth-1:0]        probe_x_q1;
+  /// a Zernike written into the output FIFO, and the word {last, data} (the FIFO scoreboard)
+  logic                      probe_fifo_push;
+  logic [OutWidth:0]         probe_u_out_fifo__wdata_i;
 
   logic accept, pop, load_accept;
   assign accept      = s_valid_i && s_ready;
@@ -221,6 +234,61 @@ module carmen_core_props #(
     end
 
     // -------------------------------------------------------------------------------------------
+    // Scoreboards of the two buffers: slope tag_index of frame tag_frame, and the tag_push-th
+    // Zernike written into the output FIFO (any constants)
+    // -------------------------------------------------------------------------------------------
+    (* anyconst *) logic [CountWidth-1:0] tag_frame, tag_push;
+    (* anyconst *) logic [InIdxWidth-1:0] tag_index;
+    logic [CountWidth-1:0] layer1_frames_q, pushes_q, pops_q;
+    logic                  slope_have_q, word_have_q, read_tagged_q;
+    logic [InWidth-1:0]    slope_q;
+    logic [OutWidth:0]     word_q;
+
+    always_comb begin
+      tag_index_in_frame: assume (32'(tag_index) < NumInputs);
+    end
+
+    always_ff @(posedge clk_i or negedge rst_ni) begin
+      if (!rst_ni) begin
+        layer1_frames_q <= '0;
+        pushes_q        <= '0;
+        pops_q          <= '0;
+        slope_have_q    <= 1'b0;
+        word_have_q     <= 1'b0;
+        read_tagged_q   <= 1'b0;
+      end else begin
+        if (accept && frames_in_q == tag_frame && in_idx_q == CountWidth'(tag_index)) begin
+          slope_q      <= s_data_i;
+          slope_have_q <= 1'b1;
+        end
+        if (probe_fifo_push && pushes_q == tag_push) begin
+          word_q      <= probe_u_out_fifo__wdata_i;
+          word_have_q <= 1'b1;
+        end
+        layer1_frames_q <= layer1_frames_q + CountWidth'(probe_release_buf);
+        pushes_q        <= pushes_q + CountWidth'(probe_fifo_push);
+        pops_q          <= pops_q + CountWidth'(pop);
+        read_tagged_q   <= probe_issue1 && layer1_frames_q == tag_frame && probe_in_q == tag_index;
+      end
+    end
+
+    always_comb begin
+      if (rst_ni) begin
+        // Every layer-1 step of the tagged frame that reads the tagged input (one per group)
+        // reads that slope as it was taken, and only after it was.
+        if (read_tagged_q) begin
+          slope_read_as_taken: assert (slope_have_q && probe_x_q1 == slope_q);
+        end
+        // Layer 1 finishes no frame before its slopes are in.
+        layer1_after_input: assert (layer1_frames_q <= frames_in_q);
+        // The FIFO gives the tagged word, with its last flag, as the tag_push-th Zernike.
+        if (pop && pops_q == tag_push) begin
+          fifo_word_kept: assert (word_have_q && {m_last, m_data} == word_q);
+        end
+      end
+    end
+
+    // -------------------------------------------------------------------------------------------
     // The cycle model: slopes offered every cycle from the first one accepted, the Zernikes
     // never stalled and no weight load since reset: the last Zernike of frame k is valid exactly
     // at LatencyCycles + k IntervalCycles after the first slope was accepted (cycle 0).
@@ -272,7 +340,7 @@ module carmen_core_props #(
     always_comb begin
       if (rst_ni) begin
         cover_zernike_stalled: cover (m_valid && !m_ready_i);
-        cover_fifo_full: cover (32'(fifo_count_probe) == NumOutputs);
+        cover_fifo_full: cover (32'(probe_fifo_count) == NumOutputs);
         cover_two_frames_in_flight: cover (32'(frames_in_q - frames_out_q) >= 2);
         cover_input_backpressured: cover (s_valid_i && !s_ready && m_valid && !m_ready_i);
         cover_slope_after_load: cover (slope_after_load_q);
@@ -326,11 +394,14 @@ module carmen_core_props #(
     assign ref_accept = ref_valid && ref_ready;
 
     // u_core's tagged frame (forgotten at its reset, as the frame count is)
+    logic stalled_q;  // a Zernike of the tagged frame waited for the receiver
     always_ff @(posedge clk_i or negedge rst_ni) begin
       if (!rst_ni) begin
         core_x_have_q <= '0;
         core_z_have_q <= '0;
+        stalled_q     <= 1'b0;
       end else begin
+        stalled_q <= stalled_q || (m_valid && !m_ready_i && frames_out_q == tag_frame);
         for (int i = 0; i < NumInputs; i++) begin
           if (accept && frames_in_q == tag_frame && 32'(in_idx_q) == i) begin
             core_x_q[i*InWidth+:InWidth] <= s_data_i;
@@ -396,8 +467,12 @@ module carmen_core_props #(
       if (ref_m_valid) begin
         ref_one_frame_out: assert (32'(ref_out_q) < NumOutputs);
       end
-      // A frame after the first compared.
-      cover_later_frame_compared: cover (&core_z_have_q && &ref_z_have_q && tag_frame != 0);
+      // The tagged frame compared whole, after its Zernikes were stalled; a later frame than
+      // the first.
+      cover_frame_compared_after_stall: cover (&core_z_have_q && &ref_z_have_q && stalled_q);
+      if (CoverLaterFrame) begin
+        cover_later_frame_compared: cover (&core_z_have_q && &ref_z_have_q && tag_frame != 0);
+      end
     end
   end : g_reference
 
