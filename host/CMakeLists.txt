@@ -153,3 +153,6 @@ target_compile_definitions(bench_backends PRIVATE CARMEN_CONFIG_DIR="${PROJECT_S
 
 add_executable(bench_train bench/bench_train.cpp)
 target_link_libraries(bench_train PRIVATE carmen::recon carmen::warnings)
+
+# libFuzzer targets of every reader of outside data, built with clang in a tree of their own.
+add_subdirectory(fuzz)

@@ -1,0 +1,11 @@
+# The paper's table 4: photon and read noise (100 photons per subaperture, 0.2 e-, diffractive
+# 20x20-pixel WFS, thresholded CoG). CARMEN trained on noisy slopes (as the paper does), LS
+# conditioning re-tuned on noisy calibration frames, L+A learned noiseless as in the paper
+# (`la`) and on noisy slopes too (`la_noisy`): CARMEN is trained on noise, so the fair
+# comparison gives L+A the same chance.
+name: table4
+frames: 1000
+seed: 2015
+cases:
+  - {scenario: ../sim/atm1.yaml, set: {wfs.noise: true, wfs.diffractive.photons_per_subap: 100, wfs.diffractive.read_noise_e: 0.2}}
+  - {scenario: ../sim/atm2.yaml, set: {wfs.noise: true, wfs.diffractive.photons_per_subap: 1

@@ -1,0 +1,8 @@
+# Test scenario extreme_5km on the CANARY-like system (paper, sec. 4).
+name: extreme_5km
+seed: 1
+frames: 1000
+telescope: ../telescope/wht.yaml
+asterism: ../asterism/canary_ring30.yaml
+wfs: ../wfs/shwfs_7x7.yaml
+atmosphere: ../atmosphere/extreme_5km.yaml

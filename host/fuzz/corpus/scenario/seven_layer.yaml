@@ -1,0 +1,8 @@
+# Test scenario seven_layer on the CANARY-like system (paper, sec. 4).
+name: seven_layer
+seed: 1
+frames: 1000
+telescope: ../telescope/wht.yaml
+asterism: ../asterism/canary_ring30.yaml
+wfs: ../wfs/shwfs_7x7.yaml
+atmosphere: ../atmosphere/seven_layer.yaml
