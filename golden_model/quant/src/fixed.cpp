@@ -20,7 +20,7 @@ i128 floor_shift(i128 a, int k) { return a >> k; }  // arithmetic shift floors f
 i128 quantise(i128 a, int k, Quant q) {
   const i128 one = 1;
   const i128 floor_v = floor_shift(a, k);
-  const i128 rem = a - (floor_v << k);  // in [0, 2^k)
+  const i128 rem = a - floor_v * (one << k);  // in [0, 2^k); << of a negative value is UB
   const i128 half = one << (k - 1);
   const bool exact = rem == 0;
   const bool negative = a < 0;
