@@ -193,7 +193,7 @@ std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* 
                       a.at("type").get<std::string>() + " values, expected " + std::to_string(n) +
                       " " + type);
   std::vector<T> v(n);
-  std::memcpy(v.data(), d.bytes.data() + offset, n * sizeof(T));
+  if (n > 0) std::memcpy(v.data(), d.bytes.data() + offset, n * sizeof(T));  // data() may be null
   return v;
 }
 
