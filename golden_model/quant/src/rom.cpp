@@ -121,7 +121,7 @@ RomImage read_rom(const std::string& path, RomFormat format, int width, std::siz
   rom.width = width;
   if (format == RomFormat::kBin) {
     const std::size_t bytes = static_cast<std::size_t>((width + 7) / 8);
-    if (text.size() != bytes * depth)
+    if (text.size() % bytes != 0 || text.size() / bytes != depth)  // bytes * depth may wrap
       throw RomError(path + ": " + std::to_string(text.size()) + " bytes, expected " +
                      std::to_string(depth) + " words of " + std::to_string(bytes) + " bytes");
     for (std::size_t i = 0; i < depth; ++i) {
