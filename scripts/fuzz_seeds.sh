@@ -5,8 +5,9 @@
 # From host/fuzz/fixtures/tiny.yaml, tiny_precision.yaml and tiny_eval.yaml: a dataset, weights
 # trained on it (4 hidden neurons), their network quantised on 2 lanes, its test vectors and an
 # evaluation shard; the fixtures the targets read (tiny.ds, tiny.json, net/) are replaced. Every
-# corpus file but the regression seeds (regress-*, inputs that once found a bug) is rewritten:
-# the shipped configs, the files above, and a truncated copy of each of those.
+# corpus file but the regression seeds (regress-*, inputs that once found a bug; the manifest's
+# are made again below) is rewritten: the shipped configs, the files above, and a truncated copy
+# of each of those.
 # Run it when a format changes (a fuzz test aborts with "regenerate: scripts/fuzz_seeds.sh").
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -68,6 +69,22 @@ for img in json.loads((net / "manifest.json").read_text())["images"]:
     for ext, entry in img["files"].items():
         data = (net / entry["file"]).read_bytes()
         (corpus / f"rom_{ext}" / entry["file"]).write_bytes(prefix + data)
+EOF
+# The manifest's regression seeds: the fixture's manifest with one field changed (they hold its
+# checksums, so they are made again with it). Each once found a bug: key path, value.
+python3 - "$work/net/manifest.json" "$corpus/manifest" <<'EOF'
+import json, pathlib, sys
+manifest, out = json.loads(pathlib.Path(sys.argv[1]).read_text()), pathlib.Path(sys.argv[2])
+recipes = {
+    "regress-shape-not-held": (["architecture", "inputs"], 2**30),
+}
+for name, (path, value) in recipes.items():
+    m = json.loads(json.dumps(manifest))
+    node = m
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    (out / name).write_text(json.dumps(m, indent=1) + "\n")
 EOF
 # A truncated copy (half the bytes) of every generated seed.
 for t in "${targets[@]}"; do

@@ -164,20 +164,27 @@ void from_images(const std::vector<Image>& imgs, const FrameShape& shape, int la
     throw std::invalid_argument("images: no " + name);
   };
   // The inverses of weight_banks (layer 1: hidden neurons over the lanes) and input_banks
-  // (layer 2: hidden inputs over the lanes): G groups either way.
+  // (layer 2: hidden inputs over the lanes): G groups either way. Every bank's depth is checked
+  // before the matrices are allocated, so that a shape the images do not hold is refused
+  // without allocating what it says.
   const Eigen::Index groups = (shape.n_hidden + lanes - 1) / lanes;
+  std::vector<const RawVector*> banks1, banks2;
+  for (int l = 0; l < lanes; ++l) {
+    banks1.push_back(&image(lane_name(kW1BankPrefix, l), groups * shape.n_in));
+    banks2.push_back(&image(lane_name(kW2BankPrefix, l), groups * shape.n_out));
+  }
+  q.b1_raw = image(kB1Image, shape.n_hidden);
+  q.b2_raw = image(kB2Image, shape.n_out);
   q.w1.resize(shape.n_hidden, shape.n_in);
   for (int j = 0; j < shape.n_hidden; ++j) {
-    const RawVector& bank = image(lane_name(kW1BankPrefix, j % lanes), groups * shape.n_in);
+    const RawVector& bank = *banks1[static_cast<std::size_t>(j % lanes)];
     for (int i = 0; i < shape.n_in; ++i) q.w1(j, i) = bank((j / lanes) * shape.n_in + i);
   }
   q.w2.resize(shape.n_out, shape.n_hidden);
   for (int j = 0; j < shape.n_hidden; ++j) {
-    const RawVector& bank = image(lane_name(kW2BankPrefix, j % lanes), groups * shape.n_out);
+    const RawVector& bank = *banks2[static_cast<std::size_t>(j % lanes)];
     for (int m = 0; m < shape.n_out; ++m) q.w2(m, j) = bank(m * groups + j / lanes);
   }
-  q.b1_raw = image(kB1Image, shape.n_hidden);
-  q.b2_raw = image(kB2Image, shape.n_out);
   q.sigmoid.resize(0);
   if (has_table(q)) {
     const SigmoidMethod m = q.precision.sigmoid.method;
