@@ -111,6 +111,18 @@ for t in "${targets[@]}"; do
 done
 wait
 
+# A finding's signature: the report's first line (the exception's what(), the sanitizer's or
+# libFuzzer's error) and the innermost frame in carmen's code (not the harness's).
+signature() {
+  local report what frame
+  report="$("$bin/fuzz_$1" -runs=1 "${limits[@]}" "$2" 2>&1 || true)"
+  what="$(grep -m1 -E 'what\(\):|runtime error:|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)' \
+          <<<"$report" | sed -E 's/^ +//; s/^==[0-9]+== ?//' || true)"
+  frame="$(grep -E '#[0-9]+ 0x[0-9a-f]+ in .*/(host|golden_model|hls)/' <<<"$report" |
+           grep -v '/host/fuzz/' | head -1 | sed -E 's/.* (\/[^ ]+)$/\1/' || true)"
+  echo "${what:-no report: fixed since?} @ ${frame:-?}"
+}
+
 printf '%-12s %12s %8s %8s %8s %9s\n' target executions cov ft corpus findings
 for t in "${targets[@]}"; do
   log="$out/$t/log.txt"
@@ -125,3 +137,9 @@ for t in "${targets[@]}"; do
   printf '%-12s %12s %8s %8s %8s %9s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" \
     "$found"
 done
+echo "findings (count, signature; the inputs are in $out/<target>/):"
+for t in "${targets[@]}"; do
+  for f in "$out/$t"/crash-* "$out/$t"/leak-* "$out/$t"/oom-* "$out/$t"/timeout-*; do
+    [ -f "$f" ] && echo "fuzz_$t: $(signature "$t" "$f")"
+  done
+done | sort | uniq -c
