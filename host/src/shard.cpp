@@ -186,12 +186,21 @@ std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* 
   const nlohmann::json& index = d.record.at("arrays");
   if (!index.contains(name)) throw ConfigError(file + ": arrays." + name + ": missing");
   const nlohmann::json& a = index.at(name);
-  const std::size_t offset = a.at("offset").get<std::size_t>();
-  const std::size_t count = a.at("count").get<std::size_t>();
-  if (a.at("type") != type || count != n || offset + count * sizeof(T) > d.bytes.size())
+  const auto field = [&](const char* key) {
+    return a.is_object() && a.contains(key) ? a.at(key) : nlohmann::json();
+  };
+  const nlohmann::json t = field("type"), o = field("offset"), c = field("count");
+  if (!t.is_string() || !o.is_number_unsigned() || !c.is_number_unsigned())
+    throw ConfigError(file + ": arrays." + name +
+                      ": expected a type name and a non-negative integer offset and count");
+  const std::size_t offset = o.get<std::size_t>(), count = c.get<std::size_t>();
+  // Without offset + count * size, which a record can make wrap.
+  if (t != type || count != n || offset > d.bytes.size() ||
+      count > (d.bytes.size() - offset) / sizeof(T))
     throw ConfigError(file + ": arrays." + name + ": " + std::to_string(count) + " " +
-                      a.at("type").get<std::string>() + " values, expected " + std::to_string(n) +
-                      " " + type);
+                      t.get<std::string>() + " values at byte " + std::to_string(offset) +
+                      " of " + std::to_string(d.bytes.size()) + ", expected " +
+                      std::to_string(n) + " " + type);
   std::vector<T> v(n);
   if (n > 0) std::memcpy(v.data(), d.bytes.data() + offset, n * sizeof(T));  // data() may be null
   return v;
