@@ -116,7 +116,7 @@ wait
 signature() {
   local report what frame
   report="$("$bin/fuzz_$1" -runs=1 "${limits[@]}" "$2" 2>&1 || true)"
-  what="$(grep -m1 -E 'what\(\):|runtime error:|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)' \
+  what="$(grep -m1 -E 'what\(\):|runtime error:|fuzz harness:|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)' \
           <<<"$report" | sed -E 's/^ +//; s/^==[0-9]+== ?//' || true)"
   frame="$(grep -E '#[0-9]+ 0x[0-9a-f]+ in .*/(host|golden_model|hls)/' <<<"$report" |
            grep -v '/host/fuzz/' | head -1 | sed -E 's/.* (\/[^ ]+)$/\1/' || true)"
@@ -140,6 +140,6 @@ done
 echo "findings (count, signature; the inputs are in $out/<target>/):"
 for t in "${targets[@]}"; do
   for f in "$out/$t"/crash-* "$out/$t"/leak-* "$out/$t"/oom-* "$out/$t"/timeout-*; do
-    [ -f "$f" ] && echo "fuzz_$t: $(signature "$t" "$f")"
+    if [ -f "$f" ]; then echo "fuzz_$t: $(signature "$t" "$f")"; fi
   done
 done | sort | uniq -c
