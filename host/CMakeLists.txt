@@ -39,6 +39,7 @@ add_library(carmen_host
   src/cosim.cpp
   src/dataset.cpp
   src/embedded_files.cpp
+  src/errors.cpp
   src/evaluate.cpp
   src/evaluate_config.cpp
   src/exact_sum.cpp

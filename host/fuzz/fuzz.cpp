@@ -5,15 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <stdexcept>
 #include <vector>
 
-#include "carmen/host/config.h"
-#include "carmen/host/dataset.h"
-#include "carmen/quant/manifest.h"
-#include "carmen/quant/rom.h"
-#include "carmen/quant/vectors.h"
-#include "carmen/recon/weights_file.h"
+#include "carmen/host/errors.h"
 
 namespace carmen::fuzz {
 
@@ -71,13 +65,8 @@ const fs::path& configs_copy() {
 void expect_bad_input_only(const std::function<void()>& read) {
   try {
     read();
-  } catch (const host::ConfigError&) {
-  } catch (const host::DatasetError&) {
-  } catch (const quant::RomError&) {
-  } catch (const quant::ManifestError&) {
-  } catch (const quant::VectorsError&) {
-  } catch (const recon::WeightsError&) {
-  } catch (const std::invalid_argument&) {
+  } catch (const std::exception& e) {
+    if (host::bad_input_kind(e) == nullptr) throw;
   }
 }
 

@@ -3,7 +3,7 @@
 // reader may do with bad input.
 //
 // The rule: a reader given bytes it cannot accept throws one of the errors `carmen` reports as
-// bad input (exit 2: run_guarded in host/src/main.cpp catches exactly these). Anything else is
+// bad input (exit 2: carmen/host/errors.h, which the CLI reads too). Anything else is
 // a finding that libFuzzer reports: another exception type (the CLI would call it an internal
 // error, exit 1) escapes LLVMFuzzerTestOneInput and aborts; a crash, an ASan or UBSan report, a
 // hang (-timeout) or an allocation out of proportion to the input (-malloc_limit_mb,

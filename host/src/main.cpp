@@ -16,6 +16,7 @@
 #include "carmen/host/config.h"
 #include "carmen/host/cosim.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/errors.h"
 #include "carmen/host/evaluate.h"
 #include "carmen/host/hwmodel.h"
 #include "carmen/host/merge.h"
@@ -663,22 +664,6 @@ class Hwmodel : public Subcommand {
 int run_guarded(Subcommand& s) {
   try {
     return s.run();
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "carmen: configuration error: %s\n", e.what());
-  } catch (const DatasetError& e) {
-    std::fprintf(stderr, "carmen: dataset error: %s\n", e.what());
-  } catch (const carmen::quant::RomError& e) {
-    std::fprintf(stderr, "carmen: ROM image error: %s\n", e.what());
-  } catch (const carmen::quant::ManifestError& e) {
-    std::fprintf(stderr, "carmen: quantised network error: %s\n", e.what());
-  } catch (const carmen::quant::VectorsError& e) {
-    std::fprintf(stderr, "carmen: test vectors error: %s\n", e.what());
-  } catch (const carmen::recon::WeightsError& e) {
-    std::fprintf(stderr, "carmen: weight file error: %s\n", e.what());
-  } catch (const carmen::recon::InputFileError& e) {
-    std::fprintf(stderr, "carmen: input file error: %s\n", e.what());
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "carmen: invalid input: %s\n", e.what());
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr,
                  "carmen: error: out of memory (%s); the sizes carmen checks before it starts "
@@ -686,10 +671,13 @@ int run_guarded(Subcommand& s) {
                  g_command.c_str());
     return 1;
   } catch (const std::exception& e) {
+    if (const char* kind = bad_input_kind(e)) {
+      std::fprintf(stderr, "carmen: %s: %s\n", kind, e.what());
+      return kExitBadInput;
+    }
     std::fprintf(stderr, "carmen: error: %s\n", e.what());
     return 1;
   }
-  return kExitBadInput;
 }
 
 /// SIGINT, SIGTERM and SIGHUP are taken by one thread (blocked in every other, so they never
