@@ -10,8 +10,7 @@ const carmen::quant::QuantizedNetwork& network() {
     try {
       return carmen::quant::read_network(CARMEN_FUZZ_FIXTURES "/net").q;
     } catch (const std::exception& e) {
-      carmen::fuzz::harness_failure(std::string(e.what()) +
-                                    " (regenerate: scripts/fuzz_seeds.sh)");
+      carmen::fuzz::harness_failure(std::string(e.what()) + " (regenerate: scripts/fuzz_seeds.sh)");
     }
   }();
   return q;

@@ -198,9 +198,9 @@ std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* 
   if (t != type || count != n || offset > d.bytes.size() ||
       count > (d.bytes.size() - offset) / sizeof(T))
     throw ConfigError(file + ": arrays." + name + ": " + std::to_string(count) + " " +
-                      t.get<std::string>() + " values at byte " + std::to_string(offset) +
-                      " of " + std::to_string(d.bytes.size()) + ", expected " +
-                      std::to_string(n) + " " + type);
+                      t.get<std::string>() + " values at byte " + std::to_string(offset) + " of " +
+                      std::to_string(d.bytes.size()) + ", expected " + std::to_string(n) + " " +
+                      type);
   std::vector<T> v(n);
   if (n > 0) std::memcpy(v.data(), d.bytes.data() + offset, n * sizeof(T));  // data() may be null
   return v;
