@@ -1,7 +1,9 @@
 // The quantised network's manifest (carmen vectors, cosim, evaluate's hardware backends):
 // read_network on a copy of the fixture's network whose manifest.json is the input (its
 // images stay the fixture's, so a manifest that matches them reaches from_images), then one
-// frame through the integer reference, as carmen vectors and cosim run it.
+// frame through the integer reference, as carmen vectors and cosim run it. An input that is a
+// JSON object gets its manifest_sha256 made right first, as a writer that edited the manifest
+// and its checksum would leave it: what the checksum guards is fuzzed too, not only the check.
 #include "carmen/quant/manifest.h"
 #include "carmen/quant/network.h"
 #include "fuzz.h"
@@ -20,11 +22,19 @@ const std::filesystem::path& net_dir() {
   return dir;
 }
 
+std::string sealed(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
+  if (!m.is_object()) return text;
+  m[carmen::quant::kManifestChecksumKey] = carmen::quant::manifest_checksum(m);
+  return m.dump(1);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace carmen;
-  fuzz::write_file(net_dir() / quant::kManifestFile, data, size);
+  fuzz::write_file(net_dir() / quant::kManifestFile, sealed(data, size));
   fuzz::expect_bad_input_only([&] {
     const quant::LaidOutNetwork net = quant::read_network(net_dir().string());
     const quant::RawVector in = quant::RawVector::Zero(net.q.n_in());

@@ -19,15 +19,6 @@ namespace {
 constexpr char kManifestFormat[] = "carmen-quantized";
 constexpr int kManifestVersion = 2;  // 2: the manifest's own checksum
 
-/// The key of the manifest's own checksum: SHA-256 of the rest of it (compact JSON, keys
-/// sorted), so that an edited format, shape or image entry is caught like an edited image.
-constexpr char kChecksumKey[] = "manifest_sha256";
-
-std::string manifest_checksum(json m) {
-  m.erase(kChecksumKey);
-  return sha256(m.dump());
-}
-
 /// Writes one image in every format; returns its manifest entry.
 json write_image(const fs::path& dir, const Image& img, const Format& f,
                  const std::vector<std::string>& comments) {
@@ -95,7 +86,7 @@ json write_network(const std::string& dir_name, const LaidOutNetwork& net,
   m["hls_header"] = generated_file(tmp, kHlsConfigFile, hls);
   m["rtl_parameters"] = generated_file(tmp, kRtlParameterFile, vc);
   for (const auto& [k, v] : extra.items()) m[k] = v;
-  m[kChecksumKey] = manifest_checksum(m);
+  m[kManifestChecksumKey] = manifest_checksum(m);
   recon::write_file_atomically(tmp / kManifestFile, m.dump(1) + "\n");
   staged.commit();
   return m;
@@ -176,6 +167,11 @@ void read_header(const json& m, QuantizedNetwork& q) {
 
 }  // namespace
 
+std::string manifest_checksum(json m) {
+  m.erase(kManifestChecksumKey);
+  return sha256(m.dump());
+}
+
 LaidOutNetwork read_network(const std::string& dir_name, json* manifest) {
   const fs::path dir(dir_name);
   const std::string mpath = (dir / kManifestFile).string();
@@ -192,9 +188,9 @@ LaidOutNetwork read_network(const std::string& dir_name, json* manifest) {
       version == m.end() || !version->is_number_integer() || *version != kManifestVersion)
     throw ManifestError(mpath + ": format: not a " + kManifestFormat + " manifest of version " +
                         std::to_string(kManifestVersion));
-  const auto sum = m.find(kChecksumKey);
+  const auto sum = m.find(kManifestChecksumKey);
   if (sum == m.end() || !sum->is_string() || *sum != manifest_checksum(m))
-    throw ManifestError(mpath + ": " + kChecksumKey +
+    throw ManifestError(mpath + ": " + kManifestChecksumKey +
                         ": the manifest is not as carmen quantize wrote it (a format, the shape "
                         "or an image entry was edited): quantize the network again");
   LaidOutNetwork net;

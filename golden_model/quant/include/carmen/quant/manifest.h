@@ -47,6 +47,13 @@ nlohmann::json write_network(const std::string& dir, const LaidOutNetwork& net,
                              const std::vector<std::string>& comments,
                              const nlohmann::json& extra);
 
+/// The key of the manifest's own checksum, so that an edited format, shape or image entry is
+/// caught like an edited image; its value is manifest_checksum(manifest).
+inline constexpr char kManifestChecksumKey[] = "manifest_sha256";
+/// The SHA-256 of the manifest `m` (a JSON object) but its own checksum (compact JSON, keys
+/// sorted).
+std::string manifest_checksum(nlohmann::json m);
+
 /// Reads a directory back: the manifest, then every image in every format, each checked
 /// against its SHA-256, its width and its depth (RomError naming the file otherwise); all four
 /// formats must hold the same integers. A malformed manifest is a ManifestError naming it and
