@@ -167,7 +167,8 @@ void from_images(const std::vector<Image>& imgs, const FrameShape& shape, int la
   // (layer 2: hidden inputs over the lanes): G groups either way. Every bank's depth is checked
   // before the matrices are allocated, so that a shape the images do not hold is refused
   // without allocating what it says.
-  const Eigen::Index groups = (shape.n_hidden + lanes - 1) / lanes;
+  const Eigen::Index groups =
+      (Eigen::Index{shape.n_hidden} + lanes - 1) / lanes;  // no int overflow
   std::vector<const RawVector*> banks1, banks2;
   for (int l = 0; l < lanes; ++l) {
     banks1.push_back(&image(lane_name(kW1BankPrefix, l), groups * shape.n_in));

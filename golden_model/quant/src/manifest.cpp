@@ -163,6 +163,16 @@ void read_header(const json& m, QuantizedNetwork& q) {
   q.acc2_bound = m.at("accumulator_bounds_raw").at("layer2").get<std::int64_t>();
   q.acc1_drop = m.at("accumulator_dropped_bits").at("layer1").get<int>();
   q.acc2_drop = m.at("accumulator_dropped_bits").at("layer2").get<int>();
+  try {
+    q.precision.sigmoid.check();
+  } catch (const std::invalid_argument& e) {
+    throw ManifestError(std::string("sigmoid: ") + e.what());
+  }
+  // A product is an int64 shifted right by these.
+  for (const int drop : {q.acc1_drop, q.acc2_drop})
+    if (drop < 0 || drop > 63)
+      throw ManifestError("accumulator_dropped_bits: " + std::to_string(drop) +
+                          " is not in [0, 63]");
 }
 
 }  // namespace

@@ -229,18 +229,21 @@ Precision resolve(const recon::Mlp& net, const Precision& p, const Eigen::Matrix
   return r;
 }
 
+void Sigmoid::check() const {
+  if (method == SigmoidMethod::kPlan) return;
+  if (size < 2 || (size & (size - 1)) != 0)
+    throw std::invalid_argument("quantize: sigmoid.size must be a power of two >= 2");
+  if (range_log2 < -8 || range_log2 > 8)
+    throw std::invalid_argument("quantize: sigmoid.range_log2 must be in [-8, 8]");
+}
+
 QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
                           const Eigen::MatrixXf* calibration) {
   const recon::Mlp f = net.folded();
   QuantizedNetwork q;
   for (const Format* fm : {&p.input, &p.w1, &p.act_in, &p.act_out, &p.w2, &p.output}) fm->check();
   const auto& st = p.sigmoid;
-  if (st.method != SigmoidMethod::kPlan) {
-    if (st.size < 2 || (st.size & (st.size - 1)) != 0)
-      throw std::invalid_argument("quantize: sigmoid.size must be a power of two >= 2");
-    if (st.range_log2 < -8 || st.range_log2 > 8)
-      throw std::invalid_argument("quantize: sigmoid.range_log2 must be in [-8, 8]");
-  }
+  st.check();
   if (p.act_out.is_signed || p.act_out.int_bits > 1)
     throw std::invalid_argument("quantize: act_out must be unsigned with at most 1 integer bit");
   for (int w : {p.acc1_width, p.acc2_width})

@@ -46,6 +46,9 @@ struct Sigmoid {
   SigmoidMethod method = SigmoidMethod::kTable;
   int size = 1024;     ///< table bins, a power of two (unused by kPlan)
   int range_log2 = 3;  ///< range = 2^range_log2 (8: sigmoid(8) = 0.99966)
+  /// Throws std::invalid_argument unless size and range_log2 are ones quantize accepts (a
+  /// power of two >= 2, [-8, 8]; kPlan uses neither).
+  void check() const;
 };
 
 /// Which integer bits are derived ("auto") instead of given: weights from their largest
