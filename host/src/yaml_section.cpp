@@ -1,8 +1,11 @@
 #include "yaml_section.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <cerrno>
 #include <cstdlib>
 #include <regex>
+#include <sstream>
 
 #include "carmen/recon/input_file.h"
 
@@ -34,21 +37,55 @@ void check_keys(const YAML::Node& n, const std::string& origin) {
 
 bool plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
 
+/// Records where each document of a stream starts, and nothing else.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  std::vector<YAML::Mark> starts;
+};
+
+/// The stream's first document, which must be its only one. Not YAML::LoadAll: on a token it
+/// cannot start a node with (a ',' outside [ ] and { }) yaml-cpp 0.7 yields an empty document
+/// without consuming the token, and LoadAll asks again for ever, allocating (a hang, then out
+/// of memory). A second document starting where the first did is that token.
+YAML::Node only_document(const std::string& text, const std::string& origin) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+  }
+  if (docs.starts.empty()) throw ConfigError(origin + ": empty file, expected a mapping of keys");
+  if (docs.starts.size() > 1 && docs.starts[1].pos == docs.starts[0].pos)
+    throw ConfigError(origin + ": YAML syntax error: " + at_line(docs.starts[0]) +
+                      ": not the start of a value (a ',' outside [ ] or { }?)");
+  if (docs.starts.size() > 1)
+    throw ConfigError(origin + ": " + at_line(docs.starts[1]) +
+                      ": a second YAML document ('---'); a configuration is one document");
+  return YAML::Load(text);
+}
+
 }  // namespace
 
 YAML::Node parse_yaml(const std::string& text, const std::string& origin) {
-  std::vector<YAML::Node> docs;
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAll(text);
+    doc = only_document(text, origin);
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin + ": YAML syntax error: " + e.what());
   }
-  if (docs.empty()) throw ConfigError(origin + ": empty file, expected a mapping of keys");
-  if (docs.size() > 1)
-    throw ConfigError(origin + ": " + at_line(docs[1].Mark()) +
-                      ": a second YAML document ('---'); a configuration is one document");
-  check_keys(docs[0], origin);
-  return docs[0];
+  check_keys(doc, origin);
+  return doc;
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
