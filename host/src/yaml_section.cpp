@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/eventhandler.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <regex>
@@ -36,6 +37,39 @@ void check_keys(const YAML::Node& n, const std::string& origin) {
 }
 
 bool plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+
+/// The offset of the first byte of `s` that is not well-formed UTF-8 (Unicode's table 3-7: no
+/// overlong forms, surrogates or code points past U+10FFFF), or npos.
+std::size_t invalid_utf8_at(const std::string& s) {
+  const auto byte = [&](std::size_t k) {
+    return k < s.size() ? static_cast<unsigned char>(s[k]) : 0u;
+  };
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const unsigned c = byte(i);
+    int tail = 0;                   // continuation bytes
+    unsigned lo = 0x80, hi = 0xBF;  // the first continuation byte's range
+    if (c >= 0xC2 && c <= 0xDF) {
+      tail = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      tail = 2;
+      lo = c == 0xE0 ? 0xA0 : 0x80;
+      hi = c == 0xED ? 0x9F : 0xBF;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      tail = 3;
+      lo = c == 0xF0 ? 0x90 : 0x80;
+      hi = c == 0xF4 ? 0x8F : 0xBF;
+    } else if (c >= 0x80) {
+      return i;
+    }
+    for (int k = 1; k <= tail; ++k) {
+      const unsigned t = byte(i + k);
+      if (t < (k == 1 ? lo : 0x80) || t > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += 1 + tail;
+  }
+  return std::string::npos;
+}
 
 /// Records where each document of a stream starts, and nothing else.
 class DocumentStarts : public YAML::EventHandler {
@@ -78,6 +112,12 @@ YAML::Node only_document(const std::string& text, const std::string& origin) {
 }  // namespace
 
 YAML::Node parse_yaml(const std::string& text, const std::string& origin) {
+  // yaml-cpp passes any byte through to a string, which the canonical JSON of a scenario (its
+  // hash) and results.json then cannot hold.
+  if (const std::size_t at = invalid_utf8_at(text); at != std::string::npos)
+    throw ConfigError(
+        origin + ": line " + std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n')) +
+        ": not UTF-8 text (byte " + std::to_string(at) + "); a configuration is UTF-8");
   YAML::Node doc;
   try {
     doc = only_document(text, origin);
