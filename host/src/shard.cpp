@@ -179,6 +179,12 @@ void ShardArrays::add(const std::string& name, const std::vector<std::uint64_t>&
 
 namespace {
 
+/// j's member `key`, or null when j is not an object or has none (nlohmann's value() throws
+/// type_error when j or the member is of another type).
+nlohmann::json member(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) ? j.at(key) : nlohmann::json();
+}
+
 template <class T>
 std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* type,
                         std::size_t n) {
@@ -186,10 +192,7 @@ std::vector<T> array_of(const ShardDir& d, const std::string& name, const char* 
   const nlohmann::json& index = d.record.at("arrays");
   if (!index.contains(name)) throw ConfigError(file + ": arrays." + name + ": missing");
   const nlohmann::json& a = index.at(name);
-  const auto field = [&](const char* key) {
-    return a.is_object() && a.contains(key) ? a.at(key) : nlohmann::json();
-  };
-  const nlohmann::json t = field("type"), o = field("offset"), c = field("count");
+  const nlohmann::json t = member(a, "type"), o = member(a, "offset"), c = member(a, "count");
   if (!t.is_string() || !o.is_number_unsigned() || !c.is_number_unsigned())
     throw ConfigError(file + ": arrays." + name +
                       ": expected a type name and a non-negative integer offset and count");
@@ -246,14 +249,15 @@ ShardDir read_shard_dir(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(file + ": not JSON: " + e.what());
   }
-  if (!d.record.is_object() || d.record.value("format", "") != "carmen shard" ||
-      !d.record.contains("shard") || !d.record.contains("arrays") || !d.record.contains("bin"))
+  if (member(d.record, "format") != "carmen shard" || !d.record.contains("shard") ||
+      !d.record.contains("arrays") || !d.record.contains("bin"))
     throw ConfigError(file + ": format: not a carmen shard record");
   d.info = shard_info_from_json(d.record["shard"], file);
   std::ifstream bin(dir + "/shard.bin", std::ios::binary);
   d.bytes.assign(std::istreambuf_iterator<char>(bin), std::istreambuf_iterator<char>());
-  if (!bin.is_open() || d.bytes.size() != d.record["bin"].value("bytes", std::size_t{0}) ||
-      fnv1a_hex(d.bytes) != d.record["bin"].value("fnv1a", std::string()))
+  const nlohmann::json sums = member(d.record, "bin");
+  if (!bin.is_open() || member(sums, "bytes") != d.bytes.size() ||
+      member(sums, "fnv1a") != fnv1a_hex(d.bytes))
     throw ConfigError(dir + "/shard.bin: missing, truncated or not the one shard.json describes");
   return d;
 }
