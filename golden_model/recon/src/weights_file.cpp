@@ -132,14 +132,14 @@ Mlp load_mlp(const std::string& path, int expect_inputs, int expect_outputs,
     throw WeightsError(path + ": not valid JSON: " + e.what());
   }
   const Reader r(j, path);
-  if (!j.is_object() || j.value("format", "") != "carmen-mlp")
+  if (!j.is_object() || j.value("format", json()) != "carmen-mlp")
     r.fail("format", "not a carmen-mlp weight file");
-  if (j.value("version", 0) != 1) r.fail("version", "unsupported (this carmen reads 1)");
+  if (j.value("version", json()) != 1) r.fail("version", "unsupported (this carmen reads 1)");
   const json& arch = r.at(j, "architecture", "architecture");
   const int n_in = r.integer(arch, "inputs", "architecture.inputs");
   const int n_hid = r.integer(arch, "hidden", "architecture.hidden");
   const int n_out = r.integer(arch, "outputs", "architecture.outputs");
-  if (arch.value("hidden_activation", "") != "sigmoid")
+  if (arch.value("hidden_activation", json()) != "sigmoid")
     r.fail("architecture.hidden_activation", "only 'sigmoid' is supported");
   if (expect_inputs > 0 && n_in != expect_inputs)
     r.fail("architecture.inputs", "the network takes " + std::to_string(n_in) +
