@@ -39,6 +39,7 @@ add_library(carmen_host
   src/cosim.cpp
   src/dataset.cpp
   src/embedded_files.cpp
+  src/errors.cpp
   src/evaluate.cpp
   src/evaluate_config.cpp
   src/exact_sum.cpp
@@ -153,3 +154,6 @@ target_compile_definitions(bench_backends PRIVATE CARMEN_CONFIG_DIR="${PROJECT_S
 
 add_executable(bench_train bench/bench_train.cpp)
 target_link_libraries(bench_train PRIVATE carmen::recon carmen::warnings)
+
+# libFuzzer targets of every reader of outside data, built with clang in a tree of their own.
+add_subdirectory(fuzz)
