@@ -91,13 +91,13 @@ add_test(NAME no_verilator
 set_tests_properties(no_verilator PROPERTIES LABELS slow TIMEOUT 3600)
 
 # The default suite built with -DCARMEN_SANITIZE=ON and run under ASan, LSan and UBSan
-# (scripts/test_sanitize.sh), in a tree of its own: about N minutes, labelled sanitize.
+# (scripts/test_sanitize.sh), in a tree of its own, labelled sanitize (README gives its time).
 add_test(NAME sanitize
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/test_sanitize.sh ${PROJECT_BINARY_DIR}/sanitize)
 set_tests_properties(sanitize PROPERTIES LABELS sanitize TIMEOUT 14400)
 
 # carmen built portable (-DCARMEN_NATIVE=OFF) and a tiny flow run under valgrind's memcheck
-# (scripts/test_valgrind.sh), in a tree of its own: about N minutes, labelled sanitize.
+# (scripts/test_valgrind.sh), in a tree of its own, labelled sanitize (README gives its time).
 find_program(CARMEN_VALGRIND valgrind)
 if(CARMEN_VALGRIND)
   add_test(NAME valgrind

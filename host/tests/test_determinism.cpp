@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "carmen/quant/manifest.h"
 #include "carmen/quant/rom.h"
 #include "run_carmen.h"
 
@@ -52,8 +53,9 @@ std::string without_seconds(const std::string& csv) {
 
 /// The manifest without the value of its own checksum (which covers the weights' checksum).
 std::string without_manifest_checksum(const std::string& manifest) {
-  static const std::regex sum("\"manifest_sha256\": \"[0-9a-f]{64}\"");
-  return std::regex_replace(manifest, sum, "\"manifest_sha256\": \"\"");
+  const std::string key = std::string("\"") + carmen::quant::kManifestChecksumKey + "\": \"";
+  static const std::regex sum(key + "[0-9a-f]{64}\"");
+  return std::regex_replace(manifest, sum, key + "\"");
 }
 
 /// The offset of the first byte where a and b differ (their common length if one is a prefix).
