@@ -570,7 +570,8 @@ class Cosim : public Subcommand {
     app.add_option("--weight-ram", b.weight_ram,
                    "where the RTL keeps its weights: banks (block RAM) or spram (iCE40 SPRAM)")
         ->capture_default_str();
-    app.add_option("--threads", b.threads, "RTL model instances side by side")
+    app.add_option("--threads", b.threads,
+                   "RTL model instances side by side (at most the hardware threads)")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
     auto* fst = app.add_option("--fst", b.fst, "FST waveform of the rtl backend (GTKWave)");
