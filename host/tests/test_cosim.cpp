@@ -21,10 +21,13 @@ using testing_cli::slurp;
 class Cosim : public testing_cli::DirTest {
  protected:
   Cosim() : DirTest("cosim") {}
-  /// `carmen cosim --net NET ARGS --out DIR/r.json` on the build tree's model cache.
-  testing_cli::RunResult cosim(const std::string& net, const std::string& args) const {
-    return run("cosim --net " + net + " " + args + " --threads 2 --model-cache " +
-               CARMEN_TEST_MODEL_CACHE + " --out " + (dir_ / "r.json").string());
+  /// `carmen cosim --net NET ARGS --threads THREADS --out DIR/r.json` on the build tree's
+  /// model cache.
+  testing_cli::RunResult cosim(const std::string& net, const std::string& args,
+                               int threads = 2) const {
+    return run("cosim --net " + net + " " + args + " --threads " + std::to_string(threads) +
+               " --model-cache " + CARMEN_TEST_MODEL_CACHE + " --out " +
+               (dir_ / "r.json").string());
   }
   nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "r.json")); }
 };
@@ -48,9 +51,7 @@ TEST_F(Cosim, TheTrainedNetworkThroughEveryBackendMatchesWithTheModelsCycles) {
 
 TEST_F(Cosim, MoreRtlInstancesThanHardwareThreadsAreCappedWithANote) {
   if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
-  const auto r = run("cosim --net " + testing_net::dir() +
-                     " --backends fixed,rtl --frames 20 --threads 100000 --model-cache " +
-                     CARMEN_TEST_MODEL_CACHE + " --out " + (dir_ / "r.json").string());
+  const auto r = cosim(testing_net::dir(), "--backends fixed,rtl --frames 20", 100000);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("--threads 100000 is more than the"), std::string::npos) << r.output;
   EXPECT_EQ(report()["mismatches"]["rtl"], 0);

@@ -50,6 +50,16 @@ fs::path temp_name(const fs::path& target) {
                                  std::to_string(counter++) + ".tmp");
 }
 
+/// Writes `bytes` to f's temporary; std::runtime_error naming f's target on failure.
+void write_temp(const TempFile& f, const std::string& bytes) {
+  std::ofstream out(f.temp(), std::ios::binary);
+  out << bytes;
+  out.close();
+  if (!out)
+    throw std::runtime_error(f.target().string() +
+                             ": write failed (no such directory, no permission or disk full)");
+}
+
 }  // namespace
 
 TempFile::TempFile(fs::path target) : target_(std::move(target)), temp_(temp_name(target_)) {
@@ -70,20 +80,6 @@ void TempFile::commit() {
   committed_ = true;
   delist(temp_);
 }
-
-namespace {
-
-/// Writes `bytes` to f's temporary; std::runtime_error naming f's target on failure.
-void write_temp(const TempFile& f, const std::string& bytes) {
-  std::ofstream out(f.temp(), std::ios::binary);
-  out << bytes;
-  out.close();
-  if (!out)
-    throw std::runtime_error(f.target().string() +
-                             ": write failed (no such directory, no permission or disk full)");
-}
-
-}  // namespace
 
 void write_file_atomically(const fs::path& path, const std::string& bytes) {
   TempFile f(path);
