@@ -62,23 +62,26 @@ add_library(carmen_rtl_models STATIC)
 add_library(carmen::rtl_models ALIAS carmen_rtl_models)
 target_link_libraries(carmen_rtl_models PRIVATE carmen::codegen)
 
+# carmen_rtl_bench(<name> <source> [libraries...]): an executable that clocks the Verilated
+# models through the driver: <source> and core_bench.cpp (the bench's slopes), linked with the
+# models, the quantiser, the driver and the libraries given; the test networks' headers
+# (CARMEN_RTL_NETS) and hls/include (system headers) on its include path.
+function(carmen_rtl_bench name source)
+  add_executable(${name} ${source} tests/core_bench.cpp)
+  target_link_libraries(${name} PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
+    ${ARGN} carmen::warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+    ${CARMEN_RTL_NETS})
+  target_include_directories(${name} SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+endfunction()
+
 # The core benches.
-add_executable(test_rtl_core tests/test_rtl_core.cpp tests/core_bench.cpp)
-target_link_libraries(test_rtl_core PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
-  GTest::gtest_main carmen::warnings)
-target_include_directories(test_rtl_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
-  ${CARMEN_RTL_NETS})
-target_include_directories(test_rtl_core SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+carmen_rtl_bench(test_rtl_core tests/test_rtl_core.cpp GTest::gtest_main)
 
 # Benchmark (not a test: throughput figures never gate a test run on a noisy machine): the
 # simulation speed of every configuration, cycles per second on one core. core_bench.cpp for the
 # bench's slopes; GTest only for the headers (rtl_configs.h, the fixture), nothing of it runs.
-add_executable(bench_rtl_speed tests/bench_rtl_speed.cpp tests/core_bench.cpp)
-target_link_libraries(bench_rtl_speed PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
-  GTest::gtest benchmark::benchmark carmen::warnings)
-target_include_directories(bench_rtl_speed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
-  ${CARMEN_RTL_NETS})
-target_include_directories(bench_rtl_speed SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+carmen_rtl_bench(bench_rtl_speed tests/bench_rtl_speed.cpp GTest::gtest benchmark::benchmark)
 
 set(CARMEN_RTL_CONFIG_INCLUDES "")
 set(CARMEN_RTL_VECTORS "")
@@ -198,12 +201,7 @@ gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 # The long stress benches (label long, not in the default run: ctest --test-dir build -L long):
 # 100,000 stress frames bit-exact, and 100,000 with random stalls, reloads and resets, on every
 # configuration; one ctest test each, so that ctest -j runs them side by side.
-add_executable(test_rtl_stress tests/test_rtl_stress.cpp tests/core_bench.cpp)
-target_link_libraries(test_rtl_stress PRIVATE carmen::rtl_models carmen::quant carmen::tb_driver
-  carmen::tb_stress GTest::gtest_main carmen::warnings)
-target_include_directories(test_rtl_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
-  ${CARMEN_RTL_NETS})
-target_include_directories(test_rtl_stress SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+carmen_rtl_bench(test_rtl_stress tests/test_rtl_stress.cpp carmen::tb_stress GTest::gtest_main)
 gtest_discover_tests(test_rtl_stress DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 7200)
 
 # The UP5K top (carmen_ice40_top) with the up5k_l4 parameters: the device build of

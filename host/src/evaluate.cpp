@@ -401,7 +401,8 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
     for (HardwareEntry& h : cfg.hardware) h.net = opt.net;
   std::sort(cfg.hardware.begin(), cfg.hardware.end(),
             [](const HardwareEntry& a, const HardwareEntry& b) { return a.kind < b.kind; });
-  if (!cfg.carmen_weights.empty() && !fs::exists(cfg.carmen_weights))
+  std::error_code ec;
+  if (!cfg.carmen_weights.empty() && !fs::exists(cfg.carmen_weights, ec))
     throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");

@@ -19,10 +19,16 @@ MergeSummary run_merge(const MergeOptions& opt) {
   MergeSummary sum;
   sum.shards = static_cast<long>(opt.shards.size());
   // Dataset shards are files; evaluate and qstudy shards directories.
-  const bool files = !fs::is_directory(opt.shards.front());
+  std::error_code ec;
+  const bool files = !fs::is_directory(opt.shards.front(), ec);
   for (const std::string& s : opt.shards) {
-    if (!fs::exists(s)) throw ConfigError(s + ": no such shard");
-    if (fs::is_directory(s) == files)
+    const fs::file_status st = fs::status(s, ec);
+    if (!fs::exists(st))
+      throw ConfigError(s + ": " +
+                        (ec && ec != std::errc::no_such_file_or_directory
+                             ? "cannot be read: " + ec.message()
+                             : std::string("no such shard")));
+    if (fs::is_directory(st) == files)
       throw ConfigError(s + ": a " + (files ? "directory" : "file") + ", " + opt.shards.front() +
                         " a " + (files ? "file" : "directory") +
                         ": shards of one kind only (datasets, or evaluate or qstudy outputs)");

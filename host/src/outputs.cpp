@@ -13,9 +13,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The absolute path with symbolic links of its existing part resolved, no trailing separator.
-fs::path normal(const std::string& p) {
-  fs::path c = fs::weakly_canonical(fs::absolute(p));
+/// The absolute path with symbolic links of its existing part resolved, no trailing separator;
+/// a path the system refuses (a name too long, a loop of links) is bad input of `what`.
+fs::path normal(const std::string& what, const std::string& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(fs::absolute(p), ec);
+  if (ec) throw ConfigError(what + " " + p + ": " + ec.message());
   if (!c.has_filename()) c = c.parent_path();
   return c;
 }
@@ -37,7 +40,7 @@ bool same_file(const fs::path& a, const fs::path& b) {
 
 void check_against_input(const OutputPath& o, const fs::path& out, const InputPath& in) {
   std::error_code ec;
-  const fs::path p = normal(in.path);
+  const fs::path p = normal(in.what, in.path);
   if (same_file(out, p)) refuse(o, "is also an input (" + in.what + "): give another path");
   if (fs::is_directory(p, ec) && within(out, p))
     refuse(o, "is inside the input directory " + in.path + " (" + in.what + "): give another path");
@@ -54,7 +57,7 @@ void check_location(const OutputPath& o, const fs::path& out) {
   if (o.kind == OutputPath::Kind::kDirectory) {
     if (fs::exists(st) && !fs::is_directory(st)) refuse(o, "is a file: give a directory");
     if (fs::is_directory(st) && !fs::is_empty(out, ec) &&
-        (o.marker.empty() || !fs::exists(out / o.marker)))
+        (o.marker.empty() || !fs::exists(out / o.marker, ec)))
       refuse(o, "holds files that are not an earlier output of this command" +
                     (o.marker.empty() ? std::string() : " (no " + o.marker + ")") +
                     ", which writing it would replace: give a new or empty directory");
@@ -76,12 +79,13 @@ void check_paths(const std::vector<InputPath>& inputs, const std::vector<OutputP
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     const OutputPath& o = outputs[k];
     if (o.path.empty()) continue;
-    const fs::path out = normal(o.path);
+    const fs::path out = normal(o.what, o.path);
+    std::error_code ec;
     for (const InputPath& in : inputs)
-      if (!in.path.empty() && fs::exists(in.path)) check_against_input(o, out, in);
+      if (!in.path.empty() && fs::exists(in.path, ec)) check_against_input(o, out, in);
     for (std::size_t j = 0; j < k; ++j) {
       if (outputs[j].path.empty()) continue;
-      const fs::path other = normal(outputs[j].path);
+      const fs::path other = normal(outputs[j].what, outputs[j].path);
       if (same_file(out, other) || within(out, other) || within(other, out))
         throw ConfigError(o.what + " " + o.path + " and " + outputs[j].what + " " +
                           outputs[j].path + " name the same place: give two paths apart");

@@ -298,8 +298,9 @@ json cosim_stage(const Flow& f, const std::string& net) {
 /// An input of the run (`what` names it) must not lie in --out's stage folders, which a stage
 /// empties before it runs (OUT/config/, where the embedded default is written, may hold it).
 void check_not_in_out(const std::string& path, const std::string& what, const RunOptions& opt) {
+  std::error_code ec;  // a path the system refuses was named by check_out or the reader
   const fs::path rel =
-      fs::weakly_canonical(path).lexically_relative(fs::weakly_canonical(opt.out_dir));
+      fs::weakly_canonical(path, ec).lexically_relative(fs::weakly_canonical(opt.out_dir, ec));
   if (!rel.empty() && *rel.begin() != ".." && *rel.begin() != "config")
     throw ConfigError(what + " " + path + " is inside --out " + opt.out_dir +
                       ", which the run rewrites: give another path");
@@ -308,9 +309,13 @@ void check_not_in_out(const std::string& path, const std::string& what, const Ru
 /// --out must be new, empty or an earlier run's.
 void check_out(const RunOptions& opt) {
   const fs::path out = fs::absolute(opt.out_dir).lexically_normal();
-  if (fs::exists(out) && !fs::is_directory(out))
+  std::error_code ec;
+  const fs::file_status st = fs::status(out, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw ConfigError("--out " + opt.out_dir + ": " + ec.message());
+  if (fs::exists(st) && !fs::is_directory(st))
     throw ConfigError("--out " + opt.out_dir + " is a file: give a directory");
-  if (fs::is_directory(out) && !fs::is_empty(out) && !fs::exists(out / kStagesDir))
+  if (fs::is_directory(st) && !fs::is_empty(out) && !fs::exists(out / kStagesDir))
     throw ConfigError("--out " + opt.out_dir +
                       " holds files but no earlier run (no stages/): give a new or empty "
                       "directory");

@@ -16,7 +16,9 @@ using detail::Section;
 /// A path key, relative to the run file; it must exist.
 std::string existing_path(Section& s, const std::string& key, const std::string& base) {
   const std::string p = (fs::path(base) / s.string(key, "")).lexically_normal().string();
-  if (!fs::exists(p)) s.fail(key, "'" + p + "' does not exist");
+  std::error_code ec;
+  if (!fs::exists(p, ec))
+    s.fail(key, "'" + p + "' " + (ec ? "cannot be read: " + ec.message() : "does not exist"));
   return p;
 }
 

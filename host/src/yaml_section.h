@@ -136,8 +136,9 @@ class Section {
     const YAML::Node n = get(key);
     if (n.IsScalar()) {
       const std::filesystem::path p = std::filesystem::path(base_dir_) / n.Scalar();
-      if (!std::filesystem::is_regular_file(p))
-        fail(key, "cannot read the file '" + p.string() + "'");
+      std::error_code ec;  // a name the system refuses (too long, ...) is this key's error too
+      if (!std::filesystem::is_regular_file(p, ec))
+        fail(key, "cannot read the file '" + p.string() + "'" + (ec ? ": " + ec.message() : ""));
       return Section(load_yaml_file(p.string()), p.string(), "", p.parent_path().string());
     }
     return Section(n, file_, qualified(key), base_dir_);

@@ -226,6 +226,27 @@ TEST_F(Reliability, AnEditedOrEscapingManifestIsRefused) {
   EXPECT_EQ(slurp(p("net/manifest.json")), manifest);
 }
 
+// Found by fuzz_precision and fuzz_evaluation: a name longer than the file system's limit (255
+// bytes) made std::filesystem throw, which carmen reported as an internal error (exit 1).
+TEST_F(Reliability, PathsTheSystemRefusesAreBadInputNamingTheFlagOrKey) {
+  const std::string too_long(300, 'a');
+  RunResult r = run("simulate --frames 5 --out " + p(too_long + ".ds") + " --quiet");
+  expect_refused(r, {"--out", "File name too long"}, {});
+  r = run("run --out " + p(too_long) + " --quiet");
+  expect_refused(r, {"--out", "File name too long"}, {});
+  r = run("merge " + p(too_long) + " " + p(too_long) + " --out " + p("m.ds"));
+  expect_refused(r, {too_long, "File name too long"}, {});
+  make_dataset_and_weights();
+  std::string precision = slurp(kConfigs + "/precision/default.yaml");
+  const auto sigmoid = precision.find("sigmoid: {");
+  ASSERT_NE(sigmoid, std::string::npos);
+  precision.replace(sigmoid, precision.find('\n', sigmoid) - sigmoid, "sigmoid: " + too_long);
+  write("p.yaml", precision);
+  r = run("quantize --weights " + p("w.json") + " --precision " + p("p.yaml") + " --out " +
+          p("net"));
+  expect_refused(r, {"p.yaml", "sigmoid", "File name too long"}, {"d.ds", "w.json", "p.yaml"});
+}
+
 TEST_F(Reliability, MisleadingInputsGetMessagesThatNameThem) {
   make_dataset_and_weights();
   RunResult r = run("train --data " + p("d.ds") + " --out " + p("x.json") + " --epochs 0");
