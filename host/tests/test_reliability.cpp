@@ -244,7 +244,7 @@ TEST_F(Reliability, PathsTheSystemRefusesAreBadInputNamingTheFlagOrKey) {
   write("p.yaml", precision);
   r = run("quantize --weights " + p("w.json") + " --precision " + p("p.yaml") + " --out " +
           p("net"));
-  expect_refused(r, {"p.yaml", "sigmoid", "File name too long"}, {"d.ds", "w.json", "p.yaml"});
+  expect_refused(r, {"p.yaml", "sigmoid", "File name too long"}, {"d.ds", "w.json", "w.curve.csv", "p.yaml"});
 }
 
 TEST_F(Reliability, MisleadingInputsGetMessagesThatNameThem) {
