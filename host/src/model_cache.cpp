@@ -33,6 +33,10 @@ constexpr char kDescription[] = "model.json";
 /// a CARMEN_SANITIZE build (CARMEN_SANITIZE_FLAGS of the top CMakeLists.txt), else nothing. Part
 /// of the models' keys: a sanitized model loads only into a sanitized carmen.
 constexpr char kModelFlags[] = CARMEN_MODEL_FLAGS;
+/// What Verilator's runtime library is compiled with besides -O2 (its OPT_GLOBAL): nothing, or in
+/// a CARMEN_SANITIZE build CARMEN_VERILATOR_RUNTIME_FLAGS of the top CMakeLists.txt. Part of the
+/// RTL models' keys.
+constexpr char kVerilatorRuntimeFlags[] = CARMEN_VERILATOR_RUNTIME_FLAGS;
 
 /// kModelFlags as arguments.
 std::vector<std::string> model_flags() {
@@ -203,8 +207,10 @@ void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, 
       "carmen_core", "--prefix", "Vcarmen_core", "-f", (build / "params.vc").string(),
       "-GWeightRam=" + std::to_string(weight_ram), "-CFLAGS",
       "-fPIC -std=c++17 -I" + src.string() + " -I" + (src / "include").string(), "-LDFLAGS",
-      "-shared -Wl,-Bsymbolic", "-MAKEFLAGS", "OPT_FAST=-O2 OPT_SLOW=-O1 OPT_GLOBAL=-O2", "-o",
-      kLibrary};
+      "-shared -Wl,-Bsymbolic", "-MAKEFLAGS",
+      // Verilator runs make through the shell: the quotes keep OPT_GLOBAL's flags one value.
+      std::string("OPT_FAST=-O2 OPT_SLOW=-O1 OPT_GLOBAL='-O2 ") + kVerilatorRuntimeFlags + "'",
+      "-o", kLibrary};
   // The sanitizers of a CARMEN_SANITIZE build (Verilator appends every -CFLAGS and -LDFLAGS).
   for (const std::string& f : model_flags()) argv.insert(argv.end(), {"-CFLAGS", f, "-LDFLAGS", f});
   for (const std::string& f : rtl_sources(src)) argv.push_back(f);
@@ -357,7 +363,7 @@ std::shared_ptr<ModelLibrary> rtl_model(const quant::LaidOutNetwork& net,
   if (dir.empty()) {
     const std::string key =
         key_of(std::string("rtl\n") + kModelSourcesHash + "\n" + tool_identity("verilator") + "\n" +
-               parameters + std::to_string(weight_ram) + kModelFlags);
+               parameters + std::to_string(weight_ram) + kModelFlags + kVerilatorRuntimeFlags);
     dir = cached_model(place, "rtl-" + key, "RTL", [&](const BuildPlace& b) {
       build_rtl(net, parameters, weight_ram, b);
       describe(b.dir, "rtl", net_dir, key);
