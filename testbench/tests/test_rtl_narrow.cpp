@@ -64,7 +64,9 @@ std::vector<std::int64_t> values(const Case& c) {
   };
   for (std::int64_t n : {0LL, 1LL, 2LL, 3LL, -1LL, -2LL, -3LL, 5LL, -6LL}) {
     if (k > 0) {
-      const i128 base = static_cast<i128>(n) << k, half = static_cast<i128>(1) << (k - 1);
+      // n 2^k by multiplication: a negative n shifted left is undefined before C++20.
+      const i128 base = static_cast<i128>(n) * (static_cast<i128>(1) << k),
+                 half = static_cast<i128>(1) << (k - 1);
       for (int d = -1; d <= 1; ++d) add(base + half + d), add(base - half + d), add(base + d);
     }
   }
