@@ -165,6 +165,7 @@ void read_header(const json& m, QuantizedNetwork& q) {
   q.acc2_drop = m.at("accumulator_dropped_bits").at("layer2").get<int>();
   try {
     q.precision.sigmoid.check();
+    q.precision.sigmoid.check_act_in(q.precision.act_in);
   } catch (const std::invalid_argument& e) {
     throw ManifestError(std::string("sigmoid: ") + e.what());
   }

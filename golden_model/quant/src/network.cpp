@@ -237,6 +237,18 @@ void Sigmoid::check() const {
     throw std::invalid_argument("quantize: sigmoid.range_log2 must be in [-8, 8]");
 }
 
+void Sigmoid::check_act_in(const Format& act_in) const {
+  if (method == SigmoidMethod::kPlan) {
+    if (act_in.frac_bits() < 3)
+      throw std::invalid_argument(
+          "quantize: the PLAN sigmoid needs act_in with at least 3 fractional bits (its "
+          "breakpoint 2.375)");
+  } else if (act_in.frac_bits() < (bits_for(size) - 1) - range_log2) {
+    throw std::invalid_argument("quantize: act_in " + act_in.name() +
+                                " has fewer fractional bits than the sigmoid table's step needs");
+  }
+}
+
 QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
                           const Eigen::MatrixXf* calibration) {
   const recon::Mlp f = net.folded();
@@ -251,15 +263,7 @@ QuantizedNetwork quantize(const recon::Mlp& net, const Precision& p,
       throw std::invalid_argument("quantize: accumulator widths must be 0 (exact) or in [2, 62]");
   q.precision = resolve(net, p, calibration);
   const Precision& pp = q.precision;
-  if (st.method == SigmoidMethod::kPlan) {
-    if (pp.act_in.frac_bits() < 3)
-      throw std::invalid_argument(
-          "quantize: the PLAN sigmoid needs act_in with at least 3 fractional bits (its "
-          "breakpoint 2.375)");
-  } else if (pp.act_in.frac_bits() < (bits_for(st.size) - 1) - st.range_log2) {
-    throw std::invalid_argument("quantize: act_in " + pp.act_in.name() +
-                                " has fewer fractional bits than the sigmoid table's step needs");
-  }
+  st.check_act_in(pp.act_in);
   q.w1 = to_raw(f.w1, pp.w1);
   q.w2 = to_raw(f.w2, pp.w2);
   const std::int64_t max_in = std::max(-pp.input.raw_min(), pp.input.raw_max());

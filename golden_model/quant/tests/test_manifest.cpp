@@ -80,6 +80,27 @@ TEST_F(NetworkDir, AManifestOfAnotherFormatOrVersionOrTypeIsRefusedNamingFormat)
   EXPECT_THROW(read_network(dir()), ManifestError);
 }
 
+// Found by fuzz_manifest: an act_in coarser than the sigmoid table's step indexed the table by a
+// negative shift (UB); read_network now makes quantize's check.
+TEST_F(NetworkDir, AnActInCoarserThanTheSigmoidTableIsRefused) {
+  write_network(dir(), net_, {}, {});
+  const fs::path path = fs::path(dir()) / kManifestFile;
+  nlohmann::json m = nlohmann::json::parse(std::ifstream(path));
+  Format coarse = net_.q.precision.act_in;
+  coarse.int_bits = coarse.width - 2;  // 2 fractional bits: 64 bins over [0, 8) need 3
+  m["formats"]["act_in"] = coarse.name();
+  m[kManifestChecksumKey] = manifest_checksum(m);
+  std::ofstream(path) << m.dump(2);
+  try {
+    read_network(dir());
+    FAIL() << "act_in " << coarse.name() << " was accepted";
+  } catch (const ManifestError& e) {
+    EXPECT_NE(std::string(e.what()).find("sigmoid: quantize: act_in " + coarse.name()),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(NetworkDir, ANetworkTheRtlCannotTakeWritesNothing) {
   net_.q.precision.output.is_signed = true;
   net_.q.precision.act_out.is_signed = true;  // the sigmoid's output must be unsigned

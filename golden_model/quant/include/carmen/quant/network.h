@@ -49,6 +49,10 @@ struct Sigmoid {
   /// Throws std::invalid_argument unless size and range_log2 are ones quantize accepts (a
   /// power of two >= 2, [-8, 8]; kPlan uses neither).
   void check() const;
+  /// Throws std::invalid_argument unless act_in's fraction resolves the method: kPlan's
+  /// breakpoint 2.375 needs 3 fractional bits, a table's step 2^range_log2 / size needs
+  /// log2(size) - range_log2 (a coarser act_in would index it by a negative shift).
+  void check_act_in(const Format& act_in) const;
 };
 
 /// Which integer bits are derived ("auto") instead of given: weights from their largest
