@@ -21,9 +21,8 @@ bool is(const std::exception& e) {
   return dynamic_cast<const Error*>(&e) != nullptr;
 }
 
-/// A file-system error that the path given causes (a name too long, a loop of links, a file
-/// where a directory must be, no such file, no permission, a read-only file system): the user's
-/// to fix. Others (a full disk, an I/O error) are not bad input.
+/// A file-system error that the path given causes (the codes errors.h lists): the user's to fix.
+/// Others (a full disk, an I/O error) are not bad input.
 bool caused_by_path(const std::exception& e) {
   const auto* f = dynamic_cast<const std::filesystem::filesystem_error*>(&e);
   if (f == nullptr) return false;
