@@ -49,18 +49,20 @@ if(CARMEN_NATIVE)
   target_compile_options(carmen_codegen INTERFACE -march=native)
 endif()
 set(CARMEN_SANITIZE_FLAGS "")
-set(CARMEN_VERILATOR_RUNTIME_FLAGS "")
+set(CARMEN_VERILATED_FLAGS "")
 if(CARMEN_SANITIZE)
   # Any UB report fails the run (no recovery); frame pointers and -g for readable stacks.
   set(CARMEN_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
       -fno-omit-frame-pointer -g)
   target_compile_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
   target_link_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
-  # Verilator's runtime library (verilated*.cpp: OPT_GLOBAL of the benches' and carmen's models)
-  # is compiled without UBSan's alignment check: its FST writer (GTKWave's fstapi.c) stores words
-  # at unaligned addresses on purpose, which x86-64 allows. The generated models and carmen's own
-  # code keep every check.
-  set(CARMEN_VERILATOR_RUNTIME_FLAGS -fno-sanitize=alignment)
+  # Verilator's code in the models that trace (the core benches' models and those carmen builds:
+  # its runtime library, OPT_GLOBAL, and the C++ it generates, OPT_FAST and OPT_SLOW) is compiled
+  # without UBSan's alignment check: its FST writer (GTKWave's fstapi.c) and its trace buffers
+  # (verilated_trace.h, inlined into the generated trace functions) load and store 32- and 64-bit
+  # words at 4-byte-aligned addresses on purpose, which x86-64 allows. ASan and every other
+  # check stay on there; carmen's own code and the benches keep every check.
+  set(CARMEN_VERILATED_FLAGS -fno-sanitize=alignment)
 endif()
 
 # carmen_add_gtest(<name> SOURCES ... LIBS ... [LABELS ...])

@@ -33,10 +33,18 @@ constexpr char kDescription[] = "model.json";
 /// a CARMEN_SANITIZE build (CARMEN_SANITIZE_FLAGS of the top CMakeLists.txt), else nothing. Part
 /// of the models' keys: a sanitized model loads only into a sanitized carmen.
 constexpr char kModelFlags[] = CARMEN_MODEL_FLAGS;
-/// What Verilator's runtime library is compiled with besides -O2 (its OPT_GLOBAL): nothing, or in
-/// a CARMEN_SANITIZE build CARMEN_VERILATOR_RUNTIME_FLAGS of the top CMakeLists.txt. Part of the
-/// RTL models' keys.
-constexpr char kVerilatorRuntimeFlags[] = CARMEN_VERILATOR_RUNTIME_FLAGS;
+/// What Verilator's code in an RTL model (its runtime, OPT_GLOBAL, and the C++ it generates,
+/// OPT_FAST and OPT_SLOW) is compiled with besides the optimisation level: nothing, or in a
+/// CARMEN_SANITIZE build CARMEN_VERILATED_FLAGS of the top CMakeLists.txt. Part of the RTL
+/// models' keys.
+constexpr char kVerilatedFlags[] = CARMEN_VERILATED_FLAGS;
+
+/// The optimisation and kVerilatedFlags of an RTL model's C++, as Verilator's -MAKEFLAGS (it runs
+/// make through the shell: the quotes keep each variable's flags one value). Part of the keys.
+std::string verilated_make_flags() {
+  const std::string f = kVerilatedFlags;
+  return "OPT_FAST='-O2 " + f + "' OPT_SLOW='-O1 " + f + "' OPT_GLOBAL='-O2 " + f + "'";
+}
 
 /// kModelFlags as arguments.
 std::vector<std::string> model_flags() {
@@ -200,17 +208,39 @@ void build_rtl(const quant::LaidOutNetwork& net, const std::string& parameters, 
   // As the benches verilate the core: assertions on, FST tracing compiled in (written only when
   // a waveform is asked for).
   std::vector<std::string> argv = {
-      "verilator", "--cc", "--exe", "--build", "-j",
-      std::to_string(std::max(1u, std::thread::hardware_concurrency())), "-O3", "--x-assign",
-      "fast", "--x-initial", "fast", "--assert", "--trace-fst", "--output-split", "0",
-      "-I" + (src / "rtl").string(), "-Mdir", (build / "obj").string(), "--top-module",
-      "carmen_core", "--prefix", "Vcarmen_core", "-f", (build / "params.vc").string(),
-      "-GWeightRam=" + std::to_string(weight_ram), "-CFLAGS",
-      "-fPIC -std=c++17 -I" + src.string() + " -I" + (src / "include").string(), "-LDFLAGS",
-      "-shared -Wl,-Bsymbolic", "-MAKEFLAGS",
-      // Verilator runs make through the shell: the quotes keep OPT_GLOBAL's flags one value.
-      std::string("OPT_FAST=-O2 OPT_SLOW=-O1 OPT_GLOBAL='-O2 ") + kVerilatorRuntimeFlags + "'",
-      "-o", kLibrary};
+      "verilator",
+      "--cc",
+      "--exe",
+      "--build",
+      "-j",
+      std::to_string(std::max(1u, std::thread::hardware_concurrency())),
+      "-O3",
+      "--x-assign",
+      "fast",
+      "--x-initial",
+      "fast",
+      "--assert",
+      "--trace-fst",
+      "--output-split",
+      "0",
+      "-I" + (src / "rtl").string(),
+      "-Mdir",
+      (build / "obj").string(),
+      "--top-module",
+      "carmen_core",
+      "--prefix",
+      "Vcarmen_core",
+      "-f",
+      (build / "params.vc").string(),
+      "-GWeightRam=" + std::to_string(weight_ram),
+      "-CFLAGS",
+      "-fPIC -std=c++17 -I" + src.string() + " -I" + (src / "include").string(),
+      "-LDFLAGS",
+      "-shared -Wl,-Bsymbolic",
+      "-MAKEFLAGS",
+      verilated_make_flags(),
+      "-o",
+      kLibrary};
   // The sanitizers of a CARMEN_SANITIZE build (Verilator appends every -CFLAGS and -LDFLAGS).
   for (const std::string& f : model_flags()) argv.insert(argv.end(), {"-CFLAGS", f, "-LDFLAGS", f});
   for (const std::string& f : rtl_sources(src)) argv.push_back(f);
@@ -363,7 +393,7 @@ std::shared_ptr<ModelLibrary> rtl_model(const quant::LaidOutNetwork& net,
   if (dir.empty()) {
     const std::string key =
         key_of(std::string("rtl\n") + kModelSourcesHash + "\n" + tool_identity("verilator") + "\n" +
-               parameters + std::to_string(weight_ram) + kModelFlags + kVerilatorRuntimeFlags);
+               parameters + std::to_string(weight_ram) + kModelFlags + verilated_make_flags());
     dir = cached_model(place, "rtl-" + key, "RTL", [&](const BuildPlace& b) {
       build_rtl(net, parameters, weight_ram, b);
       describe(b.dir, "rtl", net_dir, key);
