@@ -1,6 +1,8 @@
 // bench_recon: inference of the reconstructors (float) and of the integer reference, one core.
 //   single frame (CARMEN 216-216-27, folded scaling, no allocation): target <= 2.5 us
 //   batched (frames as columns): target >= 800,000 frames/s
+//   integer reference batched, default formats: target >= 250,000 frames/s, beside the double
+//   GEMM probe of the same network (its sums alone in double precision)
 // Weights are random: the cost does not depend on their values.
 #include <benchmark/benchmark.h>
 
@@ -65,7 +67,7 @@ quant::QuantizedNetwork quantized_network(int which = 0) {
 }
 
 void BM_IntegerReferenceBatched(benchmark::State& state) {
-  // The bit-accurate integer reference (target >= 100,000 frames/s for the default formats).
+  // The bit-accurate integer reference (target >= 250,000 frames/s for the default formats).
   const quant::QuantizedNetwork q = quantized_network(static_cast<int>(state.range(0)));
   const quant::RawMatrix in = quant::quantize_inputs(q, random_slopes(216, 1024));
   for (auto _ : state) benchmark::DoNotOptimize(quant::reference_batch(q, in).data());
@@ -73,6 +75,25 @@ void BM_IntegerReferenceBatched(benchmark::State& state) {
   state.SetLabel(state.range(0) == 0 ? "default.yaml" : "16-bit exact");
 }
 BENCHMARK(BM_IntegerReferenceBatched)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+void BM_DoubleGemmProbe(benchmark::State& state) {
+  // The baseline of the integer reference, run beside it: the same network's two layers as
+  // plain double GEMMs of its integers (exact, as products and sums stay below 2^53), with no
+  // narrowing, no activation and no truncated products. Not the reference's arithmetic: what
+  // the sums alone cost in double precision.
+  const quant::QuantizedNetwork q = quantized_network();
+  const Eigen::MatrixXd in = quant::quantize_inputs(q, random_slopes(216, 1024)).cast<double>();
+  const Eigen::MatrixXd w1 = q.w1.cast<double>(), w2 = q.w2.cast<double>();
+  const Eigen::MatrixXd h = Eigen::MatrixXd::Constant(216, 1024, 64.0);
+  for (auto _ : state) {
+    const Eigen::MatrixXd a1 = w1 * in;
+    benchmark::DoNotOptimize(a1.data());
+    const Eigen::MatrixXd a2 = w2 * h;
+    benchmark::DoNotOptimize(a2.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 1024);
+}
+BENCHMARK(BM_DoubleGemmProbe)->Unit(benchmark::kMicrosecond);
 
 void BM_IntegerReferenceScalar(benchmark::State& state) {
   const quant::QuantizedNetwork q = quantized_network();

@@ -147,29 +147,6 @@ std::int64_t sigmoid_magnitude(const QuantizedNetwork& q, std::int64_t mag) {
   return t0 + (((t1 - t0) * frac + half) >> shift);
 }
 
-/// acc_j = b_j + sum_i (w_ji x_i) >> drop for every frame (column) of x: exact double GEMM
-/// when nothing is dropped and the bound is below 2^53, 64-bit loops otherwise.
-RawMatrix layer_sums(const RawMatrix& w, const RawVector& b, const RawMatrix& x, int drop,
-                     std::int64_t bound) {
-  if (drop == 0 && bound < (std::int64_t{1} << 53)) {
-    const Eigen::MatrixXd a = w.cast<double>() * x.cast<double>();
-    return (a.cast<std::int64_t>().colwise() + b);
-  }
-  const RawMatrix wt = w.transpose();  // neuron j's weights contiguous: the loop vectorises
-  const Eigen::Index n = w.cols();
-  RawMatrix acc(w.rows(), x.cols());
-  for (Eigen::Index k = 0; k < x.cols(); ++k) {
-    const std::int64_t* xk = x.col(k).data();
-    for (Eigen::Index j = 0; j < w.rows(); ++j) {
-      const std::int64_t* wj = wt.col(j).data();
-      std::int64_t s = 0;
-      for (Eigen::Index i = 0; i < n; ++i) s += (wj[i] * xk[i]) >> drop;
-      acc(j, k) = s + b(j);
-    }
-  }
-  return acc;
-}
-
 }  // namespace
 
 std::string to_string(SigmoidMethod m) {
@@ -348,33 +325,6 @@ void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int
     if (c != nullptr && ovf) ++c->output;
   }
   if (c != nullptr) ++c->frames;
-}
-
-RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counters* c) {
-  const Precision& p = q.precision;
-  const Eigen::Index n = in.cols();
-  const RawMatrix a1 = layer_sums(q.w1, q.b1_raw, in, q.acc1_drop, q.acc1_bound);
-  RawMatrix h(q.n_hidden(), n);
-  long sat_act = 0, sat_out = 0;
-  for (Eigen::Index i = 0; i < a1.size(); ++i) {
-    bool ovf = false;
-    const std::int64_t u = convert(a1.data()[i], q.acc1.frac_bits(), p.act_in, &ovf);
-    sat_act += ovf ? 1 : 0;
-    h.data()[i] = sigmoid_raw(q, u);
-  }
-  const RawMatrix a2 = layer_sums(q.w2, q.b2_raw, h, q.acc2_drop, q.acc2_bound);
-  RawMatrix out(q.n_out(), n);
-  for (Eigen::Index i = 0; i < a2.size(); ++i) {
-    bool ovf = false;
-    out.data()[i] = convert(a2.data()[i], q.acc2.frac_bits(), p.output, &ovf);
-    sat_out += ovf ? 1 : 0;
-  }
-  if (c != nullptr) {
-    c->act_in += sat_act;
-    c->output += sat_out;
-    c->frames += n;
-  }
-  return out;
 }
 
 std::vector<RawVector> weight_banks(const RawMatrix& w, int lanes) {

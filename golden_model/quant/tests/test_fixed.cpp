@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <tuple>
 #include <vector>
 
+#include "../src/narrowing.h"
 #include "carmen/quant/fixed.h"
 
 namespace carmen::quant {
@@ -182,6 +185,46 @@ TEST(Fixed, ExhaustiveSmallWidthsAgainstTheDoubleDefinition) {
             }
           }
   EXPECT_GT(checked, 1000000);
+}
+
+TEST(Fixed, InlineNarrowingGivesConvertsIntegers) {
+  // detail::Narrowing (reference_batch's inline narrowing) against convert() on every mode pair,
+  // signedness, widths from 1 to 62, shifts from -70 to 70 (its 64-bit steps and its fallbacks)
+  // and raws of every size, ties and the 64-bit extremes included.
+  std::mt19937_64 rng(7);
+  const std::vector<Quant> quants = {Quant::kTrn,     Quant::kTrnZero, Quant::kRnd,
+                                     Quant::kRndZero, Quant::kRndInf,  Quant::kRndMinInf,
+                                     Quant::kRndConv};
+  const std::vector<Overflow> overflows = {Overflow::kWrap, Overflow::kSat, Overflow::kSatZero,
+                                           Overflow::kSatSym};
+  long checked = 0;
+  for (int round = 0; round < 400; ++round) {
+    const int width = 1 + static_cast<int>(rng() % 62);
+    const int shift = static_cast<int>(rng() % 141) - 70;
+    for (const Quant q : quants)
+      for (const Overflow o : overflows)
+        for (const bool is_signed : {true, false}) {
+          const Format to{is_signed, width, width - 8, q, o};
+          const int from_frac = to.frac_bits() - shift;
+          const detail::Narrowing narrowing(from_frac, to);
+          for (int k = 0; k < 40; ++k) {
+            const int bits = 1 + static_cast<int>(rng() % 63);  // |raw| below 2^bits
+            std::int64_t raw = static_cast<std::int64_t>(rng() >> (64 - bits));
+            if (k % 2) raw = -raw;
+            if (k == 0) raw = INT64_MIN;
+            if (k == 1) raw = INT64_MAX;
+            if (k == 2 && shift < 0 && -shift < 62) raw = std::int64_t{3} << (-shift - 1);  // a tie
+            if (k == 3 && shift < 0 && -shift < 62) raw = -(std::int64_t{5} << (-shift - 1));
+            bool o1 = false, o2 = false;
+            const std::int64_t want = convert(raw, from_frac, to, &o1);
+            ASSERT_EQ(narrowing(raw, &o2), want)
+                << "raw " << raw << " from fraction " << from_frac << " to " << to.name();
+            ASSERT_EQ(o2, o1) << "overflow flag, raw " << raw << " to " << to.name();
+            ++checked;
+          }
+        }
+  }
+  EXPECT_EQ(checked, 400L * 7 * 4 * 2 * 40);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ namespace {
 struct PrecisionCase {
   const char* name;
   Precision p;
+  SumArithmetic layer1, layer2;  ///< what reference_batch's sums must run in
 };
 
 Precision with(std::function<void(Precision&)> edit) {
@@ -24,13 +25,15 @@ Precision with(std::function<void(Precision&)> edit) {
 }
 
 const PrecisionCase kPrecisions[] = {
-    {"default", Precision{}},
+    {"default", Precision{}, SumArithmetic::kDouble, SumArithmetic::kDouble},
     {"interp", with([](Precision& p) {
        p.sigmoid = {SigmoidMethod::kInterp, 256, 3};
-     })},
+     }),
+     SumArithmetic::kDouble, SumArithmetic::kDouble},
     {"plan", with([](Precision& p) {
        p.sigmoid = {SigmoidMethod::kPlan, 2, 3};
-     })},
+     }),
+     SumArithmetic::kDouble, SumArithmetic::kDouble},
     {"narrow", with([](Precision& p) {
        p.input = Format{true, 10, 3, Quant::kRnd, Overflow::kSat};
        p.w1.width = p.w2.width = 9;
@@ -38,18 +41,42 @@ const PrecisionCase kPrecisions[] = {
        p.act_out = Format{false, 8, 0, Quant::kRndInf, Overflow::kSat};
        p.output = Format{true, 12, 12, Quant::kRndZero, Overflow::kSat};
        p.sigmoid = {SigmoidMethod::kTable, 64, 3};
-     })},
+     }),
+     SumArithmetic::kInt16, SumArithmetic::kInt16},
     {"dropped_products", with([](Precision& p) {
        p.acc1_width = 24;
        p.acc2_width = 20;
        p.sigmoid = {SigmoidMethod::kInterp, 128, 3};
-     })},
+     }),
+     SumArithmetic::kInt32, SumArithmetic::kInt32},
+    // configs/precision/default.yaml's shape: the shipped formats' arithmetic.
+    {"shipped", with([](Precision& p) {
+       p.input = Format{true, 10, 3, Quant::kRndConv, Overflow::kSat};
+       p.w1.width = p.w2.width = 12;
+       p.act_in = Format{true, 11, 4, Quant::kRndConv, Overflow::kSat};
+       p.act_out = Format{false, 7, 0, Quant::kRndConv, Overflow::kSat};
+       p.output = Format{true, 12, 14, Quant::kRndConv, Overflow::kSat};
+       p.acc2_width = 22;
+       p.sigmoid = {SigmoidMethod::kTable, 256, 3};
+     }),
+     SumArithmetic::kInt16, SumArithmetic::kInt32},
+    // Products wider than 32 bits, truncated: 64-bit loops; a wrapping output.
+    {"wide_dropped", with([](Precision& p) {
+       p.input = Format{true, 24, 3, Quant::kRndConv, Overflow::kSat};
+       p.w1.width = 24;
+       p.act_in = Format{true, 20, 5, Quant::kRndMinInf, Overflow::kSatZero};
+       p.output = Format{true, 10, 10, Quant::kTrnZero, Overflow::kWrap};
+       p.acc1_width = 40;
+     }),
+     SumArithmetic::kInt64, SumArithmetic::kDouble},
 };
 
 class BitExact : public ::testing::TestWithParam<PrecisionCase> {};
 
 TEST_P(BitExact, BatchedEqualsTheScalarOracle) {
   const QuantizedNetwork q = quantize(test_network(1), GetParam().p);
+  EXPECT_EQ(sum_arithmetic(q, 1), GetParam().layer1);
+  EXPECT_EQ(sum_arithmetic(q, 2), GetParam().layer2);
   // 2000 ordinary frames and 1000 that saturate the input (10 arcsec rms, range +-4) and the
   // sigmoid input.
   Eigen::MatrixXf x(216, 3000);
@@ -75,6 +102,18 @@ TEST_P(BitExact, BatchedEqualsTheScalarOracle) {
 
 INSTANTIATE_TEST_SUITE_P(Precisions, BitExact, ::testing::ValuesIn(kPrecisions),
                          [](const auto& c) { return std::string(c.param.name); });
+
+TEST(IntegerReference, BatchRefusesInputsOutsideTheInputFormat) {
+  const QuantizedNetwork q = quantize(test_network(1), kPrecisions[5].p);
+  RawMatrix in = RawMatrix::Zero(216, 3);
+  EXPECT_NO_THROW(reference_batch(q, in));
+  in(7, 2) = q.precision.input.raw_max() + 1;
+  EXPECT_THROW(reference_batch(q, in), std::invalid_argument);
+  in(7, 2) = q.precision.input.raw_min() - 1;
+  EXPECT_THROW(reference_batch(q, in), std::invalid_argument);
+  EXPECT_THROW(reference_batch(q, RawMatrix::Zero(215, 3)), std::invalid_argument);
+  EXPECT_THROW(sum_arithmetic(q, 3), std::invalid_argument);
+}
 
 TEST(IntegerReference, AgreesWithTheFloatNetworkWithinTheDerivedBound) {
   // Error propagation for inputs inside the input range, per hidden unit j and output m:

@@ -137,9 +137,21 @@ RawMatrix quantize_inputs(const QuantizedNetwork& q, const Eigen::Ref<const Eige
 void reference_frame(const QuantizedNetwork& q, const std::int64_t* in, std::int64_t* out,
                      Counters* c = nullptr, std::int64_t* hidden = nullptr);
 
-/// The same arithmetic for a batch (frames as columns), fast: the sums run as double GEMMs,
-/// exact because the accumulator bounds (< 2^53) are proven at quantisation, falling back to
-/// 64-bit integer loops for a layer whose bound is larger or whose products are truncated.
+/// The arithmetic in which reference_batch computes a layer's sums: the narrowest that is
+/// exact for every input in the layer's range, as the formats, the weights and the proven bound
+/// (QuantizedNetwork::acc1_bound, acc2_bound) decide. Every choice gives the oracle's integers.
+enum class SumArithmetic {
+  kInt16,   ///< 16-bit operands, 32-bit sums: nothing dropped, the bound below 2^31
+  kInt32,   ///< 32-bit products (each shifted by the dropped bits), 32-bit sums
+  kDouble,  ///< a double GEMM: nothing dropped, the bound below 2^53
+  kInt64,   ///< 64-bit loops: everything else
+};
+/// `layer`: 1 or 2 (std::invalid_argument otherwise).
+SumArithmetic sum_arithmetic(const QuantizedNetwork& q, int layer);
+
+/// The same arithmetic for a batch (frames as columns), fast: each layer's sums in its
+/// sum_arithmetic, the frames in cache-sized chunks. The inputs must be raws of the input
+/// format (std::invalid_argument otherwise: the narrow arithmetic relies on their range).
 RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counters* c = nullptr);
 
 /// The memory layout of a layer's weights over `lanes` MAC lanes: output neuron j belongs to
