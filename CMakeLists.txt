@@ -49,6 +49,7 @@ if(CARMEN_NATIVE)
   target_compile_options(carmen_codegen INTERFACE -march=native)
 endif()
 set(CARMEN_SANITIZE_FLAGS "")
+set(CARMEN_VERILATOR_RUNTIME_FLAGS "")
 set(CARMEN_VERILATED_FLAGS "")
 if(CARMEN_SANITIZE)
   # Any UB report fails the run (no recovery); frame pointers and -g for readable stacks.
@@ -56,12 +57,15 @@ if(CARMEN_SANITIZE)
       -fno-omit-frame-pointer -g)
   target_compile_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
   target_link_options(carmen_codegen INTERFACE ${CARMEN_SANITIZE_FLAGS})
-  # Verilator's code in the models that trace (the core benches' models and those carmen builds:
-  # its runtime library, OPT_GLOBAL, and the C++ it generates, OPT_FAST and OPT_SLOW) is compiled
-  # without UBSan's alignment check: its FST writer (GTKWave's fstapi.c) and its trace buffers
-  # (verilated_trace.h, inlined into the generated trace functions) load and store 32- and 64-bit
-  # words at 4-byte-aligned addresses on purpose, which x86-64 allows. ASan and every other
-  # check stay on there; carmen's own code and the benches keep every check.
+  # Verilator's code in the models that trace (the core benches' models and those carmen builds)
+  # is not held to every UBSan check; ASan stays on everywhere. Its runtime library (OPT_GLOBAL:
+  # verilated*.cpp and GTKWave's FST writer fstapi.c, third-party code that stores words at
+  # unaligned addresses and shifts negative values left) is compiled without UBSan; the C++ it
+  # generates (OPT_FAST, OPT_SLOW) without the alignment check alone, as its trace functions
+  # inline verilated_trace.h, which keeps 64-bit values in a buffer of 32-bit words on purpose
+  # (x86-64 allows both). carmen's own code, the benches and the narrowing bench's model (which
+  # does not trace) keep every check.
+  set(CARMEN_VERILATOR_RUNTIME_FLAGS -fno-sanitize=undefined)
   set(CARMEN_VERILATED_FLAGS -fno-sanitize=alignment)
 endif()
 

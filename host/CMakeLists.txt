@@ -78,12 +78,13 @@ if(NOT git_result EQUAL 0)
   set(CARMEN_SOURCE_REVISION "unknown")
 endif()
 # The rtl and hls backends compile their models with the sanitizers carmen is built with, and
-# Verilator's code in them as the benches' (CARMEN_VERILATED_FLAGS).
+# Verilator's code in them as the benches' (CARMEN_VERILATOR_RUNTIME_FLAGS, CARMEN_VERILATED_FLAGS).
 list(JOIN CARMEN_SANITIZE_FLAGS " " _model_flags)
+list(JOIN CARMEN_VERILATOR_RUNTIME_FLAGS " " _runtime_flags)
 list(JOIN CARMEN_VERILATED_FLAGS " " _verilated_flags)
 target_compile_definitions(carmen_host PRIVATE CARMEN_VERSION="${PROJECT_VERSION}"
   CARMEN_SOURCE_REVISION="${CARMEN_SOURCE_REVISION}" CARMEN_MODEL_FLAGS="${_model_flags}"
-  CARMEN_VERILATED_FLAGS="${_verilated_flags}")
+  CARMEN_VERILATOR_RUNTIME_FLAGS="${_runtime_flags}" CARMEN_VERILATED_FLAGS="${_verilated_flags}")
 # The generated file is mostly string literals: no warnings of the project's own code apply.
 set_source_files_properties(${CARMEN_EMBEDDED_CPP} PROPERTIES COMPILE_OPTIONS "-w")
 

@@ -142,7 +142,7 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
     VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${_vc} -GWeightRam=${_ram_code}
     OPT_FAST ${CARMEN_VERILATED_OPT} ${CARMEN_VERILATED_FLAGS}
     OPT_SLOW -O1 ${CARMEN_VERILATED_FLAGS}
-    OPT_GLOBAL -O2 ${CARMEN_VERILATED_FLAGS})
+    OPT_GLOBAL -O2 ${CARMEN_VERILATOR_RUNTIME_FLAGS})
   list(APPEND CARMEN_RTL_VERILATED
     ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/carmen_rtl_models.dir/Vcarmen_${name}.dir/Vcarmen_${name}_copy.cmake)
   string(MAKE_C_IDENTIFIER ${name} _id)
@@ -216,7 +216,7 @@ if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
     VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${CARMEN_RTL_NETS}/up5k_l4.vc -GWeightRam=1
     OPT_FAST ${CARMEN_VERILATED_OPT} ${CARMEN_VERILATED_FLAGS}
     OPT_SLOW -O1 ${CARMEN_VERILATED_FLAGS}
-    OPT_GLOBAL -O2 ${CARMEN_VERILATED_FLAGS})
+    OPT_GLOBAL -O2 ${CARMEN_VERILATOR_RUNTIME_FLAGS})
   set_target_properties(carmen_rtl_ice40_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
     $<TARGET_PROPERTY:carmen_rtl_ice40_model,INTERFACE_INCLUDE_DIRECTORIES>)
   add_executable(test_rtl_ice40_top tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)

@@ -33,17 +33,19 @@ constexpr char kDescription[] = "model.json";
 /// a CARMEN_SANITIZE build (CARMEN_SANITIZE_FLAGS of the top CMakeLists.txt), else nothing. Part
 /// of the models' keys: a sanitized model loads only into a sanitized carmen.
 constexpr char kModelFlags[] = CARMEN_MODEL_FLAGS;
-/// What Verilator's code in an RTL model (its runtime, OPT_GLOBAL, and the C++ it generates,
-/// OPT_FAST and OPT_SLOW) is compiled with besides the optimisation level: nothing, or in a
-/// CARMEN_SANITIZE build CARMEN_VERILATED_FLAGS of the top CMakeLists.txt. Part of the RTL
-/// models' keys.
+/// What Verilator's code in an RTL model is compiled with besides the optimisation level: its
+/// runtime (OPT_GLOBAL) and the C++ it generates (OPT_FAST, OPT_SLOW). Nothing, or in a
+/// CARMEN_SANITIZE build CARMEN_VERILATOR_RUNTIME_FLAGS and CARMEN_VERILATED_FLAGS of the top
+/// CMakeLists.txt.
+constexpr char kVerilatorRuntimeFlags[] = CARMEN_VERILATOR_RUNTIME_FLAGS;
 constexpr char kVerilatedFlags[] = CARMEN_VERILATED_FLAGS;
 
-/// The optimisation and kVerilatedFlags of an RTL model's C++, as Verilator's -MAKEFLAGS (it runs
-/// make through the shell: the quotes keep each variable's flags one value). Part of the keys.
+/// Those flags with the optimisation levels, as Verilator's -MAKEFLAGS (it runs make through the
+/// shell: the quotes keep each variable's flags one value). Part of the RTL models' keys.
 std::string verilated_make_flags() {
-  const std::string f = kVerilatedFlags;
-  return "OPT_FAST='-O2 " + f + "' OPT_SLOW='-O1 " + f + "' OPT_GLOBAL='-O2 " + f + "'";
+  const std::string g = kVerilatedFlags;
+  return "OPT_FAST='-O2 " + g + "' OPT_SLOW='-O1 " + g + "' OPT_GLOBAL='-O2 " +
+         kVerilatorRuntimeFlags + "'";
 }
 
 /// kModelFlags as arguments.

@@ -27,7 +27,7 @@ class Narrowing {
       limit_ = std::int64_t{1} << (62 - shift_);
     else
       limit_ = std::int64_t{1} << 62;
-    if (shift_ < 0) {
+    if (shift_ < 0 && limit_ > 0) {  // a right shift it does itself (at most 62 bits)
       k_ = -shift_;
       half_ = std::int64_t{1} << (k_ - 1);
     }
