@@ -179,11 +179,13 @@ class LayerSums {
   RawMatrix w64_;
 };
 
-/// The activation of every act_in value of a narrow act_in (its raw range), else none.
-std::vector<std::int64_t> activation_table(const QuantizedNetwork& q) {
+/// The activation of every act_in value, when act_in is narrow and the batch has at least as
+/// many activations as the table has entries (building it costs one sigmoid_raw an entry); else
+/// none, and each activation is a sigmoid_raw.
+std::vector<std::int64_t> activation_table(const QuantizedNetwork& q, Eigen::Index frames) {
   const Format& a = q.precision.act_in;
   std::vector<std::int64_t> t;
-  if (a.width > kActTableMaxWidth) return t;
+  if (a.width > kActTableMaxWidth || (std::int64_t{1} << a.width) > q.n_hidden() * frames) return t;
   for (std::int64_t u = a.raw_min(); u <= a.raw_max(); ++u) t.push_back(sigmoid_raw(q, u));
   return t;
 }
@@ -211,7 +213,7 @@ RawMatrix reference_batch(const QuantizedNetwork& q, const RawMatrix& in, Counte
   const LayerSums sums1(layer(q, 1)), sums2(layer(q, 2));
   const detail::Narrowing to_act_in(q.acc1.frac_bits(), p.act_in);
   const detail::Narrowing to_output(q.acc2.frac_bits(), p.output);
-  const std::vector<std::int64_t> act = activation_table(q);
+  const std::vector<std::int64_t> act = activation_table(q, in.cols());
   const std::int64_t act_lo = p.act_in.raw_min();
   const Eigen::Index n = in.cols();
   RawMatrix out(q.n_out(), n);

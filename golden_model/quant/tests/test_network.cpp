@@ -98,6 +98,12 @@ TEST_P(BitExact, BatchedEqualsTheScalarOracle) {
   EXPECT_EQ(cb.act_in, cs.act_in);
   EXPECT_EQ(cb.output, cs.output);
   EXPECT_GT(cb.act_in, 0);  // the saturating frames did saturate the sigmoid input
+  // A batch too small for the activation table (single saturating frames) takes the other path.
+  for (Eigen::Index k = 2000; k < 2004; ++k) {
+    const RawMatrix one = reference_batch(q, in.middleCols(k, 1));
+    for (int m = 0; m < 27; ++m)
+      ASSERT_EQ(one(m, 0), batch(m, k)) << "frame " << k << " mode " << m;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Precisions, BitExact, ::testing::ValuesIn(kPrecisions),
