@@ -23,7 +23,7 @@ module carmen_bank #(
   input  logic [Width-1:0]     wdata_i
 );
 
-  logic [Width-1:0] mem [Depth];
+  (* no_rw_check *) logic [Width-1:0] mem [Depth];
 
   initial begin
 `ifndef SYNTHESIS

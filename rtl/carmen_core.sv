@@ -175,7 +175,7 @@ module carmen_core #(
   // Slope buffer: two frames; the one being written and the one layer 1 reads may coincide
   // (group 0 follows the input), and a buffer is free again after layer 1's last read of it.
   // ---------------------------------------------------------------------------------------------
-  logic [InWidth-1:0]   slope_mem [2 * NumInputs];
+  (* no_rw_check *) logic [InWidth-1:0] slope_mem [2 * NumInputs];
   logic [FillWidth-1:0] fill_q [2];
   logic [FillWidth-1:0] fill_d [2];
   logic                 wr_buf_q, wr_buf_d;
@@ -535,7 +535,7 @@ module carmen_core #(
 
   // b2: NumOutputs words. The first layer-2 step of output m starts lane 0's partial sum from
   // b2[m], so the output stage has no addition before its narrowing.
-  logic [B2Width-1:0] b2_mem [NumOutputs];
+  (* no_rw_check *) logic [B2Width-1:0] b2_mem [NumOutputs];
   initial begin
     $readmemh(B2Image, b2_mem);
   end

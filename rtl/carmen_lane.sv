@@ -105,7 +105,7 @@ module carmen_lane #(
   logic [W1Width-1:0]     w1_q1;
   logic [W2Width-1:0]     w2_q1;
   logic [ActOutWidth-1:0] h_q1;
-  logic [ActOutWidth-1:0] h_mem [NumGroups];
+  (* no_rw_check *) logic [ActOutWidth-1:0] h_mem [NumGroups];
   logic                   h_we;
   logic [GroupWidth-1:0]  h_waddr;
   logic [ActOutWidth-1:0] h_wdata;

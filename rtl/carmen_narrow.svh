@@ -43,18 +43,23 @@ endfunction
 /// raw word sign- or zero-extended. `huge` marks a value whose true magnitude exceeds
 /// NarrowWidth bits (a left shift lost bits; v holds its low bits): it overflows every format,
 /// towards `huge_negative`.
+///
+/// The range test looks at the bits above the word only (a signed word holds v when they all
+/// equal its sign bit, an unsigned one when they are all 0), and the wrapped value is the low w
+/// bits sign- or zero-extended: equality tests and wiring, where comparisons against lo and hi
+/// would be carry chains in series with the sigmoid's table address (the UP5K's critical path).
 function automatic logic [NarrowWidth:0] saturate(logic signed [NarrowWidth-1:0] v, logic huge,
                                                   logic huge_negative, int unsigned w,
                                                   logic is_signed, logic [1:0] o);
-  logic signed [NarrowWidth-1:0] lo, hi, modulus, wrapped, raw;
+  logic signed [NarrowWidth-1:0] lo, hi, above, wrapped, raw;
   logic                          negative, overflow;
-  modulus  = NarrowWidth'(1) <<< w;
   lo       = is_signed ? -(NarrowWidth'(1) <<< (w - 1)) : NarrowWidth'(0);
-  hi       = is_signed ? (NarrowWidth'(1) <<< (w - 1)) - 1 : modulus - 1;
-  wrapped  = v & (modulus - 1);
-  if (is_signed && wrapped > hi) wrapped = wrapped - modulus;
-  negative = huge ? huge_negative : v < 0;
-  overflow = huge || v < lo || v > hi;
+  hi       = is_signed ? (NarrowWidth'(1) <<< (w - 1)) - 1 : (NarrowWidth'(1) <<< w) - 1;
+  above    = is_signed ? v >>> (w - 1) : v >>> w;
+  wrapped  = is_signed ? (v <<< (NarrowWidth - w)) >>> (NarrowWidth - w)
+                       : v & ((NarrowWidth'(1) <<< w) - 1);
+  negative = huge ? huge_negative : v[NarrowWidth-1];
+  overflow = huge || !(above == '0 || (is_signed && above == '1));
   if (!overflow) begin
     raw = v;
   end else begin
