@@ -624,7 +624,10 @@ module carmen_core #(
   segment_e                 seg_q, seg_d;
   logic [LaneIdxWidth-1:0]  seg_lane_q, seg_lane_d;
   logic [LoadAddrWidth-1:0] seg_addr_q, seg_addr_d;
-  logic                     loading_d, seg_last_word, lane_last, final_word;
+  // seg_last_q: the word at seg_addr_q is its segment's last, kept in a register so that the
+  // accept -> load_done -> bias-chain path holds no comparison (the UP5K's critical path).
+  logic                     seg_last_q, seg_last_d;
+  logic                     loading_d, lane_last, final_word;
   logic [QuietWidth-1:0]    quiet_q, quiet_d;
 
   function automatic int unsigned segment_depth(segment_e seg);
@@ -637,6 +640,19 @@ module carmen_core #(
     endcase
   endfunction
 
+  // Whether addr is word depth - back of segment seg: in each case a comparison with a constant,
+  // so that synthesis builds equality tests and a mux, not a subtractor and a comparator.
+  function automatic logic word_from_end(segment_e seg, logic [LoadAddrWidth-1:0] addr,
+                                         int unsigned back);
+    unique case (seg)
+      SegW1:      word_from_end = 32'(addr) == NumGroups * NumInputs - back;
+      SegB1:      word_from_end = 32'(addr) == NumHidden - back;
+      SegSigmoid: word_from_end = 32'(addr) == Entries - back;
+      SegW2:      word_from_end = 32'(addr) == NumGroups * NumOutputs - back;
+      default:    word_from_end = 32'(addr) == NumOutputs - back;  // SegB2
+    endcase
+  endfunction
+
   always_comb begin
     // Idle: no slope buffered, the sequencer at a frame's start, no step for DrainCycles (every
     // result written), the bias chain loaded.
@@ -645,17 +661,17 @@ module carmen_core #(
                     !ld_shift_q;
     w_ready_o     = init_done_q && (loading_q || core_idle);
     load_accept   = w_valid_i && w_ready_o;
-    seg_last_word = 32'(seg_addr_q) == segment_depth(seg_q) - 1;
     lane_last     = 32'(seg_lane_q) == NumLanes - 1;
-    final_word    = seg_q == SegB2 && seg_last_word;
+    final_word    = seg_q == SegB2 && seg_last_q;
     load_done     = load_accept && final_word;
     load_addr     = seg_addr_q;
     seg_d         = seg_q;
     seg_lane_d    = seg_lane_q;
     seg_addr_d    = seg_addr_q;
+    seg_last_d    = seg_last_q;
     if (load_accept) begin
-      seg_addr_d = seg_last_word ? '0 : seg_addr_q + 1'b1;
-      if (seg_last_word) begin
+      seg_addr_d = seg_last_q ? '0 : seg_addr_q + 1'b1;
+      if (seg_last_q) begin
         unique case (seg_q)
           SegW1: begin
             seg_lane_d = lane_last ? '0 : seg_lane_q + 1'b1;
@@ -670,6 +686,7 @@ module carmen_core #(
           default:    seg_d = SegW1;  // SegB2: done
         endcase
       end
+      seg_last_d = seg_last_q ? segment_depth(seg_d) == 1 : word_from_end(seg_q, seg_addr_q, 2);
     end
     loading_d = load_accept ? !final_word : loading_q;
     quiet_d   = issue1 || issue2 ? '0 : (32'(quiet_q) == DrainCycles ? quiet_q : quiet_q + 1'b1);
@@ -689,6 +706,7 @@ module carmen_core #(
       seg_q          <= SegW1;
       seg_lane_q     <= '0;
       seg_addr_q     <= '0;
+      seg_last_q     <= segment_depth(SegW1) == 1;
       loading_q      <= 1'b0;
       load_pending_q <= 1'b0;
       quiet_q        <= QuietWidth'(DrainCycles);
@@ -696,6 +714,7 @@ module carmen_core #(
       seg_q          <= seg_d;
       seg_lane_q     <= seg_lane_d;
       seg_addr_q     <= seg_addr_d;
+      seg_last_q     <= seg_last_d;
       loading_q      <= loading_d;
       load_pending_q <= w_valid_i && !load_done;
       quiet_q        <= quiet_d;
@@ -792,6 +811,10 @@ module carmen_core #(
   OneOutputPerCredit: assert property (@(posedge clk_i) disable iff (!rst_ni)
       issue2 && grp_q == '0 |-> credit_q != '0)
     else $error("carmen_core: an output started without a FIFO entry");
+  SegmentLastFlagTracksAddress: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      seg_last_q == word_from_end(seg_q, seg_addr_q, 1))
+    else $error("carmen_core: seg_last_q disagrees with load word %0d of segment %0d",
+                seg_addr_q, seg_q);
 `endif
 
 endmodule
