@@ -68,9 +68,10 @@ module carmen_core #(
   parameter int unsigned SigmoidSizeLog2  = 8,
   parameter int          SigmoidRangeLog2 = 3,
   /// $readmemh images of `carmen quantize`: lane l's banks are <prefix><l>.mem
-  /// a carmen_pkg::WeightRam* code: where each lane keeps its weights. WeightRamBanks: two
-  /// block RAMs per lane, initialised from the images below (and rewritable by the load port);
-  /// WeightRamIce40Spram: one SB_SPRAM256KA per lane, which only the load port fills.
+  /// a carmen_pkg::WeightRam* code: where the lanes keep their weights (carmen_weights).
+  /// WeightRamBanks: two block RAMs per lane, initialised from the images below (and rewritable
+  /// by the load port); WeightRamIce40Spram: one SB_SPRAM256KA per lane, which only the load
+  /// port fills; WeightRamIce40SpramPairs: one SPRAM per lane pair (8-bit W1).
   parameter int unsigned WeightRam        = 0,
   /// (strings of at most carmen_pkg::NameChars characters)
   parameter              W1ImagePrefix    = "w1_lane",
@@ -447,14 +448,53 @@ module carmen_core #(
   logic [NumLanes-1:0]  w1_we, w2_we;
   logic [Acc2Width-1:0] b2_start;  // b2[m] for the layer-2 step in stage 2 (below)
 
+  logic [NumLanes*W1Width-1:0]     w1_q1;  // lane l's in bits [l W1Width +: W1Width]
+  logic [NumLanes*W2Width-1:0]     w2_q1;
+  logic [NumLanes*ActOutWidth-1:0] h_q1, h_wdata;
+  logic [NumLanes*GroupWidth-1:0]  h_waddr;
+  logic [NumLanes-1:0]             h_we;
+
+  carmen_weights #(
+    .NumLanes     (NumLanes),
+    .NumInputs    (NumInputs),
+    .NumOutputs   (NumOutputs),
+    .NumGroups    (NumGroups),
+    .W1Width      (W1Width),
+    .W2Width      (W2Width),
+    .WeightRam    (WeightRam),
+    .W1ImagePrefix(W1ImagePrefix),
+    .W2ImagePrefix(W2ImagePrefix),
+    .LoadWidth    (LoadWidth),
+    .LoadAddrWidth(LoadAddrWidth)
+  ) u_weights (
+    .clk_i,
+    .w1_we_i    (w1_we),
+    .w2_we_i    (w2_we),
+    .load_addr_i(load_addr),
+    .load_data_i(w_data_i),
+    .rd1_i      (issue1),
+    .w1_addr_i  (w1_addr_q),
+    .rd2_i      (issue2),
+    .w2_addr_i  (w2_addr_q),
+    .w1_o       (w1_q1),
+    .w2_o       (w2_q1)
+  );
+
+  // h: every lane's h_l[k] side by side in word k of one memory. The lanes' activations write
+  // in lockstep (one group's sums at once) and layer 2 reads h_l[k] of every lane at once, so
+  // one memory NumLanes x ActOutWidth bits wide serves them all (asserted below).
+  (* no_rw_check *) logic [NumLanes*ActOutWidth-1:0] h_mem [NumGroups];
+  always_ff @(posedge clk_i) begin
+    if (h_we[0]) begin
+      h_mem[h_waddr[GroupWidth-1:0]] <= h_wdata;
+    end
+    if (issue2) begin
+      h_q1 <= h_mem[grp_q];
+    end
+  end
+
   for (genvar l = 0; l < NumLanes; l++) begin : g_lane
-    localparam logic [8*carmen_pkg::NameChars-1:0] W1Image =
-        carmen_pkg::image_name((8 * carmen_pkg::PrefixChars)'(W1ImagePrefix), l);
-    localparam logic [8*carmen_pkg::NameChars-1:0] W2Image =
-        carmen_pkg::image_name((8 * carmen_pkg::PrefixChars)'(W2ImagePrefix), l);
     carmen_lane #(
-      .NumInputs       (NumInputs),
-      .NumOutputs      (NumOutputs),
       .NumGroups       (NumGroups),
       .InWidth         (InWidth),
       .W1Width         (W1Width),
@@ -476,38 +516,33 @@ module carmen_core #(
       .SigmoidMethod   (SigmoidMethod),
       .SigmoidSizeLog2 (SigmoidSizeLog2),
       .SigmoidRangeLog2(SigmoidRangeLog2),
-      .W1Image         (W1Image),
-      .W2Image         (W2Image),
       .SigmoidImage    (SigmoidImage),
-      .WeightRam       (WeightRam),
       .LoadWidth       (LoadWidth),
       .LoadAddrWidth   (LoadAddrWidth)
     ) u_lane (
       .clk_i,
       .rst_ni,
-      .w1_we_i      (w1_we[l]),
-      .w2_we_i      (w2_we[l]),
-      .table_we_i   (table_we),
-      .load_addr_i  (load_addr),
-      .load_data_i  (w_data_i),
-      .rd1_i        (issue1),
-      .w1_addr_i    (w1_addr_q),
-      .rd2_i        (issue2),
-      .w2_addr_i    (w2_addr_q),
-      .h_addr_i     (grp_q),
-      .h_last_read_i(out_last),
-      .valid_q1_i   (step_q1.valid),
-      .layer2_q1_i  (step_q1.layer2),
-      .x_q1_i       (x_q1),
-      .valid_q2_i   (step_q2.valid),
-      .layer2_q2_i  (step_q2.layer2),
-      .first_q2_i   (step_q2.first),
-      .bias_i       (chain_q[l]),
-      .bias2_i      (l == 0 ? b2_start : '0),
-      .act_valid_i  (step_q3.valid && !step_q3.layer2 && step_q3.last),
-      .act_grp_i    (step_q3.grp),
-      .acc2_o       (partial[l*Acc2Width+:Acc2Width]),
-      .act_sat_o    (lane_sat[l])
+      .table_we_i (table_we),
+      .load_addr_i(load_addr),
+      .load_data_i(w_data_i),
+      .valid_q1_i (step_q1.valid),
+      .layer2_q1_i(step_q1.layer2),
+      .x_q1_i     (x_q1),
+      .w1_q1_i    (w1_q1[l*W1Width+:W1Width]),
+      .w2_q1_i    (w2_q1[l*W2Width+:W2Width]),
+      .h_q1_i     (h_q1[l*ActOutWidth+:ActOutWidth]),
+      .valid_q2_i (step_q2.valid),
+      .layer2_q2_i(step_q2.layer2),
+      .first_q2_i (step_q2.first),
+      .bias_i     (chain_q[l]),
+      .bias2_i    (l == 0 ? b2_start : '0),
+      .act_valid_i(step_q3.valid && !step_q3.layer2 && step_q3.last),
+      .act_grp_i  (step_q3.grp),
+      .h_we_o     (h_we[l]),
+      .h_addr_o   (h_waddr[l*GroupWidth+:GroupWidth]),
+      .h_data_o   (h_wdata[l*ActOutWidth+:ActOutWidth]),
+      .acc2_o     (partial[l*Acc2Width+:Acc2Width]),
+      .act_sat_o  (lane_sat[l])
     );
   end : g_lane
 
@@ -773,12 +808,6 @@ module carmen_core #(
       $fatal(1, "carmen_core: biases must be at their accumulator's fraction");
     if (Acc1Width > 62 || Acc2Width > 62 || OutWidth > 62 || OutWidth < 1)
       $fatal(1, "carmen_core: widths must be in [1, 62]");
-    if (WeightRam != carmen_pkg::WeightRamBanks && WeightRam != carmen_pkg::WeightRamIce40Spram)
-      $fatal(1, "carmen_core: WeightRam %0d is not a carmen_pkg::WeightRam* code", WeightRam);
-    if ($bits(W1ImagePrefix) > 8 * carmen_pkg::PrefixChars ||
-        $bits(W2ImagePrefix) > 8 * carmen_pkg::PrefixChars)
-      $fatal(1, "carmen_core: image prefixes are limited to %0d characters",
-             carmen_pkg::PrefixChars);
   end
 
   // AXI4-Stream rules for the sender: once valid, hold valid and the payload until accepted.
@@ -811,6 +840,29 @@ module carmen_core #(
   OneOutputPerCredit: assert property (@(posedge clk_i) disable iff (!rst_ni)
       issue2 && grp_q == '0 |-> credit_q != '0)
     else $error("carmen_core: an output started without a FIFO entry");
+  // h: the lanes write in lockstep; h[k] is fresh from its write by this frame's layer 1 until
+  // this frame's last layer-2 read of it, so layer 2 never reads a stale word (the bubble B is
+  // long enough) and layer 1 of the next frame never overwrites one still to be read (h is
+  // single-buffered).
+  logic [NumGroups-1:0] h_fresh_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      h_fresh_q <= '0;
+    end else begin
+      if (issue2 && out_last) h_fresh_q[grp_q] <= 1'b0;
+      if (h_we[0]) h_fresh_q[h_waddr[GroupWidth-1:0]] <= 1'b1;
+    end
+  end
+  HWrittenInLockstep: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      (h_we == '0 || h_we == '1) &&
+      (h_we == '0 || h_waddr == {NumLanes{h_waddr[GroupWidth-1:0]}}))
+    else $error("carmen_core: the lanes' activations write h out of lockstep");
+  HReadAfterWrite: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      issue2 |-> h_fresh_q[grp_q])
+    else $error("carmen_core: layer 2 reads h[%0d] before layer 1 wrote it", grp_q);
+  HNotOverwrittenUnread: assert property (@(posedge clk_i) disable iff (!rst_ni)
+      h_we[0] |-> !h_fresh_q[h_waddr[GroupWidth-1:0]])
+    else $error("carmen_core: h[%0d] overwritten before layer 2 read it", h_waddr[GroupWidth-1:0]);
   SegmentLastFlagTracksAddress: assert property (@(posedge clk_i) disable iff (!rst_ni)
       seg_last_q == word_from_end(seg_q, seg_addr_q, 1))
     else $error("carmen_core: seg_last_q disagrees with load word %0d of segment %0d",

@@ -46,11 +46,14 @@ package carmen_pkg;
   localparam int unsigned SigmoidInterp = 1;  // N + 1 entries at the bin edges, linear (AP_RND)
   localparam int unsigned SigmoidPlan   = 2;  // PLAN: four power-of-two segments, no table
 
-  /// Where a lane keeps its weights (carmen_core's WeightRam).
+  /// Where the lanes keep their weights (carmen_core's WeightRam, carmen_weights).
   /// Two banks (carmen_bank), W1 and W2, initialised from their images: block RAM.
   localparam int unsigned WeightRamBanks      = 0;
   /// One iCE40 UltraPlus SPRAM (carmen_spram), W1 then W2, filled by the weight-load port only.
   localparam int unsigned WeightRamIce40Spram = 1;
+  /// One SPRAM per lane pair: both lanes' W1 (at most 8 bits) side by side, then the even
+  /// lane's W2; the odd lane's W2 in a bank (carmen_weights).
+  localparam int unsigned WeightRamIce40SpramPairs = 2;
 
   // ---------------------------------------------------------------------------------------------
   // Elaboration helpers (functions assign their name: Yosys 0.23 has no `return`)

@@ -1,4 +1,4 @@
-// carmen_spram: a lane's weight memory in one Lattice iCE40 UltraPlus single-port RAM
+// carmen_spram: weight memory in one Lattice iCE40 UltraPlus single-port RAM
 // (SB_SPRAM256KA, 16,384 words of 16 bits), behind the same read contract as carmen_bank: the
 // word read appears the cycle after the request and holds until the next. The iCE40 bitstream
 // cannot initialise SPRAM, so there is no image: the weight-load port fills it after reset.
@@ -16,8 +16,9 @@ module carmen_spram #(
   input  logic                 clk_i,
   /// read: data_o <= mem[addr_i] at the next edge
   input  logic                 req_i,
-  /// write: mem[addr_i] <= wdata_i at the next edge
+  /// write: the nibbles n of wdata_i with mask_i[n] set go into mem[addr_i] at the next edge
   input  logic                 we_i,
+  input  logic [3:0]           mask_i,
   input  logic [AddrWidth-1:0] addr_i,
   input  logic [Width-1:0]     wdata_i,
   output logic [Width-1:0]     data_o
@@ -28,7 +29,7 @@ module carmen_spram #(
   SB_SPRAM256KA u_spram (
     .ADDRESS   (14'(addr_i)),
     .DATAIN    (16'(wdata_i)),
-    .MASKWREN  (4'b1111),
+    .MASKWREN  (mask_i),
     .WREN      (we_i),
     .CHIPSELECT(req_i || we_i),
     .CLOCK     (clk_i),

@@ -2,6 +2,7 @@
 carmen_pkg.sv
 carmen_bank.sv
 carmen_spram.sv
+carmen_weights.sv
 carmen_fifo.sv
 carmen_act.sv
 carmen_lane.sv

@@ -5,7 +5,8 @@ Builds, for each configuration, a quantised network with `carmen quantize` (prec
 count), whose carmen_core.vc holds carmen_core's parameters, generated from the data path's
 contract (the same file the Verilator benches are built with), and runs
 
-  iCE40 UP5K  yosys synth_ice40 -dsp -spram on carmen_ice40_top (weights in SPRAM), then
+  iCE40 UP5K  yosys synth_ice40 -dsp -spram on carmen_ice40_top (weights in SPRAM: one a lane
+              at the default formats, or one a lane pair at the UP5K formats, 8-bit w1), then
               nextpnr-ice40 --up5k --package sg48: LUT/FF/DSP/SPRAM/EBR use and routed Fmax;
   Xilinx xc7  yosys synth_xilinx -family xc7 on carmen_core (weights in block RAM): LUT, FF,
               DSP48E1, RAMB18/36 counts (synthesis only; no timing, the clock is stated).
@@ -15,11 +16,13 @@ the RTL benches hold the RTL to, cycle for cycle). Frames per second = Fmax / in
 
 The network is the RTL benches' random CARMEN-shaped one (carmen_rtl_make_net, seed 11): with
 the weights in SPRAM (loaded at run time) or in block RAM the resource counts do not depend on
-the weight values, only on the formats, which are configs/precision/default.yaml's.
+the weight values, only on the formats: configs/precision/default.yaml's, and up5k.yaml's for
+the 8-lane UP5K build, whose WFE cost the quantisation study measures (its `candidates`; read
+from docs/results/quantisation.json).
 
 Usage: scripts/hardware_report.py --build BUILD [--out docs/results] [--only up5k,xc7_l8,...]
        [--check]   (exit 1 unless every configuration meets its requirements, and write no
-                    report; the ctest label `synth` runs this on up5k_l4 and xc7_l8)
+                    report; the ctest label `synth` runs this on up5k_l4, up5k_l8 and xc7_l8)
 """
 
 import argparse
@@ -35,6 +38,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent.parent
 RTL = HERE / "rtl"
 DEFAULT_PRECISION = HERE / "configs" / "precision" / "default.yaml"
+UP5K_PRECISION = HERE / "configs" / "precision" / "up5k.yaml"
+# The quantisation study's results: the WFE cost of each build's formats (its `candidates`).
+QSTUDY_JSON = HERE / "docs" / "results" / "quantisation.json"
 # The loop rate the paper's CANARY experiment runs at (Osborn et al. 2012, section 5).
 LOOP_RATE_HZ = 150.0
 # The clock the Xilinx estimate states its latency at (not a timing result: Yosys does no
@@ -57,6 +63,38 @@ def run(cmd, log, cwd=None, timeout=None):
         tail = Path(log).read_text(errors="replace").splitlines()[-15:]
         raise ReportError(f"{cmd[0]} failed (exit {r.returncode}), see {log}:\n" + "\n".join(tail))
     return time.monotonic() - t0
+
+
+def weight_ram_code(name):
+    """The code of a carmen_pkg::WeightRam* localparam (rtl/carmen_pkg.sv, the contract's)."""
+    text = (RTL / "carmen_pkg.sv").read_text()
+    m = re.search(r"localparam\s+int\s+unsigned\s+" + name + r"\s*=\s*(\d+)\s*;", text)
+    if not m:
+        raise ReportError(f"{RTL / 'carmen_pkg.sv'}: no localparam {name}")
+    return int(m.group(1))
+
+
+# What each weight arrangement puts where, for the report and the checks: SPRAMs a lane.
+WEIGHT_RAMS = {
+    "WeightRamBanks": ("block RAM", 0.0),
+    "WeightRamIce40Spram": ("an SPRAM a lane", 1.0),
+    "WeightRamIce40SpramPairs": ("an SPRAM a lane pair", 0.5),
+}
+
+
+def wfe_cost(precision):
+    """The quantisation study's measurement of a precision file (its `candidates`), or None."""
+    if not QSTUDY_JSON.exists():
+        return None
+    study = json.loads(QSTUDY_JSON.read_text())
+    for c in study.get("candidates", []):
+        if Path(c["label"]).name == Path(precision).name and "infeasible" not in c:
+            return {"worst_increase_upper_nm": c["worst_increase_upper_nm"],
+                    "worst_increase_upper_relative": c["worst_increase_upper_relative"],
+                    "cases": {k: [v["increase_nm"], v["increase_err_nm"]]
+                              for k, v in c["cases"].items()},
+                    "source_revision": study.get("source_revision", "")}
+    return None
 
 
 def rtl_sources():
@@ -122,7 +160,7 @@ def synthesise(cfg, args, work):
     name, top = cfg["name"], cfg["top"]
     stat = work / f"{name}_stat.json"
     netlist = work / f"{name}.json"
-    chparam = " ".join(yosys_params(vc, {"WeightRam": cfg["weight_ram"]}))
+    chparam = " ".join(yosys_params(vc, {"WeightRam": weight_ram_code(cfg["weight_ram"])}))
     if cfg["target"] == "ice40":
         synth = f"synth_ice40 -dsp -spram -top {top} -json {netlist}"
     else:
@@ -141,8 +179,9 @@ def synthesise(cfg, args, work):
     sched = manifest["schedule"]
     result = {
         "name": name, "target": cfg["target"], "top": top, "lanes": cfg["lanes"],
-        "weight_ram": "SPRAM" if cfg["weight_ram"] == 1 else "block RAM",
+        "weight_ram": cfg["weight_ram"],
         "precision": os.path.relpath(cfg["precision"], HERE), "formats": manifest["formats"],
+        "wfe_cost": wfe_cost(cfg["precision"]),
         "schedule": sched, "cells": cells, "yosys_seconds": round(t_syn, 1),
     }
     if cfg["target"] == "ice40":
@@ -175,7 +214,9 @@ def checks(r):
     if r["target"] == "ice40":
         u = r["device_use"]
         out.append((f"{r['lanes']} MACs in SB_MAC16 (DSP)", c.get("SB_MAC16", 0) == r["lanes"]))
-        out.append(("weights in SB_SPRAM256KA", c.get("SB_SPRAM256KA", 0) == r["lanes"]))
+        spram = int(r["lanes"] * WEIGHT_RAMS[r["weight_ram"]][1])
+        out.append((f"weights in {spram} SB_SPRAM256KA ({WEIGHT_RAMS[r['weight_ram']][0]})",
+                    c.get("SB_SPRAM256KA", 0) == spram))
         for kind, limit in (("ICESTORM_LC", UP5K["LC"]), ("ICESTORM_DSP", UP5K["DSP"]),
                             ("ICESTORM_SPRAM", UP5K["SPRAM"]), ("ICESTORM_RAM", UP5K["EBR"]),
                             ("SB_IO", UP5K["IO"])):
@@ -190,10 +231,15 @@ def checks(r):
 
 def configurations(only):
     cfgs = [{"name": "up5k_l4", "target": "ice40", "top": "carmen_ice40_top", "lanes": 4,
-             "weight_ram": 1, "precision": DEFAULT_PRECISION, "target_mhz": 12}]
+             "weight_ram": "WeightRamIce40Spram", "precision": DEFAULT_PRECISION,
+             "target_mhz": 12},
+            {"name": "up5k_l8", "target": "ice40", "top": "carmen_ice40_top", "lanes": 8,
+             "weight_ram": "WeightRamIce40SpramPairs", "precision": UP5K_PRECISION,
+             "target_mhz": 12}]
     for lanes in (8, 27, 216):
         cfgs.append({"name": f"xc7_l{lanes}", "target": "xc7", "top": "carmen_core",
-                     "lanes": lanes, "weight_ram": 0, "precision": DEFAULT_PRECISION})
+                     "lanes": lanes, "weight_ram": "WeightRamBanks",
+                     "precision": DEFAULT_PRECISION})
     if only:
         names = set(only.split(","))
         unknown = names - {c["name"] for c in cfgs}
@@ -212,6 +258,20 @@ def tool_versions():
     return v
 
 
+def wfe_sentence(r):
+    """What the configuration's formats cost in WFE, as the quantisation study measured it."""
+    w = r.get("wfe_cost")
+    if w is None:
+        return (f"Its formats ({r['precision']}) are not among the quantisation study's "
+                f"candidates: WFE cost not measured.")
+    cases = ", ".join(f"{k} {v[0]:+.3f} ± {v[1]:.3f}" for k, v in w["cases"].items())
+    return (f"Its formats ({r['precision']}) cost at most {w['worst_increase_upper_nm']:.2f} nm "
+            f"of WFE over the float network ({100 * w['worst_increase_upper_relative']:.2f}%, "
+            f"+2 sigma; per case {cases} nm), measured by the quantisation study "
+            f"(docs/results/quantisation.md, \"Named precision files\", source revision "
+            f"{w['source_revision']}).")
+
+
 def markdown(results, versions):
     ice = [r for r in results if r["target"] == "ice40"]
     xc7 = [r for r in results if r["target"] == "xc7"]
@@ -221,42 +281,49 @@ def markdown(results, versions):
     L.append("Generated by `bash scripts/hardware_report.sh` (scripts/hardware_report.py); do "
              "not edit.")
     L.append(f"Tools: {versions['yosys']}; {versions['nextpnr-ice40']}.")
-    L.append("Formats: configs/precision/default.yaml (the quantisation study's 0.5 nm set); "
-             "network: the RTL benches' random CARMEN-shaped 216-216-27 network. Cycles come "
-             "from the cycle model (carmen_hls/latency.h), which the Verilator benches hold the "
-             "RTL to exactly; 52,488 multiply-accumulates per frame.")
+    L.append("Network: the RTL benches' random CARMEN-shaped 216-216-27 network; formats: each "
+             "configuration's precision file (configs/precision/default.yaml, the quantisation "
+             "study's 0.5 nm set, unless the table says otherwise). Cycles come from the cycle "
+             "model (carmen_hls/latency.h), which the Verilator benches hold the RTL to exactly; "
+             "52,488 multiply-accumulates per frame.")
     L.append("")
     if ice:
         L.append("## Lattice iCE40 UltraPlus UP5K (SG48): the whole network on a 5-dollar FPGA")
         L.append("")
         L.append("`carmen_ice40_top` (slopes and weight bytes share one input bus: the SG48 has 39 "
-                 "I/O pins), each lane's W1 and W2 banks in one SB_SPRAM256KA filled through the "
-                 "weight-load port after power-up (the bitstream cannot initialise SPRAM), the "
-                 "sigmoid table, b1 and the slope buffer in EBR. Placed and routed by nextpnr "
+                 "I/O pins), the weights in SB_SPRAM256KA filled through the weight-load port "
+                 "after power-up (the bitstream cannot initialise SPRAM; carmen_weights): "
+                 "up5k_l4 keeps each lane's W1 and W2 banks in one SPRAM; up5k_l8 keeps two "
+                 "lanes' 8-bit W1 words side by side in each SPRAM word, the even lane's W2 after "
+                 "them and the odd lane's W2 in EBR, so that all 8 SB_MAC16s run. The sigmoid "
+                 "tables, h, b1, b2 and the slope buffer in EBR. Placed and routed by nextpnr "
                  "(seed 1); Fmax is nextpnr's post-route estimate.")
         L.append("")
-        L.append("| config | lanes | logic cells | SB_LUT4 | flip-flops | DSP (SB_MAC16) | SPRAM | "
-                 "EBR | I/O (SG48 pins) | Fmax (MHz) | cycles/frame | latency (cycles) | latency at Fmax "
-                 "(us) | frames/s at Fmax |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        L.append("| config | lanes | precision | weights | logic cells | SB_LUT4 | flip-flops | "
+                 "DSP (SB_MAC16) | SPRAM | EBR | I/O (SG48 pins) | Fmax (MHz) | cycles/frame | "
+                 "latency (cycles) | latency at Fmax (us) | frames/s at Fmax |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for r in ice:
             u, c, s = r["device_use"], r["cells"], r["schedule"]
             ff = sum(v for k, v in c.items() if k.startswith("SB_DFF"))
             cell = lambda k: f"{u.get(k, (0, 0))[0]} / {u.get(k, (0, 0))[1]}"
-            L.append(f"| {r['name']} | {r['lanes']} | {cell('ICESTORM_LC')} | {c.get('SB_LUT4', 0)} "
-                     f"| {ff} | {cell('ICESTORM_DSP')} | {cell('ICESTORM_SPRAM')} | "
-                     f"{cell('ICESTORM_RAM')} | {u.get('SB_IO', (0, 0))[0]} / {UP5K['IO']} | "
-                     f"{r['fmax_mhz']:.2f} | "
+            L.append(f"| {r['name']} | {r['lanes']} | {Path(r['precision']).name} | "
+                     f"{WEIGHT_RAMS[r['weight_ram']][0]} | {cell('ICESTORM_LC')} | "
+                     f"{c.get('SB_LUT4', 0)} | {ff} | {cell('ICESTORM_DSP')} | "
+                     f"{cell('ICESTORM_SPRAM')} | {cell('ICESTORM_RAM')} | "
+                     f"{u.get('SB_IO', (0, 0))[0]} / {UP5K['IO']} | {r['fmax_mhz']:.2f} | "
                      f"{s['interval_cycles']} | {s['latency_cycles']} | "
                      f"{s['latency_cycles'] / r['fmax_mhz']:.0f} | "
                      f"{r['frames_per_second']:.0f} |")
         L.append("")
+        frame_ms = 1000 / LOOP_RATE_HZ
         for r in ice:
-            L.append(f"{r['name']}: {r['frames_per_second']:.0f} frames/s is "
+            latency_ms = r["schedule"]["latency_cycles"] / r["fmax_mhz"] / 1000
+            L.append(f"- {r['name']}: {r['frames_per_second']:.0f} frames/s is "
                      f"{r['frames_per_second'] / LOOP_RATE_HZ:.1f} times CANARY's "
                      f"{LOOP_RATE_HZ:.0f} Hz loop rate; a reconstruction takes "
-                     f"{r['schedule']['latency_cycles'] / r['fmax_mhz'] / 1000:.2f} ms of the "
-                     f"{1000 / LOOP_RATE_HZ:.2f} ms frame.")
+                     f"{latency_ms:.3f} ms, {100 * latency_ms / frame_ms:.1f}% of the "
+                     f"{frame_ms:.2f} ms frame. " + wfe_sentence(r))
         L.append("")
     if xc7:
         L.append("## Xilinx 7-series estimate (synth_xilinx -family xc7, synthesis only)")

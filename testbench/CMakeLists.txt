@@ -90,9 +90,11 @@ set(CARMEN_RTL_CONFIG_STRUCTS "")
 set(CARMEN_RTL_CONFIG_LIST "")
 
 # carmen_rtl_config(<name> <precision file> <lanes> <frames of the random-stall bench>
-#                   <weight RAM: banks | spram>): quantise, derive the parameters, verilate.
-# With spram the lanes keep their weights in iCE40 SPRAM (carmen_spram), which no image
-# initialises: the bench loads them through the weight-load port after every power-up.
+#                   <weight RAM: banks | spram | spram_pairs>): quantise, derive the
+# parameters, verilate. With spram (an SPRAM a lane) or spram_pairs (an SPRAM a lane pair) the
+# lanes keep their weights in iCE40 SPRAM (carmen_weights), which no image initialises: the bench
+# loads them through the weight-load port after every power-up. The weight RAM's code is also
+# kept in CARMEN_RTL_RAM_CODE_<name>.
 set(CARMEN_RTL_ONLY "" CACHE STRING
   "Verilate only these RTL bench configurations (a list of names; empty: all)")
 macro(carmen_rtl_config name precision lanes stall_frames weight_ram)
@@ -107,9 +109,14 @@ macro(carmen_rtl_config_add name precision lanes stall_frames weight_ram)
   elseif("${weight_ram}" STREQUAL "spram")
     set(_ram_code 1)
     set(_by_port true)
+  elseif("${weight_ram}" STREQUAL "spram_pairs")
+    set(_ram_code 2)
+    set(_by_port true)
   else()
-    message(FATAL_ERROR "carmen_rtl_config(${name}): weight RAM '${weight_ram}' is not banks or spram")
+    message(FATAL_ERROR
+      "carmen_rtl_config(${name}): weight RAM '${weight_ram}' is not banks, spram or spram_pairs")
   endif()
+  set(CARMEN_RTL_RAM_CODE_${name} ${_ram_code})
   set(_dir ${CARMEN_RTL_NETS}/${name})
   set(_vc ${CARMEN_RTL_NETS}/${name}.vc)
   # The network and its variant for the weight-load bench (same formats, other weights).
@@ -168,9 +175,11 @@ endmacro()
 
 # Two lane counts of the shipped precision, the 16-bit exact one, two that exercise the other
 # sigmoids, narrowing modes, a layer-2 bubble (54 lanes: G = 4 < MacDepth + ActDepth) and
-# padding neurons (20 lanes: 220 = 216 + 4), and the iCE40 UP5K build (4 lanes, weights in
-# SPRAM; scripts/hardware_report.sh synthesises it). The bit-exact bench runs 10,000 frames on
-# each; the random-stall bench 10,000 on the first two, fewer on the rest to keep the run short.
+# padding neurons (20 lanes: 220 = 216 + 4), and the two iCE40 UP5K builds that
+# scripts/hardware_report.sh synthesises: 4 lanes with an SPRAM each at the default precision,
+# and 8 lanes with an SPRAM a pair at the UP5K precision (8-bit w1). The bit-exact bench runs
+# 10,000 frames on each; the random-stall bench 10,000 on the first two, fewer on the rest to
+# keep the run short.
 set(_default ${PROJECT_SOURCE_DIR}/configs/precision/default.yaml)
 carmen_rtl_config(default_l8 ${_default} 8 10000 banks)
 carmen_rtl_config(p16_l12 ${CMAKE_CURRENT_SOURCE_DIR}/configs/precision16.yaml 12 10000 banks)
@@ -178,6 +187,7 @@ carmen_rtl_config(default_l27 ${_default} 27 2000 banks)
 carmen_rtl_config(interp_l54 ${CMAKE_CURRENT_SOURCE_DIR}/configs/interp_modes.yaml 54 2000 banks)
 carmen_rtl_config(plan_l20 ${CMAKE_CURRENT_SOURCE_DIR}/configs/plan_modes.yaml 20 2000 banks)
 carmen_rtl_config(up5k_l4 ${_default} 4 2000 spram)
+carmen_rtl_config(up5k_l8 ${PROJECT_SOURCE_DIR}/configs/precision/up5k.yaml 8 2000 spram_pairs)
 
 set_target_properties(carmen_rtl_models PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
   $<TARGET_PROPERTY:carmen_rtl_models,INTERFACE_INCLUDE_DIRECTORIES>)
@@ -204,35 +214,44 @@ gtest_discover_tests(test_rtl_core DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
 carmen_rtl_bench(test_rtl_stress tests/test_rtl_stress.cpp carmen::tb_stress GTest::gtest_main)
 gtest_discover_tests(test_rtl_stress DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 7200)
 
-# The UP5K top (carmen_ice40_top) with the up5k_l4 parameters: the device build of
-# scripts/hardware_report.py, weights in as bytes on the shared bus.
-if(CARMEN_RTL_ONLY STREQUAL "" OR "up5k_l4" IN_LIST CARMEN_RTL_ONLY)
-  add_library(carmen_rtl_ice40_model STATIC)
-  target_link_libraries(carmen_rtl_ice40_model PRIVATE carmen::codegen)
-  verilate(carmen_rtl_ice40_model
+# The UP5K top (carmen_ice40_top) with each UP5K configuration's parameters: the device builds
+# of scripts/hardware_report.py, weights in as bytes on the shared bus. One model and one bench
+# executable (test_rtl_ice40_top_<name>, tests named <name>.Ice40Top.*) a configuration.
+foreach(_cfg up5k_l4 up5k_l8)
+  if(NOT (CARMEN_RTL_ONLY STREQUAL "" OR "${_cfg}" IN_LIST CARMEN_RTL_ONLY))
+    continue()
+  endif()
+  set(_model carmen_rtl_ice40_model_${_cfg})
+  set(_ram ${CARMEN_RTL_RAM_CODE_${_cfg}})
+  add_library(${_model} STATIC)
+  target_link_libraries(${_model} PRIVATE carmen::codegen)
+  verilate(${_model}
     SOURCES ${CARMEN_RTL_SOURCES}
     TOP_MODULE carmen_ice40_top
-    PREFIX Vcarmen_ice40_top
-    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${CARMEN_RTL_NETS}/up5k_l4.vc -GWeightRam=1
+    PREFIX Vcarmen_ice40_top_${_cfg}
+    VERILATOR_ARGS ${CARMEN_VERILATOR_ARGS} -f ${CARMEN_RTL_NETS}/${_cfg}.vc -GWeightRam=${_ram}
     OPT_FAST ${CARMEN_VERILATED_OPT} ${CARMEN_VERILATED_FLAGS}
     OPT_SLOW -O1 ${CARMEN_VERILATED_FLAGS}
     OPT_GLOBAL -O2 ${CARMEN_VERILATOR_RUNTIME_FLAGS})
-  set_target_properties(carmen_rtl_ice40_model PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
-    $<TARGET_PROPERTY:carmen_rtl_ice40_model,INTERFACE_INCLUDE_DIRECTORIES>)
-  add_executable(test_rtl_ice40_top tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)
-  target_link_libraries(test_rtl_ice40_top PRIVATE carmen_rtl_ice40_model carmen::quant
-    carmen::tb_driver GTest::gtest_main carmen::warnings)
-  target_include_directories(test_rtl_ice40_top PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  target_include_directories(test_rtl_ice40_top SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
-  target_compile_definitions(test_rtl_ice40_top PRIVATE
-    CARMEN_ICE40_DIR="${CARMEN_RTL_NETS}/up5k_l4")
-  list(APPEND CARMEN_RTL_VERILATED ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/carmen_rtl_ice40_model.dir/Vcarmen_ice40_top.dir/Vcarmen_ice40_top_copy.cmake)
-  gtest_discover_tests(test_rtl_ice40_top DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rtl)
-  add_test(NAME rtl_lint_ice40_top
-    COMMAND verilator --lint-only -Wall -f ${CARMEN_RTL_NETS}/up5k_l4.vc -GWeightRam=1
+  set_target_properties(${_model} PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES
+    $<TARGET_PROPERTY:${_model},INTERFACE_INCLUDE_DIRECTORIES>)
+  add_dependencies(${_model} carmen_rtl_verilate)
+  set(_test test_rtl_ice40_top_${_cfg})
+  add_executable(${_test} tests/test_rtl_ice40_top.cpp tests/core_bench.cpp)
+  target_link_libraries(${_test} PRIVATE ${_model} carmen::quant carmen::tb_driver
+    GTest::gtest_main carmen::warnings)
+  target_include_directories(${_test} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_include_directories(${_test} SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}/hls/include)
+  target_compile_definitions(${_test} PRIVATE CARMEN_ICE40_DIR="${CARMEN_RTL_NETS}/${_cfg}"
+    CARMEN_ICE40_MODEL=Vcarmen_ice40_top_${_cfg}
+    CARMEN_ICE40_HEADER="Vcarmen_ice40_top_${_cfg}.h")
+  list(APPEND CARMEN_RTL_VERILATED ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${_model}.dir/Vcarmen_ice40_top_${_cfg}.dir/Vcarmen_ice40_top_${_cfg}_copy.cmake)
+  gtest_discover_tests(${_test} DISCOVERY_TIMEOUT 60 TEST_PREFIX ${_cfg}. PROPERTIES LABELS rtl)
+  add_test(NAME rtl_lint_ice40_top_${_cfg}
+    COMMAND verilator --lint-only -Wall -f ${CARMEN_RTL_NETS}/${_cfg}.vc -GWeightRam=${_ram}
             --top-module carmen_ice40_top -I${CARMEN_RTL_DIR} ${CARMEN_RTL_SOURCES})
-  set_tests_properties(rtl_lint_ice40_top PROPERTIES LABELS lint)
-endif()
+  set_tests_properties(rtl_lint_ice40_top_${_cfg} PROPERTIES LABELS lint)
+endforeach()
 
 # Synthesis checks (label synth, not in the default run: ctest --test-dir build -L synth): the
 # UP5K build placed and routed, fitting the device with every MAC in a DSP, the weights in SPRAM
@@ -242,7 +261,7 @@ endif()
 find_program(CARMEN_YOSYS yosys)
 find_program(CARMEN_NEXTPNR nextpnr-ice40)
 if(CARMEN_YOSYS AND CARMEN_NEXTPNR)
-  foreach(_cfg up5k_l4 xc7_l8)
+  foreach(_cfg up5k_l4 up5k_l8 xc7_l8)
     add_test(NAME synth_${_cfg}
       COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/hardware_report.py
               --build ${PROJECT_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/synth_check/${_cfg}
@@ -254,9 +273,6 @@ endif()
 # Every manifest-parameterised verilation, and the file lists it writes (see the top).
 add_custom_target(carmen_rtl_verilate DEPENDS ${CARMEN_RTL_VERILATED})
 add_dependencies(carmen_rtl_models carmen_rtl_verilate)
-if(TARGET carmen_rtl_ice40_model)
-  add_dependencies(carmen_rtl_ice40_model carmen_rtl_verilate)
-endif()
 
 # The package's narrowing functions against quant::convert, every mode.
 add_library(carmen_rtl_narrow_model STATIC)

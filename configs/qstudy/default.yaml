@@ -21,3 +21,6 @@ sigmoid:
   plan: true
 accumulators: [12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36]
 thresholds: {relative: 0.01, absolute_nm: 0.5}
+# Precision files measured as they are, on the same frames: the shipped default and the 8-lane
+# UP5K build's formats (8-bit w1), whose cost docs/results/hardware.md quotes.
+candidates: [../precision/default.yaml, ../precision/up5k.yaml]

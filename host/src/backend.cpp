@@ -52,21 +52,30 @@ class HlsBackend : public FixedPointBackend {
 };
 
 /// A network whose lane's weights do not fit its SPRAM (kSpramWords, kSpramBits) is refused
-/// here, naming the field, before any model is built.
-
-void check_spram(const quant::LaidOutNetwork& net, const std::string& dir) {
-  for (quant::Tensor t : {quant::Tensor::kW1, quant::Tensor::kW2})
-    if (quant::format(net.q, t).width > kSpramBits)
-      throw ConfigError(dir + "/" + quant::kManifestFile + ": formats." + quant::spec(t).name +
-                        ": " + quant::format(net.q, t).name() + " is wider than the " +
-                        std::to_string(kSpramBits) + "-bit SPRAM words (--weight-ram spram)");
+/// here, naming the field, before any model is built. With SPRAM pairs (carmen_weights) two
+/// lanes' W1 words share an SPRAM word: at most 8 bits each, and an even lane count.
+void check_spram(const quant::LaidOutNetwork& net, const std::string& dir,
+                 const std::string& weight_ram) {
+  const std::string manifest = dir + "/" + quant::kManifestFile;
+  const std::string option = " (--weight-ram " + weight_ram + ")";
+  const bool pairs =
+      parse_weight_ram(weight_ram) == quant::code(quant::WeightRam::kIce40SpramPairs);
+  for (quant::Tensor t : {quant::Tensor::kW1, quant::Tensor::kW2}) {
+    const int bits = pairs && t == quant::Tensor::kW1 ? kSpramBits / 2 : kSpramBits;
+    if (quant::format(net.q, t).width > bits)
+      throw ConfigError(manifest + ": formats." + quant::spec(t).name + ": " +
+                        quant::format(net.q, t).name() + " is wider than the " +
+                        std::to_string(bits) + " bits an SPRAM word gives it" + option);
+  }
+  if (pairs && net.lanes % 2 != 0)
+    throw ConfigError(manifest + ": lanes: " + std::to_string(net.lanes) + " lanes do not pair up" +
+                      option);
   const carmen_hls::Shape s = cycle_shape(net);
   const long words = static_cast<long>(carmen_hls::groups(s)) * (s.n_in + s.n_out);
   if (words > kSpramWords)
-    throw ConfigError(dir + "/" + quant::kManifestFile + ": lanes: " + std::to_string(net.lanes) +
-                      " lanes leave " + std::to_string(words) +
-                      " weights to each, more than an SPRAM's " + std::to_string(kSpramWords) +
-                      " words (--weight-ram spram)");
+    throw ConfigError(manifest + ": lanes: " + std::to_string(net.lanes) + " lanes leave " +
+                      std::to_string(words) + " weights to each, more than an SPRAM's " +
+                      std::to_string(kSpramWords) + " words" + option);
 }
 
 /// The RTL model, `threads` instances side by side, each loaded with the network's weights
@@ -108,7 +117,7 @@ RtlBackend::RtlBackend(quant::LaidOutNetwork net, const std::string& dir,
     : FixedPointBackend(std::move(net)) {
   const quant::QuantizedNetwork& q = network().q;
   const int ram = parse_weight_ram(opt.weight_ram, "--weight-ram");
-  if (ram == quant::code(quant::WeightRam::kIce40Spram)) check_spram(network(), dir);
+  if (ram != quant::code(quant::WeightRam::kBanks)) check_spram(network(), dir, opt.weight_ram);
   lib_ = detail::rtl_model(network(), dir, ram, place);
   table_ = lib_->rtl();
   frame_ = {q.n_in(),

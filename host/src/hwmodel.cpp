@@ -76,15 +76,16 @@ Widths widths(const quant::Precision& p, int n_in, int n_hidden) {
 
 std::vector<Memory> memories(const carmen_hls::Shape& s, const Widths& w) {
   const long g = carmen_hls::groups(s);
-  // rtl/: carmen_lane (W1 and W2 banks, h), carmen_act (the table), carmen_core (the slope
-  // double buffer, b1, b2, the output FIFO of one Zernike and its last flag a word).
+  // rtl/: carmen_weights (each lane's W1 and W2 banks), carmen_act (a lane's table),
+  // carmen_core (h: every lane's h_l[k] side by side in word k; the slope double buffer, b1, b2,
+  // the output FIFO of one Zernike and its last flag a word).
   std::vector<Memory> m = {
       {"W1 bank", g * s.n_in, w.w1, s.lanes, true, false},
       {"W2 bank", g * s.n_out, w.w2, s.lanes, true, false},
   };
   if (w.sigmoid_entries > 0)
     m.push_back({"sigmoid table", w.sigmoid_entries, w.act_out, s.lanes * w.sigmoid_ports});
-  m.push_back({"h", g, w.act_out, s.lanes});
+  m.push_back({"h", g, w.act_out * s.lanes, 1});
   m.push_back({"slope buffer", 2L * s.n_in, w.input, 1});
   m.push_back({"b1", s.n_hidden, w.b1, 1});
   m.push_back({"b2", s.n_out, w.b2, 1});
@@ -203,13 +204,17 @@ void fit_line(const std::vector<double>& x, const std::vector<double>& y, double
 void read_points(const nlohmann::json& results, ResourceModel& m) {
   const std::regex lut("LUT[1-6]"), ff("FD[CPRSE]+");  // as scripts/hardware_report.py counts
   for (const auto& r : results) {
+    // The model scales the builds at one precision, the first's (the default formats); a build
+    // at other formats and its own weight arrangement (up5k_l8: 8-bit w1, an SPRAM a lane pair)
+    // is reported beside them in hardware.md, not mixed in.
+    if (!m.precision.empty() && r.at("precision").get<std::string>() != m.precision) continue;
     ResourceModel::Point p;
     p.name = r.at("name").get<std::string>();
     p.target = r.at("target").get<std::string>();
     p.lanes = r.at("lanes").get<int>();
     p.cells = r.at("cells");
     p.schedule = r.at("schedule");
-    if (m.precision.empty()) m.precision = r.at("precision").get<std::string>();
+    m.precision = r.at("precision").get<std::string>();
     if (p.target == "xc7") {
       p.luts = sum_cells(r.at("cells"), lut);
       p.ffs = sum_cells(r.at("cells"), ff);

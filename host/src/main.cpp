@@ -568,7 +568,8 @@ class Cosim : public Subcommand {
     app.add_option("--rtl-model", b.rtl_model, "a prebuilt RTL model directory")
         ->check(CLI::ExistingDirectory);
     app.add_option("--weight-ram", b.weight_ram,
-                   "where the RTL keeps its weights: banks (block RAM) or spram (iCE40 SPRAM)")
+                   "where the RTL keeps its weights: banks (block RAM), spram (an iCE40 SPRAM "
+                   "a lane) or spram_pairs (an SPRAM a lane pair, 8-bit W1)")
         ->capture_default_str();
     app.add_option("--threads", b.threads,
                    "RTL model instances side by side (at most the hardware threads)")

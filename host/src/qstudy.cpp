@@ -59,7 +59,7 @@ QstudyConfig load_qstudy(const std::string& path) {
   const std::string base_dir = fs::path(path).parent_path().string();
   detail::Section top(root, path, "", base_dir);
   top.keys({"name", "cases", "frames", "calibration_frames", "psf_frames", "seed", "base", "widths",
-            "sigmoid", "accumulators", "thresholds"});
+            "sigmoid", "accumulators", "thresholds", "candidates"});
   QstudyConfig c;
   c.source = path;
   c.name = top.string("name", fs::path(path).stem().string());
@@ -113,6 +113,13 @@ QstudyConfig load_qstudy(const std::string& path) {
   c.relative = th.positive("relative", c.relative);
   c.absolute_nm = th.positive("absolute_nm", c.absolute_nm);
   th.finish();
+  const YAML::Node cand = top.raw("candidates");
+  if (cand && !cand.IsSequence()) top.fail("candidates", "expected a list of precision files");
+  for (std::size_t i = 0; cand && i < cand.size(); ++i) {
+    if (!cand[i].IsScalar()) top.fail("candidates", "expected precision file names");
+    c.candidates.emplace_back(cand[i].Scalar(),
+                              load_precision((fs::path(base_dir) / cand[i].Scalar()).string()));
+  }
   top.finish();
   return c;
 }
@@ -586,7 +593,8 @@ const char* const kChoiceFiles[] = {"precision_relative.yaml", "precision_absolu
 nlohmann::json study_json(const QstudyOptions& opt, const QstudyConfig& cfg, const Study& st,
                           long frames, const std::vector<Point>& points,
                           const std::vector<Choice>& choices,
-                          const std::vector<std::vector<double>>& strehl) {
+                          const std::vector<std::vector<double>>& strehl,
+                          const std::vector<Point>& candidates) {
   const auto& cases = st.cases();
   nlohmann::json j;
   j["format"] = "carmen-qstudy";
@@ -617,6 +625,13 @@ nlohmann::json study_json(const QstudyOptions& opt, const QstudyConfig& cfg, con
   }
   for (std::size_t ic = 0; ic < cases.size() && !strehl[ic].empty(); ++ic)
     j["float"][cases[ic].name]["strehl_psf"] = strehl[ic][0];
+  j["candidates"] = nlohmann::json::array();
+  for (const Point& p : candidates) {
+    nlohmann::json c = point_json(p, cases);
+    c["passes"] = {{"relative", passes(p, cfg.relative, 0.0)},
+                   {"absolute", passes(p, 0.0, cfg.absolute_nm)}};
+    j["candidates"].push_back(c);
+  }
   return j;
 }
 
@@ -724,12 +739,43 @@ void md_choice(std::ostringstream& md, const Report& r, const Choice& ch, std::s
   md << "\n";
 }
 
+/// The precision files the study file names, as they are (a hardware build's formats).
+void md_candidates(std::ostringstream& md, const Report& r, const std::vector<Point>& named) {
+  if (named.empty()) return;
+  const auto& cases = r.st.cases();
+  md << "\n## Named precision files\n\nThe study file's `candidates`, measured as they are on "
+        "the same paired frames (increase ± 1 sigma per case; worst: + 2 sigma).\n\n| file | "
+        "formats (bits: input, w1, act_in, act_out, w2, output) | acc1 / acc2 |";
+  for (const CaseData& c : cases) md << " " << c.name << " (nm) |";
+  md << " worst (nm) | relative (%) |\n|---|---|---|";
+  for (std::size_t ic = 0; ic < cases.size(); ++ic) md << "---|";
+  md << "---|---|\n";
+  for (const Point& p : named) {
+    md << "| `" << p.label << "` | ";
+    if (!p.infeasible.empty()) {
+      md << "infeasible: " << p.infeasible << " |\n";
+      continue;
+    }
+    std::string widths;
+    for (const quant::TensorSpec& t : quant::kTensors)
+      if (t.in_precision)
+        widths +=
+            (widths.empty() ? "" : ", ") + std::to_string(quant::format(p.precision, t.id).width);
+    md << widths << " | " << p.acc1 << " / " << p.acc2 << " |";
+    for (const CaseMetrics& m : p.cases)
+      md << " " << fmt(m.delta_nm, 3) << " ± " << fmt(m.delta_err_nm, 3) << " |";
+    md << " " << fmt(p.worst_upper_nm, 3) << " | " << fmt(100 * p.worst_upper_rel, 3) << " |\n";
+  }
+}
+
 std::string study_markdown(const Report& r, const std::vector<Point>& single, const Point& base,
-                           const std::vector<Choice>& choices) {
+                           const std::vector<Choice>& choices,
+                           const std::vector<Point>& candidates) {
   std::ostringstream md;
   md_float(md, r);
   md_single(md, single, base);
   for (std::size_t k = 0; k < choices.size(); ++k) md_choice(md, r, choices[k], k);
+  md_candidates(md, r, candidates);
   return md.str();
 }
 
@@ -765,12 +811,16 @@ nlohmann::json search_and_write(const QstudyOptions& opt, const QstudyConfig& cf
     throw ConfigError(cfg.source + ": base: cannot be quantised: " + base.infeasible);
   const std::vector<Point> single = single_sweeps(search);
   const std::vector<Choice> choices = choose(search, knobs_of(cfg, single));
+  std::vector<Point> candidates;
+  for (const auto& [file, p] : cfg.candidates)
+    candidates.push_back(search.run("candidate", file, 0, p));
   std::vector<quant::Precision> finals;
   for (const Choice& ch : choices) finals.push_back(ch.precision);
   const std::vector<std::vector<double>> strehl = st.psf_strehl(finals);
-  const nlohmann::json j = study_json(opt, cfg, st, frames, search.points, choices, strehl);
+  const nlohmann::json j =
+      study_json(opt, cfg, st, frames, search.points, choices, strehl, candidates);
   const Report report{opt, cfg, st, frames, strehl};
-  write_outputs(opt, choices, j, study_markdown(report, single, base, choices));
+  write_outputs(opt, choices, j, study_markdown(report, single, base, choices, candidates));
   return j;
 }
 

@@ -180,5 +180,28 @@ TEST_F(Cosim, OneLaneCannotHoldItsWeightsInAnSpramAndSaysSo) {
   EXPECT_FALSE(fs::exists(dir_ / "r.json"));
 }
 
+TEST_F(Cosim, SpramPairsRefuseAWideW1AndAnOddLaneCountByName) {
+  if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
+  QuantizeOptions q;
+  q.weights = testing_net::weights();
+  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";  // 12-bit w1
+  q.out_dir = (dir_ / "l8").string();
+  q.lanes = 8;
+  q.command = "test";
+  run_quantize(q);
+  const auto wide = cosim(q.out_dir, "--backends rtl --weight-ram spram_pairs --frames 10");
+  EXPECT_EQ(wide.code, 2) << wide.output;
+  EXPECT_NE(wide.output.find("formats.w1"), std::string::npos) << wide.output;
+  EXPECT_NE(wide.output.find("8 bits"), std::string::npos) << wide.output;
+  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/up5k.yaml";  // 8-bit w1
+  q.out_dir = (dir_ / "l9").string();
+  q.lanes = 9;
+  run_quantize(q);
+  const auto odd = cosim(q.out_dir, "--backends rtl --weight-ram spram_pairs --frames 10");
+  EXPECT_EQ(odd.code, 2) << odd.output;
+  EXPECT_NE(odd.output.find("lanes: 9"), std::string::npos) << odd.output;
+  EXPECT_FALSE(fs::exists(dir_ / "r.json"));
+}
+
 }  // namespace
 }  // namespace carmen::host

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "carmen/host/qstudy.h"
 #include "carmen/host/quantize.h"
@@ -43,7 +46,9 @@ class ShortStudy : public ::testing::Test {
         << "base: " << configs << "/precision/study_base.yaml\n"
         << "widths: {input: [5, 8, 12], w2: [5, 9, 13]}\n"
         << "sigmoid: {table: [32, 256], interp: [16], plan: true}\n"
-        << "accumulators: [14, 20, 26]\nthresholds: {relative: 0.01, absolute_nm: 0.5}\n";
+        << "accumulators: [14, 20, 26]\nthresholds: {relative: 0.01, absolute_nm: 0.5}\n"
+        << "candidates: [" << configs << "/precision/default.yaml, " << configs
+        << "/precision/up5k.yaml]\n";
     QstudyOptions opt;
     opt.config = (*dir_ / "study.yaml").string();
     opt.weights = (*dir_ / "carmen.json").string();
@@ -127,6 +132,37 @@ TEST_F(ShortStudy, ChosenFormatsPassTheirThresholdAndTheirFilesQuantiseTheSame) 
   EXPECT_TRUE(fs::exists(*dir_ / "out" / "quantisation.md"));
 }
 
+TEST_F(ShortStudy, CandidatesAreMeasuredAsTheirFilesQuantise) {
+  const auto& named = (*results_)["candidates"];
+  ASSERT_EQ(named.size(), 2u);
+  const std::string configs = CARMEN_CONFIG_DIR;
+  const auto net = recon::load_mlp((*dir_ / "carmen.json").string());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& c = named[k];
+    const std::string file =
+        configs + (k == 0 ? "/precision/default.yaml" : "/precision/up5k.yaml");
+    ASSERT_EQ(c["label"], file);
+    ASSERT_FALSE(c.contains("infeasible")) << c.dump();
+    const quant::QuantizedNetwork q = quant::quantize(net, load_precision(file));
+    EXPECT_EQ(c["formats"]["w1"], q.precision.w1.name());
+    EXPECT_EQ(c["formats"]["act_in"], q.precision.act_in.name());
+    double worst = -INFINITY;
+    for (const char* cs : {"atm1", "atm3"}) {
+      const auto& m = c["cases"][cs];
+      EXPECT_GT(m["increase_err_nm"].get<double>(), 0.0) << cs;  // a paired, finite measurement
+      worst =
+          std::max(worst, m["increase_nm"].get<double>() + 2 * m["increase_err_nm"].get<double>());
+    }
+    EXPECT_DOUBLE_EQ(c["worst_increase_upper_nm"].get<double>(), worst);
+    EXPECT_EQ(c["passes"]["absolute"].get<bool>(), worst <= 0.5);
+  }
+  EXPECT_EQ(named[1]["formats"]["w1"].get<std::string>().rfind("ap_fixed<8,", 0), 0u);
+  std::ifstream md(*dir_ / "out" / "quantisation.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("## Named precision files"), std::string::npos);
+  EXPECT_NE(text.find("up5k.yaml"), std::string::npos);
+}
+
 TEST(QstudyConfig, BadStudyFilesNameTheFileAndKey) {
   const fs::path dir =
       fs::temp_directory_path() / ("carmen_test_qstudy_bad_" + std::to_string(getpid()));
@@ -140,7 +176,8 @@ TEST(QstudyConfig, BadStudyFilesNameTheFileAndKey) {
       {cases + base + "widths: {input: [1]}\n", "input"},
       {cases + base + "sigmoid: {table: [100]}\n", "table"},
       {cases + base + "frames: 500\npsf_frames: 600\n", "psf_frames"},
-      {"cases: []\n" + base, "cases"}};
+      {"cases: []\n" + base, "cases"},
+      {cases + base + "candidates: " + configs + "/precision/up5k.yaml\n", "candidates"}};
   for (const auto& [text, key] : bad) {
     std::ofstream(dir / "s.yaml") << text;
     try {

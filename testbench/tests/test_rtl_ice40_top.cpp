@@ -1,7 +1,9 @@
-// carmen_ice40_top, the UP5K build (the up5k_l4 configuration: default precision, 4 lanes,
-// weights in SPRAM) that scripts/hardware_report.py places and routes: its shared input bus
-// carries the weights as bytes (least significant first) and then the slopes, and the Zernikes
-// must be the integer reference's word for word, with random stalls on both sides.
+// carmen_ice40_top, a UP5K build that scripts/hardware_report.py places and routes (one
+// executable a configuration: CARMEN_ICE40_MODEL is its Verilated class, CARMEN_ICE40_DIR its
+// network; up5k_l4: default precision, 4 lanes, an SPRAM each; up5k_l8: the UP5K precision, 8
+// lanes, an SPRAM a pair): its shared input bus carries the weights as bytes (least significant
+// first) and then the slopes, and the Zernikes must be the integer reference's word for word,
+// with random stalls on both sides.
 #include <gtest/gtest.h>
 #include <verilated.h>
 #include <verilated_fst_c.h>
@@ -13,7 +15,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "Vcarmen_ice40_top.h"
+#include CARMEN_ICE40_HEADER
 #include "carmen/quant/manifest.h"
 #include "core_bench.h"
 
@@ -41,7 +43,7 @@ class Ice40Top : public ::testing::Test {
     const char* fst = std::getenv("CARMEN_FST");
     const bool trace = fst != nullptr && std::string(fst) == "1";
     if (trace) ctx_->traceEverOn(true);
-    top_ = std::make_unique<Vcarmen_ice40_top>(ctx_.get(), "top");
+    top_ = std::make_unique<CARMEN_ICE40_MODEL>(ctx_.get(), "top");
     if (trace) {
       const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
       trace_ = std::make_unique<VerilatedFstC>();
@@ -145,7 +147,7 @@ class Ice40Top : public ::testing::Test {
   int load_bytes_ = 0;
   quant::QuantizedNetwork net_;
   std::unique_ptr<VerilatedContext> ctx_;
-  std::unique_ptr<Vcarmen_ice40_top> top_;
+  std::unique_ptr<CARMEN_ICE40_MODEL> top_;
   std::unique_ptr<VerilatedFstC> trace_;
 };
 

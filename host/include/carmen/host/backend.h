@@ -31,11 +31,12 @@ BackendKind parse_backend(const std::string& name, const std::string& option = "
 std::vector<BackendKind> parse_backends(const std::string& list,
                                         const std::string& option = "backends");
 
-/// A weight RAM's code (quant::kWeightRams: "banks", "spram"); ConfigError naming `option`.
+/// A weight RAM's code (quant::kWeightRams: "banks", "spram", "spram_pairs"); ConfigError
+/// naming `option`.
 int parse_weight_ram(const std::string& name, const std::string& option = "weight_ram");
 
-/// The iCE40 SPRAM a lane keeps its W1 and W2 banks in (--weight-ram spram, carmen_spram):
-/// 16K words of 16 bits.
+/// The iCE40 SPRAM a lane keeps its W1 and W2 banks in (--weight-ram spram, carmen_spram), or a
+/// lane pair its W1 bytes and the even lane's W2 (spram_pairs): 16K words of 16 bits.
 inline constexpr int kSpramWords = 16384, kSpramBits = 16;
 
 /// The cycle model's shape of a network on its lanes (carmen_hls/latency.h).

@@ -15,6 +15,8 @@
 //   sigmoid: {table: [64, 256, 1024], interp: [16, 64], plan: true}
 //   accumulators: [16, 20, 24, 28]  # acc1 / acc2 widths, swept at the chosen formats
 //   thresholds: {relative: 0.01, absolute_nm: 0.5}
+//   candidates: [../precision/default.yaml, ../precision/up5k.yaml]  # optional: precision
+//                             # files measured as they are on the same frames (a build's cost)
 //
 // A setting passes a threshold when, on every case, its WFE increase plus twice its
 // Monte-Carlo error is at most the threshold (relative: of the float network's WFE).
@@ -47,6 +49,8 @@ struct QstudyConfig {
   std::vector<int> accumulator_widths;
   double relative = 0.01;    ///< threshold: fraction of the float WFE
   double absolute_nm = 0.5;  ///< threshold: nm
+  /// Precision files measured as they are: the name the study file gives, and the formats.
+  std::vector<std::pair<std::string, quant::Precision>> candidates;
 };
 
 QstudyConfig load_qstudy(const std::string& path);

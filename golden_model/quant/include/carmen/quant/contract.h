@@ -55,11 +55,15 @@ inline constexpr std::array<ModeSpelling<SigmoidMethod>, 3> kSigmoidMethods = {{
 enum class WeightRam {
   kBanks = 0,       ///< two block-RAM banks per lane, initialised from the images
   kIce40Spram = 1,  ///< one iCE40 UltraPlus SPRAM per lane, filled by the weight-load port only
+  /// one SPRAM per lane pair (both lanes' W1 side by side, at most 8 bits, then the even lane's
+  /// W2), the odd lane's W2 in block RAM: 8 lanes on the UP5K's 4 SPRAMs
+  kIce40SpramPairs = 2,
 };
 
-inline constexpr std::array<ModeSpelling<WeightRam>, 2> kWeightRams = {{
+inline constexpr std::array<ModeSpelling<WeightRam>, 3> kWeightRams = {{
     {WeightRam::kBanks, "banks", "WeightRamBanks"},
     {WeightRam::kIce40Spram, "spram", "WeightRamIce40Spram"},
+    {WeightRam::kIce40SpramPairs, "spram_pairs", "WeightRamIce40SpramPairs"},
 }};
 
 /// The code of a mode (what the RTL parameters and carmen_net.h carry).
