@@ -23,6 +23,9 @@ from docs/results/quantisation.json).
 Usage: scripts/hardware_report.py --build BUILD [--out docs/results] [--only up5k,xc7_l8,...]
        [--check]   (exit 1 unless every configuration meets its requirements, and write no
                     report; the ctest label `synth` runs this on up5k_l4, up5k_l8 and xc7_l8)
+       scripts/hardware_report.py --render [--out docs/results]
+                   (hardware.md again from hardware.json, the WFE costs read anew from
+                    docs/results/quantisation.json: after a quantisation study, no synthesis)
 """
 
 import argparse
@@ -92,8 +95,7 @@ def wfe_cost(precision):
             return {"worst_increase_upper_nm": c["worst_increase_upper_nm"],
                     "worst_increase_upper_relative": c["worst_increase_upper_relative"],
                     "cases": {k: [v["increase_nm"], v["increase_err_nm"]]
-                              for k, v in c["cases"].items()},
-                    "source_revision": study.get("source_revision", "")}
+                              for k, v in c["cases"].items()}}
     return None
 
 
@@ -268,8 +270,7 @@ def wfe_sentence(r):
     return (f"Its formats ({r['precision']}) cost at most {w['worst_increase_upper_nm']:.2f} nm "
             f"of WFE over the float network ({100 * w['worst_increase_upper_relative']:.2f}%, "
             f"+2 sigma; per case {cases} nm), measured by the quantisation study "
-            f"(docs/results/quantisation.md, \"Named precision files\", source revision "
-            f"{w['source_revision']}).")
+            f"(docs/results/quantisation.md, \"Named precision files\").")
 
 
 def markdown(results, versions):
@@ -362,7 +363,9 @@ def markdown(results, versions):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--build", type=Path, required=True, help="a configured and built carmen tree")
+    ap.add_argument("--build", type=Path, help="a configured and built carmen tree")
+    ap.add_argument("--render", action="store_true",
+                    help="write hardware.md from OUT/hardware.json (WFE costs read anew), no synthesis")
     ap.add_argument("--out", type=Path, default=HERE / "docs" / "results",
                     help="where hardware.md and hardware.json go (default docs/results)")
     ap.add_argument("--work", type=Path, help="scratch directory (default BUILD/hardware)")
@@ -370,6 +373,10 @@ def main():
     ap.add_argument("--check", action="store_true",
                     help="exit 1 unless every configuration meets its requirements; writes no report")
     args = ap.parse_args()
+    if args.render:
+        return render(args.out)
+    if args.build is None:
+        ap.error("--build is required (or --render)")
     args.build = args.build.resolve()
     work = (args.work or args.build / "hardware").resolve()
     work.mkdir(parents=True, exist_ok=True)
@@ -390,16 +397,32 @@ def main():
             failed = failed or not ok
     if args.check:
         return 1 if failed else 0
-    versions = tool_versions()
-    args.out.mkdir(parents=True, exist_ok=True)
-    md, js = args.out / "hardware.md", args.out / "hardware.json"
+    write_report(args.out, results, tool_versions())
+    return 1 if failed else 0
+
+
+def write_report(out, results, versions):
+    """hardware.md and hardware.json, each whole or not at all."""
+    out.mkdir(parents=True, exist_ok=True)
+    md, js = out / "hardware.md", out / "hardware.json"
     tmp_md, tmp_js = md.with_suffix(".md.tmp"), js.with_suffix(".json.tmp")
     tmp_md.write_text(markdown(results, versions))
     tmp_js.write_text(json.dumps({"tools": versions, "results": results}, indent=1) + "\n")
     os.replace(tmp_md, md)
     os.replace(tmp_js, js)
     print(f"wrote {md} and {js}")
-    return 1 if failed else 0
+
+
+def render(out):
+    """The report again from its JSON, each configuration's WFE cost read anew."""
+    js = out / "hardware.json"
+    if not js.exists():
+        raise ReportError(f"{js} not found: run the synthesis first")
+    data = json.loads(js.read_text())
+    for r in data["results"]:
+        r["wfe_cost"] = wfe_cost(HERE / r["precision"])
+    write_report(out, data["results"], data["tools"])
+    return 0
 
 
 if __name__ == "__main__":
