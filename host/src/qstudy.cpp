@@ -113,12 +113,14 @@ QstudyConfig load_qstudy(const std::string& path) {
   c.relative = th.positive("relative", c.relative);
   c.absolute_nm = th.positive("absolute_nm", c.absolute_nm);
   th.finish();
-  const YAML::Node cand = top.raw("candidates");
-  if (cand && !cand.IsSequence()) top.fail("candidates", "expected a list of precision files");
-  for (std::size_t i = 0; cand && i < cand.size(); ++i) {
-    if (!cand[i].IsScalar()) top.fail("candidates", "expected precision file names");
-    c.candidates.emplace_back(cand[i].Scalar(),
-                              load_precision((fs::path(base_dir) / cand[i].Scalar()).string()));
+  if (top.has("candidates")) {
+    const YAML::Node cand = top.raw("candidates");
+    if (!cand.IsSequence()) top.fail("candidates", "expected a list of precision files");
+    for (std::size_t i = 0; i < cand.size(); ++i) {
+      if (!cand[i].IsScalar()) top.fail("candidates", "expected precision file names");
+      c.candidates.emplace_back(cand[i].Scalar(),
+                                load_precision((fs::path(base_dir) / cand[i].Scalar()).string()));
+    }
   }
   top.finish();
   return c;
