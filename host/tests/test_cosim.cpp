@@ -30,6 +30,18 @@ class Cosim : public testing_cli::DirTest {
                (dir_ / "r.json").string());
   }
   nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "r.json")); }
+  /// The test network quantised at configs/precision/<precision> on `lanes` lanes into
+  /// DIR/<name>; returns the directory.
+  std::string quantised(const std::string& name, const std::string& precision, int lanes) const {
+    QuantizeOptions q;
+    q.weights = testing_net::weights();
+    q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/" + precision;
+    q.out_dir = (dir_ / name).string();
+    q.lanes = lanes;
+    q.command = "test";
+    run_quantize(q);
+    return q.out_dir;
+  }
 };
 
 TEST_F(Cosim, TheTrainedNetworkThroughEveryBackendMatchesWithTheModelsCycles) {
@@ -166,14 +178,8 @@ TEST_F(Cosim, BadRequestsExit2AndWriteNothing) {
 
 TEST_F(Cosim, OneLaneCannotHoldItsWeightsInAnSpramAndSaysSo) {
   if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
-  QuantizeOptions q;
-  q.weights = testing_net::weights();
-  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";
-  q.out_dir = (dir_ / "l1").string();
-  q.lanes = 1;
-  q.command = "test";
-  run_quantize(q);
-  const auto r = cosim(q.out_dir, "--backends rtl --weight-ram spram --frames 10");
+  const auto r =
+      cosim(quantised("l1", "default.yaml", 1), "--backends rtl --weight-ram spram --frames 10");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("lanes: 1"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("SPRAM"), std::string::npos) << r.output;
@@ -182,22 +188,12 @@ TEST_F(Cosim, OneLaneCannotHoldItsWeightsInAnSpramAndSaysSo) {
 
 TEST_F(Cosim, SpramPairsRefuseAWideW1AndAnOddLaneCountByName) {
   if (!CARMEN_HAVE_VERILATOR) GTEST_SKIP() << "Verilator was not found when carmen was configured";
-  QuantizeOptions q;
-  q.weights = testing_net::weights();
-  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/default.yaml";  // 12-bit w1
-  q.out_dir = (dir_ / "l8").string();
-  q.lanes = 8;
-  q.command = "test";
-  run_quantize(q);
-  const auto wide = cosim(q.out_dir, "--backends rtl --weight-ram spram_pairs --frames 10");
+  const std::string pairs = "--backends rtl --weight-ram spram_pairs --frames 10";
+  const auto wide = cosim(quantised("l8", "default.yaml", 8), pairs);  // 12-bit w1
   EXPECT_EQ(wide.code, 2) << wide.output;
   EXPECT_NE(wide.output.find("formats.w1"), std::string::npos) << wide.output;
   EXPECT_NE(wide.output.find("8 bits"), std::string::npos) << wide.output;
-  q.precision = std::string(CARMEN_CONFIG_DIR) + "/precision/up5k.yaml";  // 8-bit w1
-  q.out_dir = (dir_ / "l9").string();
-  q.lanes = 9;
-  run_quantize(q);
-  const auto odd = cosim(q.out_dir, "--backends rtl --weight-ram spram_pairs --frames 10");
+  const auto odd = cosim(quantised("l9", "up5k.yaml", 9), pairs);  // 8-bit w1, 9 lanes
   EXPECT_EQ(odd.code, 2) << odd.output;
   EXPECT_NE(odd.output.find("lanes: 9"), std::string::npos) << odd.output;
   EXPECT_FALSE(fs::exists(dir_ / "r.json"));
