@@ -253,11 +253,11 @@ foreach(_cfg up5k_l4 up5k_l8)
   set_tests_properties(rtl_lint_ice40_top_${_cfg} PROPERTIES LABELS lint)
 endforeach()
 
-# Synthesis checks (label synth, not in the default run: ctest --test-dir build -L synth): the
-# UP5K build placed and routed, fitting the device with every MAC in a DSP, the weights in SPRAM
-# and at least the 150 Hz loop rate at nextpnr's Fmax (about 1 minute); the 8-lane Xilinx
-# synthesis with every MAC in a DSP48E1 (about 1 minute). scripts/hardware_report.sh writes the
-# full report.
+# Synthesis checks (label synth, not in the default run: ctest --test-dir build -L synth): both
+# UP5K builds placed and routed, fitting the device with every MAC in a DSP, the weights in
+# SPRAM and at least the 150 Hz loop rate at nextpnr's Fmax (about 1.5 and 6 minutes); the
+# 8-lane Xilinx synthesis with every MAC in a DSP48E1 (about 5 minutes).
+# scripts/hardware_report.sh writes the full report.
 find_program(CARMEN_YOSYS yosys)
 find_program(CARMEN_NEXTPNR nextpnr-ice40)
 if(CARMEN_YOSYS AND CARMEN_NEXTPNR)
