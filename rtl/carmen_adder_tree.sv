@@ -24,17 +24,16 @@ module carmen_adder_tree #(
 
   localparam int unsigned Levels = carmen_pkg::clog2(NumInputs);
 
+  // Each node its own register (g_level[j].g_node[n].sum), not a slice of a level-wide vector:
+  // a simulator then adds words, not bit fields of a wide vector.
   for (genvar j = 0; j <= Levels; j++) begin : g_level
     localparam int unsigned Nodes = carmen_pkg::tree_nodes(NumInputs, j);
-    logic [Nodes*Width-1:0] node;  // node n in bits [n Width +: Width]
     logic                valid;
     logic [TagWidth-1:0] tag;
     if (j == 0) begin : g_inputs
-      assign node  = data_i;
       assign valid = valid_i;
       assign tag   = tag_i;
     end else begin : g_adders
-      localparam int unsigned Below = carmen_pkg::tree_nodes(NumInputs, j - 1);
       always_ff @(posedge clk_i or negedge rst_ni) begin
         if (!rst_ni) begin
           valid <= 1'b0;
@@ -47,28 +46,30 @@ module carmen_adder_tree #(
           tag <= g_level[j-1].tag;
         end
       end
-      for (genvar n = 0; n < Nodes; n++) begin : g_node
-        if (2 * n + 1 < Below) begin : g_pair
-          always_ff @(posedge clk_i) begin
-            if (g_level[j-1].valid) begin
-              node[n*Width+:Width] <= g_level[j-1].node[2*n*Width+:Width] +
-                                      g_level[j-1].node[(2*n+1)*Width+:Width];
-            end
-          end
-        end else begin : g_single
-          always_ff @(posedge clk_i) begin
-            if (g_level[j-1].valid) begin
-              node[n*Width+:Width] <= g_level[j-1].node[2*n*Width+:Width];
-            end
+    end
+    for (genvar n = 0; n < Nodes; n++) begin : g_node
+      logic [Width-1:0] sum;
+      if (j == 0) begin : g_input
+        assign sum = data_i[n*Width+:Width];
+      end else if (2 * n + 1 < carmen_pkg::tree_nodes(NumInputs, j - 1)) begin : g_pair
+        always_ff @(posedge clk_i) begin
+          if (g_level[j-1].valid) begin
+            sum <= g_level[j-1].g_node[2*n].sum + g_level[j-1].g_node[2*n+1].sum;
           end
         end
-      end : g_node
-    end
+      end else begin : g_single
+        always_ff @(posedge clk_i) begin
+          if (g_level[j-1].valid) begin
+            sum <= g_level[j-1].g_node[2*n].sum;
+          end
+        end
+      end
+    end : g_node
   end : g_level
 
   assign valid_o = g_level[Levels].valid;
   assign tag_o   = g_level[Levels].tag;
-  assign sum_o   = g_level[Levels].node[Width-1:0];
+  assign sum_o   = g_level[Levels].g_node[0].sum;
 
   // ---------------------------------------------------------------------------------------------
   // Assertions

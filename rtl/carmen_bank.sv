@@ -34,12 +34,18 @@ module carmen_bank #(
     $readmemh(ImageFile, mem);
   end
 
+  // The read, then the write, blocking: the read takes the word as it was before this edge,
+  // as with a non-blocking write (Yosys builds the same memory from either), and a simulator
+  // writes the word in place instead of through a delayed-write shadow that it checks every
+  // cycle (Verilator: a fifth of a wide core's simulation time). mem is read nowhere else.
   always_ff @(posedge clk_i) begin
-    if (we_i) begin
-      mem[waddr_i] <= wdata_i;
-    end
     if (req_i) begin
       data_o <= mem[addr_i];
+    end
+    if (we_i) begin
+      /* verilator lint_off BLKSEQ */
+      mem[waddr_i] = wdata_i;
+      /* verilator lint_on BLKSEQ */
     end
   end
 

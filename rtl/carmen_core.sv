@@ -178,8 +178,9 @@ module carmen_core #(
   // ---------------------------------------------------------------------------------------------
   (* no_rw_check *) logic [InWidth-1:0] slope_mem [2 * NumInputs];
   logic [FillWidth-1:0] fill_q [2];
-  logic [FillWidth-1:0] fill_d [2];
-  logic                 wr_buf_q, wr_buf_d;
+  logic [FillWidth-1:0] fill_kept [2];  // fill_q once layer 1 has released its buffer
+  logic                 wr_buf_q;
+  logic                 wr_last;  // the slope offered is its frame's last
   logic                 accept;
   logic                 init_done_q;
   logic                 release_buf;
@@ -193,19 +194,16 @@ module carmen_core #(
   assign s_ready_o = init_done_q && !loading_q && !(load_pending_q && fill_q[wr_buf_q] == '0) &&
                      32'(fill_q[wr_buf_q]) != NumInputs;
   assign accept    = s_valid_i && s_ready_o;
+  assign wr_last   = 32'(fill_q[wr_buf_q]) == NumInputs - 1;
 
+  // The combinational logic here and below reads no input port: a transfer (accept, pop,
+  // load_accept) takes effect in the flops. A simulator evaluates logic that an input drives at
+  // every input change, logic that only state drives once a cycle (the speed of the benches).
   always_comb begin
     // Each buffer by a constant index (Yosys 0.23 writes no array element by a variable one).
     for (int b = 0; b < 2; b++) begin
-      fill_d[b] = fill_q[b];
-      if (release_buf && rd_buf_q == 1'(b)) begin
-        fill_d[b] = '0;
-      end
-      if (accept && wr_buf_q == 1'(b)) begin
-        fill_d[b] = fill_q[b] + 1'b1;
-      end
+      fill_kept[b] = release_buf && rd_buf_q == 1'(b) ? '0 : fill_q[b];
     end
-    wr_buf_d = accept && 32'(fill_q[wr_buf_q]) == NumInputs - 1 ? ~wr_buf_q : wr_buf_q;
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -214,9 +212,9 @@ module carmen_core #(
       fill_q[1] <= '0;
       wr_buf_q  <= 1'b0;
     end else begin
-      fill_q[0] <= fill_d[0];
-      fill_q[1] <= fill_d[1];
-      wr_buf_q  <= wr_buf_d;
+      fill_q[0] <= accept && !wr_buf_q ? fill_q[0] + 1'b1 : fill_kept[0];
+      fill_q[1] <= accept && wr_buf_q ? fill_q[1] + 1'b1 : fill_kept[1];
+      wr_buf_q  <= accept && wr_last ? ~wr_buf_q : wr_buf_q;
     end
   end
 
@@ -242,7 +240,7 @@ module carmen_core #(
   logic [W1AddrWidth-1:0] w1_addr_q, w1_addr_d;
   logic [W2AddrWidth-1:0] w2_addr_q, w2_addr_d;
   logic [BubbleWidth-1:0] bubble_q, bubble_d;
-  logic [CreditWidth-1:0] credit_q, credit_d;
+  logic [CreditWidth-1:0] credit_q, credit_left;  // credit_left: less this cycle's output
   logic                   grp_last, in_last, out_last, slope_ready, issue1, issue2, pop;
   logic [FillWidth-1:0]   fill_rd;  // slopes of the frame layer 1 reads
   step_t                  step_d, step_q1, step_q2, step_q3;
@@ -308,7 +306,7 @@ module carmen_core #(
       end
     end
 
-    credit_d = credit_q - CreditWidth'(issue2 && grp_q == '0) + CreditWidth'(pop);
+    credit_left = credit_q - CreditWidth'(issue2 && grp_q == '0);
 
     step_d.valid  = issue1 || issue2;
     step_d.layer2 = issue2;
@@ -341,7 +339,7 @@ module carmen_core #(
       w2_addr_q <= w2_addr_d;
       bubble_q  <= bubble_d;
       rd_buf_q  <= rd_buf_d;
-      credit_q  <= credit_d;
+      credit_q  <= credit_left + CreditWidth'(pop);
       step_q1   <= step_d;
       step_q2   <= step_q1;
       step_q3   <= step_q2;
@@ -381,14 +379,11 @@ module carmen_core #(
       ld_addr_d = 32'(ld_addr_q) == NumGroups * NumLanes - 1 ? '0 : ld_addr_q + 1'b1;
       ld_left_d = ld_left_q - 1'b1;
     end
-    if (consume || load_done) begin
+    if (consume) begin
       ld_left_d = (LaneIdxWidth + 1)'(NumLanes);
     end
-    if (load_done) begin
-      ld_addr_d = '0;  // new weights: group 0's biases again, before any slope
-    end
-    chain_full_d = consume || load_done ? 1'b0 : (chain_full_q || (ld_shift_q && ld_last_q));
-    init_done_d  = load_done ? 1'b0 : (init_done_q || (ld_shift_q && ld_last_q));
+    chain_full_d = consume ? 1'b0 : (chain_full_q || (ld_shift_q && ld_last_q));
+    init_done_d  = init_done_q || (ld_shift_q && ld_last_q);
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -401,13 +396,14 @@ module carmen_core #(
       chain_full_q <= 1'b0;
       init_done_q  <= 1'b0;
     end else begin
-      ld_addr_q    <= ld_addr_d;
-      ld_left_q    <= ld_left_d;
+      // New weights (load_done): group 0's biases again, before any slope.
+      ld_addr_q    <= load_done ? '0 : ld_addr_d;
+      ld_left_q    <= load_done ? (LaneIdxWidth + 1)'(NumLanes) : ld_left_d;
       ld_shift_q   <= ld_req;
       ld_pad_q     <= ld_pad;
       ld_last_q    <= ld_req && ld_left_q == (LaneIdxWidth + 1)'(1);
-      chain_full_q <= chain_full_d;
-      init_done_q  <= init_done_d;
+      chain_full_q <= chain_full_d && !load_done;
+      init_done_q  <= init_done_d && !load_done;
     end
   end
 
@@ -445,7 +441,7 @@ module carmen_core #(
   // ---------------------------------------------------------------------------------------------
   logic [NumLanes*Acc2Width-1:0] partial;  // lane l's in bits [l Acc2Width +: Acc2Width]
   logic [NumLanes-1:0]  lane_sat;
-  logic [NumLanes-1:0]  w1_we, w2_we;
+  logic [NumLanes-1:0]  w1_sel, w2_sel;  // the lane whose W1 / W2 word the load port offers
   logic [Acc2Width-1:0] b2_start;  // b2[m] for the layer-2 step in stage 2 (below)
 
   logic [NumLanes*W1Width-1:0]     w1_q1;  // lane l's in bits [l W1Width +: W1Width]
@@ -468,8 +464,9 @@ module carmen_core #(
     .LoadAddrWidth(LoadAddrWidth)
   ) u_weights (
     .clk_i,
-    .w1_we_i    (w1_we),
-    .w2_we_i    (w2_we),
+    .load_we_i  (load_accept),
+    .w1_sel_i   (w1_sel),
+    .w2_sel_i   (w2_sel),
     .load_addr_i(load_addr),
     .load_data_i(w_data_i),
     .rd1_i      (issue1),
@@ -483,13 +480,16 @@ module carmen_core #(
   // h: every lane's h_l[k] side by side in word k of one memory. The lanes' activations write
   // in lockstep (one group's sums at once) and layer 2 reads h_l[k] of every lane at once, so
   // one memory NumLanes x ActOutWidth bits wide serves them all (asserted below).
+  // Read, then a blocking write, as carmen_bank does (the same memory; no delayed-write shadow).
   (* no_rw_check *) logic [NumLanes*ActOutWidth-1:0] h_mem [NumGroups];
   always_ff @(posedge clk_i) begin
-    if (h_we[0]) begin
-      h_mem[h_waddr[GroupWidth-1:0]] <= h_wdata;
-    end
     if (issue2) begin
       h_q1 <= h_mem[grp_q];
+    end
+    if (h_we[0]) begin
+      /* verilator lint_off BLKSEQ */
+      h_mem[h_waddr[GroupWidth-1:0]] = h_wdata;
+      /* verilator lint_on BLKSEQ */
     end
   end
 
@@ -662,7 +662,7 @@ module carmen_core #(
   // seg_last_q: the word at seg_addr_q is its segment's last, kept in a register so that the
   // accept -> load_done -> bias-chain path holds no comparison (the UP5K's critical path).
   logic                     seg_last_q, seg_last_d;
-  logic                     loading_d, lane_last, final_word;
+  logic                     lane_last, final_word;
   logic [QuietWidth-1:0]    quiet_q, quiet_d;
 
   function automatic int unsigned segment_depth(segment_e seg);
@@ -695,16 +695,21 @@ module carmen_core #(
                     grp_q == '0 && in_q == '0 && 32'(quiet_q) == DrainCycles && !ld_req &&
                     !ld_shift_q;
     w_ready_o     = init_done_q && (loading_q || core_idle);
-    load_accept   = w_valid_i && w_ready_o;
     lane_last     = 32'(seg_lane_q) == NumLanes - 1;
     final_word    = seg_q == SegB2 && seg_last_q;
-    load_done     = load_accept && final_word;
     load_addr     = seg_addr_q;
+    quiet_d       = issue1 || issue2 ? '0 :
+                    (32'(quiet_q) == DrainCycles ? quiet_q : quiet_q + 1'b1);
+    // While the port is open (only then can a word be accepted; no step reads): the pointer past
+    // the word offered, and the weight bank it goes into. Don't-cares otherwise, left constant
+    // so that the simulation does not step the pointer every cycle.
     seg_d         = seg_q;
     seg_lane_d    = seg_lane_q;
     seg_addr_d    = seg_addr_q;
     seg_last_d    = seg_last_q;
-    if (load_accept) begin
+    w1_sel        = '0;
+    w2_sel        = '0;
+    if (w_ready_o) begin
       seg_addr_d = seg_last_q ? '0 : seg_addr_q + 1'b1;
       if (seg_last_q) begin
         unique case (seg_q)
@@ -722,19 +727,16 @@ module carmen_core #(
         endcase
       end
       seg_last_d = seg_last_q ? segment_depth(seg_d) == 1 : word_from_end(seg_q, seg_addr_q, 2);
-    end
-    loading_d = load_accept ? !final_word : loading_q;
-    quiet_d   = issue1 || issue2 ? '0 : (32'(quiet_q) == DrainCycles ? quiet_q : quiet_q + 1'b1);
-    b1_we     = load_accept && seg_q == SegB1;
-    b2_we     = load_accept && seg_q == SegB2;
-    table_we  = load_accept && seg_q == SegSigmoid;
-    w1_we     = '0;
-    w2_we     = '0;
-    if (load_accept) begin
-      w1_we[seg_lane_q] = seg_q == SegW1;
-      w2_we[seg_lane_q] = seg_q == SegW2;
+      w1_sel[seg_lane_q] = seg_q == SegW1;
+      w2_sel[seg_lane_q] = seg_q == SegW2;
     end
   end
+
+  assign load_accept = w_valid_i && w_ready_o;
+  assign load_done   = load_accept && final_word;
+  assign b1_we       = load_accept && seg_q == SegB1;
+  assign b2_we       = load_accept && seg_q == SegB2;
+  assign table_we    = load_accept && seg_q == SegSigmoid;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
@@ -746,11 +748,13 @@ module carmen_core #(
       load_pending_q <= 1'b0;
       quiet_q        <= QuietWidth'(DrainCycles);
     end else begin
-      seg_q          <= seg_d;
-      seg_lane_q     <= seg_lane_d;
-      seg_addr_q     <= seg_addr_d;
-      seg_last_q     <= seg_last_d;
-      loading_q      <= loading_d;
+      if (load_accept) begin
+        seg_q      <= seg_d;
+        seg_lane_q <= seg_lane_d;
+        seg_addr_q <= seg_addr_d;
+        seg_last_q <= seg_last_d;
+      end
+      loading_q      <= load_accept ? !final_word : loading_q;
       load_pending_q <= w_valid_i && !load_done;
       quiet_q        <= quiet_d;
     end
@@ -772,7 +776,7 @@ module carmen_core #(
       act_sat_q   <= act_sat_q || (|lane_sat);
       out_sat_q   <= out_sat_q || (o1_valid_q && z[NarrowWidth]);
       frame_err_q <= frame_err_q ||
-                     (accept && (s_last_i != (32'(fill_q[wr_buf_q]) == NumInputs - 1)));
+                     (accept && s_last_i != wr_last);
     end
   end
 

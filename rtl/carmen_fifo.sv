@@ -24,8 +24,8 @@ module carmen_fifo #(
   localparam int unsigned CountWidth = carmen_pkg::clog2(Depth + 1);
 
   logic [Width-1:0]      mem_q [Depth];
-  logic [PtrWidth-1:0]   wr_ptr_q, wr_ptr_d, rd_ptr_q, rd_ptr_d;
-  logic [CountWidth-1:0] count_q, count_d;
+  logic [PtrWidth-1:0]   wr_ptr_q, rd_ptr_q;
+  logic [CountWidth-1:0] count_q;
   logic                  pop;
 
   assign pop      = rvalid_o && rready_i;
@@ -37,21 +37,17 @@ module carmen_fifo #(
     next_ptr = 32'(p) == Depth - 1 ? '0 : p + 1'b1;
   endfunction
 
-  always_comb begin
-    wr_ptr_d = push_i ? next_ptr(wr_ptr_q) : wr_ptr_q;
-    rd_ptr_d = pop ? next_ptr(rd_ptr_q) : rd_ptr_q;
-    count_d  = count_q + CountWidth'(push_i) - CountWidth'(pop);
-  end
-
+  // The read side's handshake (pop) goes straight into the flops: no combinational logic here
+  // reads rready_i (carmen_core: state-driven logic is evaluated once a cycle in simulation).
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       wr_ptr_q <= '0;
       rd_ptr_q <= '0;
       count_q  <= '0;
     end else begin
-      wr_ptr_q <= wr_ptr_d;
-      rd_ptr_q <= rd_ptr_d;
-      count_q  <= count_d;
+      wr_ptr_q <= push_i ? next_ptr(wr_ptr_q) : wr_ptr_q;
+      rd_ptr_q <= pop ? next_ptr(rd_ptr_q) : rd_ptr_q;
+      count_q  <= count_q + CountWidth'(push_i) - CountWidth'(pop);
     end
   end
 

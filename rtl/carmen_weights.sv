@@ -11,9 +11,11 @@
 //                            each written by its byte's nibble mask), word G n_in + a holds lane
 //                            2p's W2 word a; lane 2p + 1's W2 bank is a block RAM, so that both
 //                            lanes read a W2 word every layer-2 cycle.
-// An SPRAM has no image: the weight-load port fills it after power-up. The load port writes lane
-// l's word load_addr_i with w1_we_i[l] / w2_we_i[l], only while no step reads (the core loads
-// while idle).
+// An SPRAM has no image: the weight-load port fills it after power-up. The load port offers lane
+// l's W1 / W2 word load_addr_i with w1_sel_i[l] / w2_sel_i[l] (state: set only while no step
+// reads, as the core loads while idle) and writes it with load_we_i (the handshake). The address
+// and data paths follow the selection alone, so that only the write enables depend on the
+// handshake.
 module carmen_weights #(
   parameter int unsigned NumLanes      = 8,
   parameter int unsigned NumInputs     = 216,
@@ -36,8 +38,9 @@ module carmen_weights #(
 ) (
   input  logic                          clk_i,
   // Weight-load port
-  input  logic [NumLanes-1:0]           w1_we_i,
-  input  logic [NumLanes-1:0]           w2_we_i,
+  input  logic                          load_we_i,
+  input  logic [NumLanes-1:0]           w1_sel_i,
+  input  logic [NumLanes-1:0]           w2_sel_i,
   input  logic [LoadAddrWidth-1:0]      load_addr_i,
   input  logic [LoadWidth-1:0]          load_data_i,
   // Reads at issue (cycle c): one layer's word of every lane
@@ -55,16 +58,13 @@ module carmen_weights #(
   localparam int unsigned AddrWidth = carmen_pkg::index_width(Words);
   localparam bit          Pairs     = WeightRam == carmen_pkg::WeightRamIce40SpramPairs;
 
-  // An SPRAM's address: the load port's word while it writes (W2 after W1), else the step's.
-  function automatic logic [AddrWidth-1:0] spram_addr(
-      logic writing, logic w2_write, logic [LoadAddrWidth-1:0] load_addr, logic layer2,
-      logic [W1AddrWidth-1:0] w1_addr, logic [W2AddrWidth-1:0] w2_addr);
-    if (writing) begin
-      spram_addr = (w2_write ? AddrWidth'(W1Words) : '0) + AddrWidth'(load_addr);
-    end else begin
-      spram_addr = layer2 ? AddrWidth'(W1Words) + AddrWidth'(w2_addr) : AddrWidth'(w1_addr);
-    end
-  endfunction
+  // An SPRAM's address: the load port's word while it offers one (W2 after W1), else the step's.
+  // Both are the same for every SPRAM; each picks by its own selection.
+  logic [AddrWidth-1:0] load_word_addr, step_addr;
+  always_comb begin
+    load_word_addr = (|w2_sel_i ? AddrWidth'(W1Words) : '0) + AddrWidth'(load_addr_i);
+    step_addr      = rd2_i ? AddrWidth'(W1Words) + AddrWidth'(w2_addr_i) : AddrWidth'(w1_addr_i);
+  end
 
   // The block-RAM banks: both of every lane's (banks), the odd lanes' W2 (SPRAM pairs).
   for (genvar l = 0; l < NumLanes; l++) begin : g_lane
@@ -82,7 +82,7 @@ module carmen_weights #(
         .req_i  (rd1_i),
         .addr_i (w1_addr_i),
         .data_o (w1_o[l*W1Width+:W1Width]),
-        .we_i   (w1_we_i[l]),
+        .we_i   (load_we_i && w1_sel_i[l]),
         .waddr_i(W1AddrWidth'(load_addr_i)),
         .wdata_i(load_data_i[W1Width-1:0])
       );
@@ -97,7 +97,7 @@ module carmen_weights #(
         .req_i  (rd2_i),
         .addr_i (w2_addr_i),
         .data_o (w2_o[l*W2Width+:W2Width]),
-        .we_i   (w2_we_i[l]),
+        .we_i   (load_we_i && w2_sel_i[l]),
         .waddr_i(W2AddrWidth'(load_addr_i)),
         .wdata_i(load_data_i[W2Width-1:0])
       );
@@ -109,21 +109,20 @@ module carmen_weights #(
   if (WeightRam == carmen_pkg::WeightRamIce40Spram) begin : g_spram
     localparam int unsigned RamWidth = carmen_pkg::max2(W1Width, W2Width);
     for (genvar l = 0; l < NumLanes; l++) begin : g_lane
-      logic                writing;
+      logic                offered;
       logic [RamWidth-1:0] rdata;
-      assign writing = w1_we_i[l] || w2_we_i[l];
+      assign offered = w1_sel_i[l] || w2_sel_i[l];
       carmen_spram #(
         .Width(RamWidth),
         .Depth(Words)
       ) u_weights (
         .clk_i,
         .req_i  (rd1_i || rd2_i),
-        .we_i   (writing),
+        .we_i   (load_we_i && offered),
         .mask_i (4'b1111),
-        .addr_i (spram_addr(writing, w2_we_i[l], load_addr_i, rd2_i, w1_addr_i,
-                              w2_addr_i)),
-        .wdata_i(w2_we_i[l] ? RamWidth'(load_data_i[W2Width-1:0]) :
-                              RamWidth'(load_data_i[W1Width-1:0])),
+        .addr_i (offered ? load_word_addr : step_addr),
+        .wdata_i(w2_sel_i[l] ? RamWidth'(load_data_i[W2Width-1:0]) :
+                               RamWidth'(load_data_i[W1Width-1:0])),
         .data_o (rdata)
       );
       assign w1_o[l*W1Width+:W1Width] = rdata[W1Width-1:0];
@@ -136,15 +135,15 @@ module carmen_weights #(
   // One SPRAM per lane pair: the W1 words of both lanes side by side, the even lane's W2.
   if (Pairs) begin : g_pairs
     for (genvar p = 0; p < NumLanes / 2; p++) begin : g_pair
-      logic        writing;
+      logic        offered;
       logic [3:0]  mask;
       logic [15:0] wdata, rdata;
       always_comb begin
-        writing = w1_we_i[2*p] || w1_we_i[2*p+1] || w2_we_i[2*p];
+        offered = w1_sel_i[2*p] || w1_sel_i[2*p+1] || w2_sel_i[2*p];
         // A W1 word into its byte (two nibble write enables), a W2 word whole.
-        mask    = w1_we_i[2*p+1] ? 4'b1100 : (w1_we_i[2*p] ? 4'b0011 : 4'b1111);
-        wdata   = w2_we_i[2*p] ? 16'(load_data_i[W2Width-1:0]) :
-                                 {2{8'(load_data_i[W1Width-1:0])}};
+        mask    = w1_sel_i[2*p+1] ? 4'b1100 : (w1_sel_i[2*p] ? 4'b0011 : 4'b1111);
+        wdata   = w2_sel_i[2*p] ? 16'(load_data_i[W2Width-1:0]) :
+                                  {2{8'(load_data_i[W1Width-1:0])}};
       end
       carmen_spram #(
         .Width(16),
@@ -152,10 +151,9 @@ module carmen_weights #(
       ) u_weights (
         .clk_i,
         .req_i  (rd1_i || rd2_i),
-        .we_i   (writing),
+        .we_i   (load_we_i && offered),
         .mask_i (mask),
-        .addr_i (spram_addr(writing, w2_we_i[2*p], load_addr_i, rd2_i, w1_addr_i,
-                              w2_addr_i)),
+        .addr_i (offered ? load_word_addr : step_addr),
         .wdata_i(wdata),
         .data_o (rdata)
       );
@@ -169,9 +167,10 @@ module carmen_weights #(
   end
 
   // Unused by design: the load word's bits above a bank's width, the load address's above a
-  // bank's depth (which ones depends on the formats and the shape).
+  // bank's depth (which ones depends on the formats and the shape), the SPRAM addresses in the
+  // block-RAM arrangement.
   logic unused_load;
-  assign unused_load = ^{load_data_i, load_addr_i};
+  assign unused_load = ^{load_data_i, load_addr_i, load_word_addr, step_addr};
 
   // ---------------------------------------------------------------------------------------------
   // Assertions
@@ -191,10 +190,11 @@ module carmen_weights #(
   end
   OneLayerPerStep: assert property (@(posedge clk_i) !(rd1_i && rd2_i))
     else $error("carmen_weights: a step of both layers at once");
-  NoWriteDuringRead: assert property (@(posedge clk_i) !((rd1_i || rd2_i) && (|{w1_we_i, w2_we_i})))
-    else $error("carmen_weights: a weight written while a step reads");
-  OneWordAtATime: assert property (@(posedge clk_i) $onehot0({w1_we_i, w2_we_i}))
-    else $error("carmen_weights: two weight words written at once");
+  NoWordOfferedDuringRead: assert property (@(posedge clk_i)
+      !((rd1_i || rd2_i) && (|{w1_sel_i, w2_sel_i})))
+    else $error("carmen_weights: a weight word offered while a step reads");
+  OneWordAtATime: assert property (@(posedge clk_i) $onehot0({w1_sel_i, w2_sel_i}))
+    else $error("carmen_weights: two weight words offered at once");
 `endif
 
 endmodule

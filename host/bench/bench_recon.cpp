@@ -25,8 +25,10 @@ Eigen::MatrixXf random_slopes(int rows, int cols) {
   return m;
 }
 
+/// One frame at a time (real time: with two threads the helper's work is not the caller's CPU
+/// time). Arg: the engine's threads (2: the helper spins between the back-to-back frames).
 void BM_CarmenSingleFrame(benchmark::State& state) {
-  recon::FrameEngine engine(recon::Mlp(216, 216, 27, 1));
+  recon::FrameEngine engine(recon::Mlp(216, 216, 27, 1), static_cast<int>(state.range(0)));
   const Eigen::MatrixXf x = random_slopes(216, 64);
   Eigen::VectorXf y(27);
   int k = 0;
@@ -35,8 +37,18 @@ void BM_CarmenSingleFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(y.data());
   }
   state.SetItemsProcessed(state.iterations());
+  state.SetLabel(engine.threads() == 1 ? "1 thread" : "2 threads");
 }
-BENCHMARK(BM_CarmenSingleFrame);
+BENCHMARK(BM_CarmenSingleFrame)->Arg(1)->Arg(2)->UseRealTime();
+
+/// The floor of one thread's first layer: W1's padded 224 x 216 floats streamed once and summed
+/// (no multiply, no reuse), the bytes the frame engine must read from the core's cache.
+void BM_W1StreamProbe(benchmark::State& state) {
+  const Eigen::MatrixXf w = random_slopes(224, 216);
+  for (auto _ : state) benchmark::DoNotOptimize(w.sum());
+  state.SetBytesProcessed(state.iterations() * w.size() * static_cast<long>(sizeof(float)));
+}
+BENCHMARK(BM_W1StreamProbe);
 
 void BM_CarmenBatched(benchmark::State& state) {
   const recon::Mlp net = recon::Mlp(216, 216, 27, 1).folded();

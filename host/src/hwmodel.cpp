@@ -80,8 +80,8 @@ std::vector<Memory> memories(const carmen_hls::Shape& s, const Widths& w) {
   // carmen_core (h: every lane's h_l[k] side by side in word k; the slope double buffer, b1, b2,
   // the output FIFO of one Zernike and its last flag a word).
   std::vector<Memory> m = {
-      {"W1 bank", g * s.n_in, w.w1, s.lanes, true, false},
-      {"W2 bank", g * s.n_out, w.w2, s.lanes, true, false},
+      {"W1 bank", g * s.n_in, w.w1, s.lanes, 1, false},
+      {"W2 bank", g * s.n_out, w.w2, s.lanes, 2, false},
   };
   if (w.sigmoid_entries > 0)
     m.push_back({"sigmoid table", w.sigmoid_entries, w.act_out, s.lanes * w.sigmoid_ports});
@@ -137,20 +137,31 @@ RamBlocks ram_blocks_xc7(const std::vector<Memory>& mems) {
   return r;
 }
 
-RamBlocks ram_blocks_ice40(const std::vector<Memory>& mems, int lanes) {
+RamBlocks ram_blocks_ice40(const std::vector<Memory>& mems, int lanes, int weight_ram) {
+  using quant::WeightRam;
+  const bool pairs = weight_ram == quant::code(WeightRam::kIce40SpramPairs);
+  const bool spram = pairs || weight_ram == quant::code(WeightRam::kIce40Spram);
   RamBlocks r;
-  int weight_width = 0;
+  long w1_width = 0, w2_width = 0;
   for (const Memory& m : mems) {
-    if (m.weights) {  // a lane's W1 and W2 banks share its SPRAM (--weight-ram spram)
+    if (spram && m.weight_layer != 0) {
+      (m.weight_layer == 1 ? w1_width : w2_width) = m.width;
+      // One SPRAM (or more) holds a lane's W1 bank and then its W2 bank (carmen_weights); with
+      // pairs, word a holds W1 word a of both lanes, and only the even lane's W2 follows: the
+      // odd lanes' W2 banks are block RAMs.
       r.spram_words_per_lane += m.depth;
-      weight_width = std::max(weight_width, m.width);
+      if (pairs && m.weight_layer == 2) r.ebr += (m.copies / 2) * blocks(m, kEbr);
     } else if (m.depth > 1 && !m.async_read) {  // registers and logic otherwise
       r.ebr += m.copies * blocks(m, kEbr);
     }
   }
-  r.spram_per_lane = static_cast<int>(ceil_div(r.spram_words_per_lane, kSpramWords) *
-                                      ceil_div(weight_width, kSpramBits));
-  r.spram = static_cast<long>(lanes) * r.spram_per_lane;
+  if (!spram) return r;
+  const long word = pairs ? std::max(2 * w1_width, w2_width) : std::max(w1_width, w2_width);
+  r.spram_per_lane =
+      static_cast<int>(ceil_div(r.spram_words_per_lane, kSpramWords) * ceil_div(word, kSpramBits));
+  const long rams = pairs ? lanes / 2 : lanes;  // SPRAM positions, each read every cycle
+  r.spram = rams * r.spram_per_lane;
+  r.spram_read_bits = rams * word;
   return r;
 }
 
@@ -201,29 +212,41 @@ void fit_line(const std::vector<double>& x, const std::vector<double>& y, double
   *a = (sy - *b * sx) / s;
 }
 
+/// carmen_pkg's name of a weight arrangement (hardware.json) -> the contract's (SystemSize).
+std::string weight_ram_name(const std::string& rtl, const std::string& point) {
+  for (const auto& w : quant::kWeightRams)
+    if (rtl == w.rtl) return w.name;
+  throw ConfigError("results[" + point + "].weight_ram: '" + rtl +
+                    "' is no carmen_pkg WeightRam* name");
+}
+
 void read_points(const nlohmann::json& results, ResourceModel& m) {
   const std::regex lut("LUT[1-6]"), ff("FD[CPRSE]+");  // as scripts/hardware_report.py counts
   for (const auto& r : results) {
-    // The model scales the builds at one precision, the first's (the default formats); a build
-    // at other formats and its own weight arrangement (up5k_l8: 8-bit w1, an SPRAM a lane pair)
-    // is reported beside them in hardware.md, not mixed in.
-    if (!m.precision.empty() && r.at("precision").get<std::string>() != m.precision) continue;
     ResourceModel::Point p;
     p.name = r.at("name").get<std::string>();
     p.target = r.at("target").get<std::string>();
     p.lanes = r.at("lanes").get<int>();
     p.cells = r.at("cells");
     p.schedule = r.at("schedule");
-    m.precision = r.at("precision").get<std::string>();
+    p.precision = r.at("precision").get<std::string>();
+    p.weight_ram = weight_ram_name(r.at("weight_ram").get<std::string>(), p.name);
+    // The model scales the builds at one precision, the first's (the default formats); a build
+    // at other formats (up5k_l8: 8-bit w1, an SPRAM a lane pair) is estimated like the others
+    // (test_hwmodel) but not fitted.
+    if (m.precision.empty()) m.precision = p.precision;
+    p.fitted = p.precision == m.precision;
     if (p.target == "xc7") {
       p.luts = sum_cells(r.at("cells"), lut);
       p.ffs = sum_cells(r.at("cells"), ff);
-      m.xc7_clock_mhz = r.at("clock_mhz").get<double>();
+      if (p.fitted) m.xc7_clock_mhz = r.at("clock_mhz").get<double>();
     } else if (p.target == "ice40") {
       p.logic_cells = r.at("device_use").at("ICESTORM_LC").at(0).get<long>();
-      m.ice40_logic_cells = static_cast<double>(p.logic_cells);
-      m.ice40_lanes = p.lanes;
-      m.up5k_fmax_mhz = r.at("fmax_mhz").get<double>();
+      if (p.fitted) {
+        m.ice40_logic_cells = static_cast<double>(p.logic_cells);
+        m.ice40_lanes = p.lanes;
+        m.up5k_fmax_mhz = r.at("fmax_mhz").get<double>();
+      }
     }
     m.points.push_back(p);
   }
@@ -240,7 +263,7 @@ ResourceModel resource_model(const std::string& json_text, const std::string& na
   }
   std::vector<double> lanes, luts, ffs;
   for (const auto& p : m.points)
-    if (p.target == "xc7") {
+    if (p.fitted && p.target == "xc7") {
       lanes.push_back(p.lanes);
       luts.push_back(static_cast<double>(p.luts));
       ffs.push_back(static_cast<double>(p.ffs));
@@ -415,12 +438,31 @@ void schedule(HwEstimate& e) {
   }
 }
 
+/// The iCE40 weight arrangement's limits (carmen_weights; ConfigError naming the option).
+void check_weight_ram(const HwEstimate& e) {
+  const int ram = parse_weight_ram(e.size.weight_ram, "--weight-ram");
+  const bool pairs = ram == quant::code(quant::WeightRam::kIce40SpramPairs);
+  if (ram == quant::code(quant::WeightRam::kBanks)) return;
+  const std::string option = "--weight-ram " + e.size.weight_ram;
+  if (pairs && e.widths.w1 > kSpramBits / 2)
+    bad(option, "W1 has " + std::to_string(e.widths.w1) + " bits (" + e.precision_file +
+                    "), a lane pair shares an SPRAM word: at most " +
+                    std::to_string(kSpramBits / 2));
+  if (pairs && e.shape.lanes % 2 != 0)
+    bad(option, std::to_string(e.shape.lanes) + " lanes do not pair up (--lanes)");
+  if (std::max(e.widths.w1, e.widths.w2) > kSpramBits)
+    bad(option, "a weight wider than an SPRAM word's " + std::to_string(kSpramBits) + " bits (" +
+                    e.precision_file + ")");
+}
+
 void memory_and_bandwidth(HwEstimate& e) {
   const carmen_hls::Shape& s = e.shape;
   const Widths& w = e.widths;
+  check_weight_ram(e);
   e.memories = memories(s, w);
   e.xc7 = ram_blocks_xc7(e.memories);
-  e.ice40 = ram_blocks_ice40(e.memories, s.lanes);
+  e.ice40 =
+      ram_blocks_ice40(e.memories, s.lanes, parse_weight_ram(e.size.weight_ram, "--weight-ram"));
   e.dsp_per_lane_xc7 = dsp_per_lane_xc7(w);
   e.dsp_per_lane_ice40 = dsp_per_lane_ice40(w);
   const long long n_in = s.n_in, n_hidden = s.n_hidden, n_out = s.n_out;
@@ -437,16 +479,25 @@ void memory_and_bandwidth(HwEstimate& e) {
 
 std::vector<Use> ice40_uses(const HwEstimate& e, const ResourceModel& model, const Device& d) {
   const int lanes = e.shape.lanes;
-  return {
+  std::vector<Use> u = {
       {"logic cells", std::round(model.logic_cells(lanes)), d.logic_cells},
       {"DSP (SB_MAC16)", static_cast<double>(lanes * e.dsp_per_lane_ice40), d.dsp},
-      {"SPRAM", static_cast<double>(e.ice40.spram), d.spram},
-      // carmen_core gives each lane one SPRAM for its W1 and W2 banks (check_spram).
-      {"SPRAM a lane (RTL)", static_cast<double>(e.ice40.spram_per_lane), 1},
       {"EBR", static_cast<double>(e.ice40.ebr), d.ebr},
-      {"RAM read bits a cycle", static_cast<double>(e.weight_read_bits_per_cycle),
-       d.spram * kSpramBits},
   };
+  if (e.ice40.spram_per_lane == 0) {  // banks: the weights in EBR, read every cycle
+    u.push_back({"RAM read bits a cycle", static_cast<double>(e.weight_read_bits_per_cycle),
+                 d.ebr * kSpramBits});
+    return u;
+  }
+  const bool pairs =
+      parse_weight_ram(e.size.weight_ram) == quant::code(quant::WeightRam::kIce40SpramPairs);
+  u.push_back({"SPRAM", static_cast<double>(e.ice40.spram), d.spram});
+  // carmen_weights gives a lane (a lane pair) one SPRAM for its banks (check_spram).
+  u.push_back({pairs ? "SPRAM a lane pair (RTL)" : "SPRAM a lane (RTL)",
+               static_cast<double>(e.ice40.spram_per_lane), 1});
+  u.push_back({"RAM read bits a cycle", static_cast<double>(e.ice40.spram_read_bits),
+               d.spram * kSpramBits});
+  return u;
 }
 
 std::vector<Use> xc7_uses(const HwEstimate& e, const ResourceModel& model, const Device& d) {
@@ -515,9 +566,11 @@ nlohmann::json memories_json(const HwEstimate& e) {
             {"RAM64M", e.xc7.ram64m},
             {"RAM32M", e.xc7.ram32m}}},
           {"ice40",
-           {{"SB_SPRAM256KA", e.ice40.spram},
+           {{"weight_ram", e.size.weight_ram},
+            {"SB_SPRAM256KA", e.ice40.spram},
             {"spram_per_lane", e.ice40.spram_per_lane},
             {"spram_words_per_lane", e.ice40.spram_words_per_lane},
+            {"spram_read_bits_per_cycle", e.ice40.spram_read_bits},
             {"SB_RAM40_4K", e.ice40.ebr}}}};
 }
 
@@ -660,8 +713,11 @@ std::string to_text(const HwEstimate& e) {
   o << "  xc7 RAM           " << e.xc7.ramb36 << " RAMB36 + " << e.xc7.ramb18
     << " RAMB18 (= " << e.xc7.ramb36_equivalent() << " RAMB36), " << e.xc7.ram64m << " RAM64M + "
     << e.xc7.ram32m << " RAM32M\n";
+  const bool pairs =
+      parse_weight_ram(e.size.weight_ram) == quant::code(quant::WeightRam::kIce40SpramPairs);
   o << "  iCE40 RAM         " << e.ice40.spram << " SPRAM (" << e.ice40.spram_words_per_lane
-    << " of " << kSpramWords << " words a lane), " << e.ice40.ebr << " EBR\n";
+    << " of " << kSpramWords << " words " << (pairs ? "a lane pair" : "a lane") << ", --weight-ram "
+    << e.size.weight_ram << "), " << e.ice40.ebr << " EBR\n";
   o << "  weight reads      " << e.weight_read_bits_per_cycle
     << " bits a cycle = " << fmt("%.3g", e.weight_read_gbit_per_s)
     << " Gbit/s; off chip, every weight once a frame: " << fmt("%.3g", e.offchip_gbit_per_s)

@@ -636,6 +636,11 @@ class Hwmodel : public Subcommand {
     app_->add_option("--precision", size_.precision,
                      "formats YAML (default: configs/precision/default.yaml, compiled in)")
         ->check(CLI::ExistingFile);
+    app_->add_option("--weight-ram", size_.weight_ram,
+                     "where an iCE40 build keeps its weights: spram (an SPRAM a lane), "
+                     "spram_pairs (an SPRAM a lane pair: 8-bit W1, even lanes, the odd lanes' W2 "
+                     "in EBR) or banks (EBR)")
+        ->capture_default_str();
     app_->add_option("--device", device_, "only this device of configs/devices.yaml");
     app_->add_flag("--json", json_, "JSON instead of text");
   }

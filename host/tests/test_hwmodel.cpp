@@ -59,16 +59,22 @@ long cell(const nlohmann::json& cells, const char* kind) {
   return cells.contains(kind) ? cells.at(kind).get<long>() : 0;
 }
 
-/// Each synthesised point, estimated at its lane count: the cycles of its manifest, its RAM
-/// blocks and DSPs exactly (the memories and their mapping rules are the RTL's and Yosys's),
-/// its logic within the stated margin (a line fitted through three points).
+/// Each synthesised point, estimated at its lane count, precision and weight arrangement: the
+/// cycles of its manifest, its RAM blocks and DSPs exactly (the memories and their mapping rules
+/// are the RTL's and Yosys's), its logic within the stated margin at the default precision (a
+/// line fitted through those points; up5k_l8, 8-bit W1, takes fewer logic cells than it gives).
 TEST(Hwmodel, ReproducesEverySynthesisedPoint) {
   const auto& model = carmen::host::default_resource_model();
   ASSERT_EQ(model.precision, "configs/precision/default.yaml");
-  ASSERT_GE(model.points.size(), 4u);
+  ASSERT_GE(model.points.size(), 5u);
+  int pairs = 0;
   for (const auto& p : model.points) {
     SCOPED_TRACE(p.name);
-    const HwEstimate e = estimate(canary(p.lanes));
+    SystemSize size = canary(p.lanes);
+    size.precision = std::string(CARMEN_CONFIG_DIR) + "/../" + p.precision;
+    size.weight_ram = p.target == "ice40" ? p.weight_ram : "spram";
+    pairs += size.weight_ram == "spram_pairs";
+    const HwEstimate e = estimate(size);
     EXPECT_EQ(e.interval_cycles, p.schedule.at("interval_cycles").get<int>());
     EXPECT_EQ(e.latency_cycles, p.schedule.at("latency_cycles").get<int>());
     if (p.target == "xc7") {
@@ -83,9 +89,12 @@ TEST(Hwmodel, ReproducesEverySynthesisedPoint) {
       EXPECT_EQ(e.ice40.spram, cell(p.cells, "SB_SPRAM256KA"));
       EXPECT_EQ(e.ice40.ebr, cell(p.cells, "SB_RAM40_4K"));
       EXPECT_EQ(p.lanes * e.dsp_per_lane_ice40, cell(p.cells, "SB_MAC16"));
-      EXPECT_TRUE(within_margin(model.logic_cells(p.lanes), p.logic_cells));
+      if (p.fitted) {
+        EXPECT_TRUE(within_margin(model.logic_cells(p.lanes), p.logic_cells));
+      }
     }
   }
+  EXPECT_GE(pairs, 1) << "no synthesised point keeps its weights in SPRAM pairs";
 }
 
 TEST(Hwmodel, CanaryFitsTheUp5kWithItsSynthesisedFmax) {
@@ -98,6 +107,26 @@ TEST(Hwmodel, CanaryFitsTheUp5kWithItsSynthesisedFmax) {
   const HwEstimate e8 = estimate(canary(8), "up5k");
   EXPECT_FALSE(e8.devices[0].fits());
   EXPECT_EQ(e8.devices[0].over().at(0).resource, "SPRAM");
+  // An SPRAM a lane pair: 8 lanes fit at an 8-bit W1, not at the default 12 bits.
+  SystemSize pairs = canary(8);
+  pairs.weight_ram = "spram_pairs";
+  pairs.precision = CARMEN_CONFIG_DIR "/precision/up5k.yaml";
+  const HwEstimate p8 = estimate(pairs, "up5k");
+  EXPECT_TRUE(p8.devices[0].fits());
+  EXPECT_EQ(p8.ice40.spram, 4);
+  pairs.precision.clear();
+  try {
+    estimate(pairs, "up5k");
+    ADD_FAILURE() << "a 12-bit W1 in SPRAM pairs was estimated";
+  } catch (const carmen::host::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("--weight-ram spram_pairs: W1 has 12 bits"),
+              std::string::npos)
+        << err.what();
+  }
+  pairs = canary(7);
+  pairs.weight_ram = "spram_pairs";
+  pairs.precision = CARMEN_CONFIG_DIR "/precision/up5k.yaml";
+  EXPECT_THROW(estimate(pairs, "up5k"), carmen::host::ConfigError);
 }
 
 /// The fewest lanes for a rate: they meet it, one fewer does not.
@@ -166,6 +195,8 @@ TEST_F(HwmodelCli, BadSizesExit2NamingTheFlag) {
       {"--device up6k", "--device"},
       {"--hidden 100 --lanes 101", "--lanes"},
       {"--obscuration 1", "--obscuration"},
+      {"--weight-ram spam", "--weight-ram"},
+      {"--weight-ram spram_pairs --lanes 8", "--weight-ram spram_pairs: W1 has 12 bits"},
   };
   for (const auto& [args, flag] : cases) {
     const auto r = run(std::string("hwmodel ") + args);

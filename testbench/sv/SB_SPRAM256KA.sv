@@ -23,13 +23,17 @@ module SB_SPRAM256KA (
 
   logic [15:0] mem [16384];
 
+  // The write is blocking: mem is read only here, and never in the cycle it is written, so the
+  // simulation writes the word in place (no delayed-write shadow checked every cycle).
   always_ff @(posedge CLOCK) begin
     if (!POWEROFF) begin
       DATAOUT <= '0;
     end else if (CHIPSELECT && !STANDBY && !SLEEP) begin
       if (WREN) begin
         for (int n = 0; n < 4; n++) begin
-          if (MASKWREN[n]) mem[ADDRESS][4*n+:4] <= DATAIN[4*n+:4];
+          /* verilator lint_off BLKSEQ */
+          if (MASKWREN[n]) mem[ADDRESS][4*n+:4] = DATAIN[4*n+:4];
+          /* verilator lint_on BLKSEQ */
         end
       end else begin
         DATAOUT <= mem[ADDRESS];

@@ -1,8 +1,12 @@
-// bench_rtl_speed: Verilator simulation speed of carmen_core, one benchmark per verilated
-// configuration (rtl_configs.h), on one core. Frames stream back to back (s_valid_i and m_ready_i
-// always high) from a block of slopes quantised beforehand; the stimulus is timed with the model,
-// the Zernikes are counted but compared with nothing, nothing is traced. One iteration is one
-// clock cycle. Target (issue 6): the UP5K configuration, up5k_l4, at >= 3 million cycles/s.
+// bench_rtl_speed: Verilator simulation speed of carmen_core, on one core, for every verilated
+// configuration (rtl_configs.h) twice, side by side: BM_CoreSpeed/<name>/checked, the model every
+// bench runs (assertions on, tracing compiled in), and BM_CoreSpeed/<name>/speed, the same RTL
+// verilated without either (test_rtl_core's SpeedCore suite holds it bit- and cycle-exact).
+// Frames stream back to back (s_valid_i and m_ready_i always high) from a block of slopes
+// quantised beforehand; the stimulus is timed with the model, the Zernikes are counted but
+// compared with nothing, nothing is traced. One iteration is one clock cycle. Targets (issue
+// 14), of the speed models: up5k_l4 at >= 10 million cycles/s, default_l8 at >= 8 million, no
+// configuration below 2 million.
 #include <benchmark/benchmark.h>
 #include <verilated.h>
 
@@ -110,15 +114,21 @@ void BM_CoreSpeed(benchmark::State& state) {
   state.counters["cycles_per_frame"] = frames > 0 ? cycles / frames : 0.0;
 }
 
-/// Registers BM_CoreSpeed for each configuration of a ::testing::Types list (rtl_configs.h's
-/// Configs: the list follows CARMEN_RTL_ONLY, so no name is typed in here).
-template <class List>
+/// Registers BM_CoreSpeed for each configuration of rtl_configs.h's Configs and its speed model
+/// (SpeedConfigs, in the same order), side by side: the lists follow CARMEN_RTL_ONLY, so no
+/// name is typed in here.
+template <class Checked, class Speed>
 struct RegisterAll;
-template <class... Config>
-struct RegisterAll<::testing::Types<Config...>> {
+template <class... Config, class... SpeedConfig>
+struct RegisterAll<::testing::Types<Config...>, ::testing::Types<SpeedConfig...>> {
   static void run() {
-    (benchmark::RegisterBenchmark((std::string("BM_CoreSpeed/") + Config::kName).c_str(),
-                                  BM_CoreSpeed<Config>),
+    static_assert(sizeof...(Config) == sizeof...(SpeedConfig), "one speed model a configuration");
+    ((benchmark::RegisterBenchmark(
+          (std::string("BM_CoreSpeed/") + Config::kName + "/checked").c_str(),
+          BM_CoreSpeed<Config>),
+      benchmark::RegisterBenchmark(
+          (std::string("BM_CoreSpeed/") + SpeedConfig::kName + "/speed").c_str(),
+          BM_CoreSpeed<SpeedConfig>)),
      ...);
   }
 };
@@ -127,7 +137,8 @@ struct RegisterAll<::testing::Types<Config...>> {
 }  // namespace carmen::testbench
 
 int main(int argc, char** argv) {
-  carmen::testbench::RegisterAll<carmen::testbench::Configs>::run();
+  carmen::testbench::RegisterAll<carmen::testbench::Configs,
+                                 carmen::testbench::SpeedConfigs>::run();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -62,17 +62,20 @@ class CoreBench : public ::testing::Test {
     ctx_->fatalOnError(false);  // RTL errors end the run here, failing the test, not abort()
     ctx_->randReset(0);
     const char* fst = std::getenv("CARMEN_FST");
-    const bool trace = fst != nullptr && std::string(fst) == "1";
+    // (a speed model has no tracing compiled in: it writes no FST)
+    const bool trace = Config::kTraces && fst != nullptr && std::string(fst) == "1";
     if (trace) ctx_->traceEverOn(true);
     model_ = std::make_unique<Model>(ctx_.get(), "core");
-    if (trace) {
-      const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-      std::string name = std::string(info->test_suite_name()) + "." + info->name() + ".fst";
-      for (char& c : name)
-        if (c == '/') c = '_';
-      trace_ = std::make_unique<VerilatedFstC>();
-      model_->trace(trace_.get(), 99);
-      trace_->open(name.c_str());
+    if constexpr (Config::kTraces) {
+      if (trace) {
+        const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        std::string name = std::string(info->test_suite_name()) + "." + info->name() + ".fst";
+        for (char& c : name)
+          if (c == '/') c = '_';
+        trace_ = std::make_unique<VerilatedFstC>();
+        model_->trace(trace_.get(), 99);
+        trace_->open(name.c_str());
+      }
     }
     driver_ = std::make_unique<carmen_tb::CoreDriver<Model>>(*model_, *ctx_, port_shape(net_),
                                                              trace_.get());

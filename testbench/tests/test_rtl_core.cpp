@@ -1,7 +1,8 @@
 // carmen_core against the golden integer reference and the cycle model, for every configuration
 // the build verilated (rtl_configs.h: each a precision file and a lane count, quantised at build
 // time by `carmen quantize`). Word for word against quant::reference_batch, cycle for cycle
-// against carmen_hls::latency_cycles / interval_cycles.
+// against carmen_hls::latency_cycles / interval_cycles. The speed models (SpeedCore) are held to
+// the same words and cycles.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -32,84 +33,98 @@ class Core : public CoreBench<Config> {
     return f * this->interval() + carmen_hls::layer1_steps(s) + carmen_hls::bubble_cycles(s, d) +
            (m + 1) * carmen_hls::groups(s) + d.mac + carmen_hls::reduce_depth(s) + d.out;
   }
+
+  // The checks both suites run (bodies of the tests below).
+  void bit_exact_on_10000_frames() {
+    this->start();
+    const long frames = 10000;
+    quant::Counters input_sat;
+    const quant::RawMatrix in =
+        quant::quantize_inputs(this->net_, bench_slopes(this->n_in_, frames, 11), &input_sat);
+    const quant::RawMatrix want = quant::reference_batch(this->net_, in);
+    // The oracle frame by frame: cumulative saturations, what the sticky flags must show.
+    std::vector<char> act_by(frames), out_by(frames);
+    quant::Counters cum;
+    std::vector<std::int64_t> out(static_cast<std::size_t>(this->n_out_));
+    for (long f = 0; f < frames; ++f) {
+      quant::reference_frame(this->net_, in.col(f).data(), out.data(), &cum);
+      act_by[f] = cum.act_in > 0;
+      out_by[f] = cum.output > 0;
+    }
+    ASSERT_GT(input_sat.input, 0) << "no frame saturates the input: the bench tests too little";
+    ASSERT_GT(cum.act_in, 0) << "no frame saturates act_in";
+    ASSERT_GT(cum.output, 0) << "no frame saturates the output";
+
+    const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 10000);
+    EXPECT_TRUE(this->matches(r, want));
+    EXPECT_FALSE(r.frame_err);
+    long flag_errors = 0;
+    for (long f = 0; f < frames && this->last_of(f) < static_cast<long>(r.zernikes.size()); ++f) {
+      const Zernike& z = r.zernikes[this->last_of(f)];
+      if (z.act_sat != (act_by[f] != 0) || z.out_sat != (out_by[f] != 0)) {
+        if (flag_errors == 0)
+          ADD_FAILURE() << "frame " << f << " (cycle " << z.cycle << "): act_sat_o " << z.act_sat
+                        << " out_sat_o " << z.out_sat << ", reference saturations so far: act_in "
+                        << (act_by[f] != 0) << " output " << (out_by[f] != 0);
+        ++flag_errors;
+      }
+    }
+    EXPECT_EQ(flag_errors, 0);
+  }
+
+  void cycle_model_exact() {
+    this->start();
+    const long frames = 6;
+    const quant::RawMatrix in = this->bench_inputs(frames, 5);
+    StreamOptions opt;
+    opt.record_slope_cycles = true;
+    const StreamResult r = this->stream(in, opt, frames * this->interval() + 1000);
+    ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * this->n_out_);
+    EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
+    // Double buffering: the first two frames go in without a stall.
+    for (long long k = 0; k < 2 * this->n_in_; ++k)
+      ASSERT_EQ(r.slope_cycles[k], k) << "slope " << k;
+    EXPECT_EQ(r.zernikes[this->last_of(0)].cycle, this->latency())
+        << "first slope accepted at cycle 0, last Zernike valid at cycle "
+        << r.zernikes[this->last_of(0)].cycle;
+    for (long f = 1; f < frames; ++f)
+      EXPECT_EQ(r.zernikes[this->last_of(f)].cycle - r.zernikes[this->last_of(f - 1)].cycle,
+                this->interval())
+          << "frames " << f - 1 << " -> " << f;
+    long wrong = 0;
+    for (long f = 0; f < frames; ++f)
+      for (int m = 0; m < this->n_out_; ++m)
+        if (r.zernikes[f * this->n_out_ + m].cycle != this->zernike_cycle(f, m)) {
+          if (wrong++ == 0)
+            ADD_FAILURE() << "frame " << f << " mode " << m << " valid at cycle "
+                          << r.zernikes[f * this->n_out_ + m].cycle << ", the model says "
+                          << this->zernike_cycle(f, m);
+        }
+    EXPECT_EQ(wrong, 0);
+    ::testing::Test::RecordProperty("latency_cycles",
+                                    static_cast<int>(r.zernikes[this->last_of(0)].cycle));
+    ::testing::Test::RecordProperty(
+        "interval_cycles",
+        static_cast<int>(r.zernikes[this->last_of(1)].cycle - r.zernikes[this->last_of(0)].cycle));
+  }
+
+  void replays_carmen_vectors() {
+    this->start();
+    const quant::TestVectors v = quant::read_vectors(Config::kVectors, this->net_);
+    ASSERT_EQ(v.inputs.cols(), 300);
+    const StreamResult r = this->stream(v.inputs, StreamOptions{}, 310 * this->interval());
+    EXPECT_TRUE(this->matches(r, v.outputs));
+  }
 };
 
 TYPED_TEST_SUITE(Core, Configs, ConfigNames);
 
 // (a) 10,000 frames, a tenth of them x20 (saturating), compared word for word; the sticky flags
 // agree with the reference's saturation counts frame by frame.
-TYPED_TEST(Core, BitExactOn10000FramesWithSaturation) {
-  this->start();
-  const long frames = 10000;
-  quant::Counters input_sat;
-  const quant::RawMatrix in =
-      quant::quantize_inputs(this->net_, bench_slopes(this->n_in_, frames, 11), &input_sat);
-  const quant::RawMatrix want = quant::reference_batch(this->net_, in);
-  // The oracle frame by frame: cumulative saturations, what the sticky flags must show.
-  std::vector<char> act_by(frames), out_by(frames);
-  quant::Counters cum;
-  std::vector<std::int64_t> out(static_cast<std::size_t>(this->n_out_));
-  for (long f = 0; f < frames; ++f) {
-    quant::reference_frame(this->net_, in.col(f).data(), out.data(), &cum);
-    act_by[f] = cum.act_in > 0;
-    out_by[f] = cum.output > 0;
-  }
-  ASSERT_GT(input_sat.input, 0) << "no frame saturates the input: the bench tests too little";
-  ASSERT_GT(cum.act_in, 0) << "no frame saturates act_in";
-  ASSERT_GT(cum.output, 0) << "no frame saturates the output";
-
-  const StreamResult r = this->stream(in, StreamOptions{}, frames * this->interval() + 10000);
-  EXPECT_TRUE(this->matches(r, want));
-  EXPECT_FALSE(r.frame_err);
-  long flag_errors = 0;
-  for (long f = 0; f < frames && this->last_of(f) < static_cast<long>(r.zernikes.size()); ++f) {
-    const Zernike& z = r.zernikes[this->last_of(f)];
-    if (z.act_sat != (act_by[f] != 0) || z.out_sat != (out_by[f] != 0)) {
-      if (flag_errors == 0)
-        ADD_FAILURE() << "frame " << f << " (cycle " << z.cycle << "): act_sat_o " << z.act_sat
-                      << " out_sat_o " << z.out_sat << ", reference saturations so far: act_in "
-                      << (act_by[f] != 0) << " output " << (out_by[f] != 0);
-      ++flag_errors;
-    }
-  }
-  EXPECT_EQ(flag_errors, 0);
-}
+TYPED_TEST(Core, BitExactOn10000FramesWithSaturation) { this->bit_exact_on_10000_frames(); }
 
 // (b) The cycle model, exactly: slopes every cycle from cycle 0, the output never stalled.
-TYPED_TEST(Core, LatencyAndIntervalEqualTheCycleModel) {
-  this->start();
-  const long frames = 6;
-  const quant::RawMatrix in = this->bench_inputs(frames, 5);
-  StreamOptions opt;
-  opt.record_slope_cycles = true;
-  const StreamResult r = this->stream(in, opt, frames * this->interval() + 1000);
-  ASSERT_EQ(static_cast<long>(r.zernikes.size()), frames * this->n_out_);
-  EXPECT_TRUE(this->matches(r, quant::reference_batch(this->net_, in)));
-  // Double buffering: the first two frames go in without a stall.
-  for (long long k = 0; k < 2 * this->n_in_; ++k) ASSERT_EQ(r.slope_cycles[k], k) << "slope " << k;
-  EXPECT_EQ(r.zernikes[this->last_of(0)].cycle, this->latency())
-      << "first slope accepted at cycle 0, last Zernike valid at cycle "
-      << r.zernikes[this->last_of(0)].cycle;
-  for (long f = 1; f < frames; ++f)
-    EXPECT_EQ(r.zernikes[this->last_of(f)].cycle - r.zernikes[this->last_of(f - 1)].cycle,
-              this->interval())
-        << "frames " << f - 1 << " -> " << f;
-  long wrong = 0;
-  for (long f = 0; f < frames; ++f)
-    for (int m = 0; m < this->n_out_; ++m)
-      if (r.zernikes[f * this->n_out_ + m].cycle != this->zernike_cycle(f, m)) {
-        if (wrong++ == 0)
-          ADD_FAILURE() << "frame " << f << " mode " << m << " valid at cycle "
-                        << r.zernikes[f * this->n_out_ + m].cycle << ", the model says "
-                        << this->zernike_cycle(f, m);
-      }
-  EXPECT_EQ(wrong, 0);
-  ::testing::Test::RecordProperty("latency_cycles",
-                                  static_cast<int>(r.zernikes[this->last_of(0)].cycle));
-  ::testing::Test::RecordProperty("interval_cycles",
-                                  static_cast<int>(r.zernikes[this->last_of(1)].cycle -
-                                                   r.zernikes[this->last_of(0)].cycle));
-}
+TYPED_TEST(Core, LatencyAndIntervalEqualTheCycleModel) { this->cycle_model_exact(); }
 
 // (c) Random valid/ready on both sides, with long output stalls that back-pressure the input.
 TYPED_TEST(Core, RandomStallsLoseDuplicateOrReorderNothing) {
@@ -256,13 +271,7 @@ TYPED_TEST(Core, WeightLoadPortReloadsTheNetworkBetweenFrames) {
 
 // Vectors as `carmen vectors` writes them for any flow (carmen/quant/vectors.h), read back
 // through the same reader `carmen cosim --vectors` uses: the core gives their outputs.
-TYPED_TEST(Core, ReplaysCarmenVectors) {
-  this->start();
-  const quant::TestVectors v = quant::read_vectors(TypeParam::kVectors, this->net_);
-  ASSERT_EQ(v.inputs.cols(), 300);
-  const StreamResult r = this->stream(v.inputs, StreamOptions{}, 310 * this->interval());
-  EXPECT_TRUE(this->matches(r, v.outputs));
-}
+TYPED_TEST(Core, ReplaysCarmenVectors) { this->replays_carmen_vectors(); }
 
 // A last flag off the slope count: the core frames by count and says so (frame_err_o).
 TYPED_TEST(Core, LastFlagOffTheCountIsFlagged) {
@@ -301,6 +310,17 @@ TYPED_TEST(Core, SenderDroppingValidFailsAnAssertion) {
   this->tick();
   EXPECT_TRUE(this->error()) << "a withdrawn s_valid_i went unnoticed";
 }
+
+// The speed models (the same RTL verilated without assertions or tracing, which bench_rtl_speed
+// times): the same words and the same cycles as the checked models give.
+template <class Config>
+class SpeedCore : public Core<Config> {};
+
+TYPED_TEST_SUITE(SpeedCore, SpeedConfigs, ConfigNames);
+
+TYPED_TEST(SpeedCore, BitExactOn10000FramesWithSaturation) { this->bit_exact_on_10000_frames(); }
+TYPED_TEST(SpeedCore, LatencyAndIntervalEqualTheCycleModel) { this->cycle_model_exact(); }
+TYPED_TEST(SpeedCore, ReplaysCarmenVectors) { this->replays_carmen_vectors(); }
 
 }  // namespace
 }  // namespace carmen::testbench

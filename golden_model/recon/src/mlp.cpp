@@ -1,9 +1,11 @@
 #include "carmen/recon/mlp.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -326,24 +328,85 @@ Mlp Mlp::folded() const {
 
 namespace {
 
-/// out[0..R) = W x for a column-major R x cols W, R a compile-time multiple of 16, so that the
-/// compiler keeps the R accumulators in registers across the column loop.
+/// out[0..R) = rows [0, R) of W x for a column-major W with `ld` rows (w: its first row): R / 8
+/// accumulators of eight floats, at most 14 (kFrameTileRows), which with the broadcast slope
+/// and a weight vector fit the 16 AVX registers, so each column costs R / 8 loads and
+/// multiply-adds and nothing goes through memory. Each sum runs over the columns in order.
 template <int R>
-void gemv_registers(const float* __restrict w, const float* __restrict x, float* __restrict out,
-                    Eigen::Index cols) {
-  alignas(64) float acc[R] = {};
+void gemv_tile(const float* __restrict w, Eigen::Index ld, const float* __restrict x,
+               float* __restrict out, Eigen::Index cols) {
+  static_assert(R % 8 == 0 && R <= kFrameTileRows, "a tile of whole vectors, in registers");
+  using v8 = float __attribute__((vector_size(32)));
+  constexpr int V = R / 8;
+  v8 acc[V] = {};
   for (Eigen::Index j = 0; j < cols; ++j) {
     const float xj = x[j];
-    const float* c = w + j * R;
+    const v8 b = {xj, xj, xj, xj, xj, xj, xj, xj};
+    const float* c = w + j * ld;
 #pragma GCC unroll 16
-    for (int i = 0; i < R; ++i) acc[i] += c[i] * xj;
+    for (int v = 0; v < V; ++v) {
+      v8 wv;
+      std::memcpy(&wv, c + 8 * v, sizeof wv);
+      acc[v] += wv * b;
+    }
   }
-  for (int i = 0; i < R; ++i) out[i] = acc[i];
+  std::memcpy(out, acc, sizeof acc);
+}
+
+/// Rows [begin, end) of W x, tile by tile (begin a multiple of kFrameTileRows, end - begin a
+/// multiple of 16).
+void gemv_tiles(const MatrixXf& w, const float* x, float* out, Eigen::Index begin,
+                Eigen::Index end) {
+  for (Eigen::Index r = begin; r < end; r += kFrameTileRows) {
+    const float* wr = w.data() + r;
+    const Eigen::Index ld = w.rows(), cols = w.cols();
+    switch (std::min<Eigen::Index>(kFrameTileRows, end - r) / 16) {
+      case 1:
+        gemv_tile<16>(wr, ld, x, out + r, cols);
+        break;
+      case 2:
+        gemv_tile<32>(wr, ld, x, out + r, cols);
+        break;
+      case 3:
+        gemv_tile<48>(wr, ld, x, out + r, cols);
+        break;
+      case 4:
+        gemv_tile<64>(wr, ld, x, out + r, cols);
+        break;
+      case 5:
+        gemv_tile<80>(wr, ld, x, out + r, cols);
+        break;
+      case 6:
+        gemv_tile<96>(wr, ld, x, out + r, cols);
+        break;
+      default:
+        gemv_tile<kFrameTileRows>(wr, ld, x, out + r, cols);
+        break;
+    }
+  }
 }
 
 }  // namespace
 
-FrameEngine::FrameEngine(const Mlp& net) : n_hidden_(net.n_hidden()), n_out_(net.n_out()) {
+/// The helper thread of a two-thread engine: it computes hidden rows [split_, end) of the frame
+/// whose number `go` carries, and says so in `done`. `go` and `sleeping` are sequentially
+/// consistent: predict() stores go then reads sleeping, the helper stores sleeping then reads
+/// go, so at least one of them sees the other's store (it is woken or does not sleep).
+struct FrameEngine::Helper {
+  std::atomic<std::uint64_t> go{0}, done{0};
+  std::atomic<bool> sleeping{false}, stop{false};
+  const float* slopes = nullptr;  // written before go, read after it (release / acquire)
+  std::mutex m;
+  std::condition_variable cv;
+  std::chrono::microseconds spin;
+  std::thread thread;
+};
+
+FrameEngine::FrameEngine(const Mlp& net, int threads, std::chrono::microseconds spin)
+    : n_hidden_(net.n_hidden()), n_out_(net.n_out()) {
+  if (threads != 1 && threads != 2)
+    throw std::invalid_argument("FrameEngine: threads must be 1 or 2, got " +
+                                std::to_string(threads));
   const Mlp f = net.folded();
   auto pad16 = [](int n) { return (n + 15) / 16 * 16; };
   w1_ = MatrixXf::Zero(pad16(n_hidden_), f.n_in());
@@ -357,13 +420,63 @@ FrameEngine::FrameEngine(const Mlp& net) : n_hidden_(net.n_hidden()), n_out_(net
   b2_.head(n_out_) = f.b2;
   hidden_.resize(w1_.rows());
   out_.resize(w2_.rows());
+  // The helper takes the second half of the tiles (none with a single tile: one thread).
+  const Eigen::Index tiles = (w1_.rows() + kFrameTileRows - 1) / kFrameTileRows;
+  split_ = (tiles + 1) / 2 * kFrameTileRows;
+  if (threads == 1 || tiles < 2) return;
+  helper_ = std::make_unique<Helper>();
+  helper_->spin = spin;
+  helper_->thread = std::thread([this] {
+    Helper& h = *helper_;
+    std::uint64_t seen = 0;
+    for (;;) {
+      const auto until = std::chrono::steady_clock::now() + h.spin;
+      while (h.go.load(std::memory_order_acquire) == seen && !h.stop.load() &&
+             std::chrono::steady_clock::now() < until) {
+      }
+      if (h.go.load(std::memory_order_acquire) == seen && !h.stop.load()) {
+        std::unique_lock<std::mutex> lock(h.m);
+        h.sleeping = true;
+        h.cv.wait(lock, [&] { return h.go.load() != seen || h.stop; });
+        h.sleeping = false;
+      }
+      if (h.stop) return;
+      seen = h.go.load(std::memory_order_acquire);
+      layer1_rows(h.slopes, split_, w1_.rows());
+      h.done.store(seen, std::memory_order_release);
+    }
+  });
+}
+
+FrameEngine::~FrameEngine() {
+  if (!helper_) return;
+  {
+    std::lock_guard<std::mutex> lock(helper_->m);
+    helper_->stop = true;
+  }
+  helper_->cv.notify_one();
+  helper_->thread.join();
+}
+
+void FrameEngine::layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end) {
+  gemv_tiles(w1_, slopes, hidden_.data(), begin, end);
 }
 
 void FrameEngine::predict(const float* slopes, float* zernikes) {
-  if (w1_.rows() == 224) {
-    gemv_registers<224>(w1_.data(), slopes, hidden_.data(), w1_.cols());
+  if (helper_) {
+    Helper& h = *helper_;
+    h.slopes = slopes;
+    const std::uint64_t frame = h.go.load(std::memory_order_relaxed) + 1;
+    h.go.store(frame);
+    if (h.sleeping.load()) {
+      std::lock_guard<std::mutex> lock(h.m);  // it waits on the condition, or is about to
+      h.cv.notify_one();
+    }
+    layer1_rows(slopes, 0, split_);
+    while (h.done.load(std::memory_order_acquire) != frame) {
+    }
   } else {
-    hidden_.noalias() = w1_ * Eigen::Map<const VectorXf>(slopes, w1_.cols());
+    layer1_rows(slopes, 0, w1_.rows());
   }
   hidden_ = (1.0f + (-(hidden_ + b1_).array()).exp()).inverse().matrix();
   out_.noalias() = w2_ * hidden_;

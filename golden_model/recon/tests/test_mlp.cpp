@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "carmen/recon/mlp.h"
 #include "carmen/sim/rng.h"
@@ -160,7 +162,7 @@ TEST(Mlp, FoldedNetworkComputesTheSameFunction) {
 }
 
 TEST(Mlp, FrameEngineMatchesBatchedPredictionAtThePaperSize) {
-  // 216 hidden units take the register kernel (padded to 224); 9 took the general path above.
+  // 216 hidden units (padded to 224) take two full tiles; the 9 above one tile of 16 rows.
   Mlp net(216, 216, 27, 5);
   net.b1 = random_matrix(216, 1, 19, 0.5).col(0);
   net.scaling.in_scale.setConstant(4.0f);
@@ -174,6 +176,29 @@ TEST(Mlp, FrameEngineMatchesBatchedPredictionAtThePaperSize) {
     EXPECT_LT((y - ref.col(k)).cwiseAbs().maxCoeff(), 1e-4f * (ref.cwiseAbs().maxCoeff() + 1.0f))
         << "frame " << k;
   }
+}
+
+/// Two threads sum the same rows in the same order: the same bits as one, frame after frame,
+/// whether the helper is awake (no spin: it sleeps between frames) or spinning; one tile's
+/// network keeps one thread.
+TEST(Mlp, FrameEngineOnTwoThreadsGivesTheSameBits) {
+  Mlp net(216, 216, 27, 6);
+  net.b1 = random_matrix(216, 1, 21, 0.5).col(0);
+  const MatrixXf x = random_matrix(216, 50, 22, 0.2);
+  FrameEngine one(net);
+  ASSERT_EQ(one.threads(), 1);
+  for (auto spin : {std::chrono::microseconds(0), std::chrono::microseconds(1000)}) {
+    FrameEngine two(net, 2, spin);
+    ASSERT_EQ(two.threads(), 2);
+    Eigen::VectorXf a(27), b(27);
+    for (int k = 0; k < 50; ++k) {
+      one.predict(x.col(k).data(), a.data());
+      two.predict(x.col(k).data(), b.data());
+      ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(float) * 27), 0) << "frame " << k;
+    }
+  }
+  EXPECT_EQ(FrameEngine(Mlp(4, 9, 3, 1), 2).threads(), 1);
+  EXPECT_THROW(FrameEngine(net, 3), std::invalid_argument);
 }
 
 TEST(Scaling, NormalisesInputsPerFeatureAndOutputsWithOneScale) {

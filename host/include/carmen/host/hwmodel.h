@@ -5,11 +5,13 @@
 //   cycles     carmen_hls::interval_cycles / latency_cycles at the RTL's depths, never re-derived;
 //   memories   every RAM of rtl/ (each lane's W1 and W2 banks, sigmoid table and h; the slope
 //              buffer, b1, b2, the output FIFO), mapped to the device's blocks by the rules
-//              Yosys followed at the synthesised points (ram_blocks(): exact there);
+//              Yosys followed at the synthesised points (ram_blocks(): exact there), the iCE40
+//              weights by carmen_weights' arrangement (an SPRAM a lane, a lane pair, or EBR);
 //   DSPs       one multiplier per lane, split when its operands exceed the DSP's;
 //   logic      LUTs and flip-flops a + b L, least squares over the xc7 points (8, 27, 216
 //              lanes); iCE40 logic cells the up5k_l4 point scaled by that line. Within
-//              kLogicMargin of every synthesised point (test_hwmodel checks it).
+//              kLogicMargin of every synthesised point at the default precision (test_hwmodel
+//              checks it; up5k_l8, at its own precision, is estimated but not fitted).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -36,6 +38,10 @@ struct SystemSize {
   std::optional<double> clock_mhz;  ///< data-path clock; unset: the UP5K's Fmax (hardware.json)
   double loop_rate_hz = 150;        ///< the AO loop's frame rate (CANARY: 150 Hz)
   std::string precision;            ///< precision YAML; empty: configs/precision/default.yaml
+  /// where an iCE40 build keeps the weights (quant::kWeightRams): spram (an SPRAM a lane),
+  /// spram_pairs (an SPRAM a lane pair: W1 of at most 8 bits, an even lane count, the odd
+  /// lanes' W2 banks in EBR) or banks (block RAM, EBR)
+  std::string weight_ram = "spram";
 };
 
 /// Every logic figure is within this fraction of each synthesised point's (test_hwmodel).
@@ -59,7 +65,7 @@ struct Memory {
   long depth = 0;
   int width = 0;
   int copies = 1;
-  bool weights = false;     ///< a W1 or W2 bank (SPRAM on the UP5K)
+  int weight_layer = 0;     ///< 1 or 2: a W1 or W2 bank (SPRAM on the UP5K); 0: neither
   bool async_read = false;  ///< read combinationally (distributed RAM or logic, never a block)
 };
 std::vector<Memory> memories(const carmen_hls::Shape& s, const Widths& w);
@@ -71,12 +77,16 @@ struct RamBlocks {
   // iCE40
   long spram = 0, ebr = 0;
   long spram_words_per_lane = 0;  ///< a lane's W1 + W2 words
-  int spram_per_lane = 0;
+  int spram_per_lane = 0;         ///< SPRAMs a lane (spram) or a lane pair (spram_pairs)
+  /// SPRAM bits read a cycle (the busier layer: spram_pairs reads both lanes' W1 in one word,
+  /// the even lane's W2)
+  long spram_read_bits = 0;
   long ramb36_equivalent() const { return ramb36 + (ramb18 + 1) / 2; }
   long lutram_luts() const { return 4 * (ram64m + ram32m); }  ///< RAM64M, RAM32M: 4 LUTs each
 };
 RamBlocks ram_blocks_xc7(const std::vector<Memory>& m);
-RamBlocks ram_blocks_ice40(const std::vector<Memory>& m, int lanes);
+/// `weight_ram`: a quant::WeightRam code (what SystemSize::weight_ram names).
+RamBlocks ram_blocks_ice40(const std::vector<Memory>& m, int lanes, int weight_ram);
 
 /// DSP blocks one lane's multiplier takes: an xc7 DSP48E1 multiplies 25 x 18 bits, an iCE40
 /// SB_MAC16 16 x 16.
@@ -91,13 +101,16 @@ struct ResourceModel {
     long luts = 0, ffs = 0, logic_cells = 0;
     nlohmann::json cells;     ///< Yosys's cell counts
     nlohmann::json schedule;  ///< the manifest's cycle model figures
+    std::string precision;    ///< its precision file (relative to the source tree)
+    std::string weight_ram;   ///< its weight arrangement (SystemSize::weight_ram's names)
+    bool fitted = false;      ///< at the model's precision: in the logic fits (else not)
   };
   std::vector<Point> points;
   double lut_a = 0, lut_b = 0, ff_a = 0, ff_b = 0;  ///< a + b lanes
   double ice40_logic_cells = 0;                     ///< at ice40_lanes
   int ice40_lanes = 0;
   double up5k_fmax_mhz = 0, xc7_clock_mhz = 0;
-  std::string precision;  ///< the points' precision file
+  std::string precision;  ///< the fitted points' precision file
   double luts(int lanes) const { return lut_a + lut_b * lanes; }
   double ffs(int lanes) const { return ff_a + ff_b * lanes; }
   double logic_cells(int lanes) const {

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -63,22 +65,42 @@ class Mlp {
 
 /// One frame at a time with the lowest latency: the folded network, both layers' rows padded
 /// to a multiple of 16 (a 27-row matrix-vector product wastes most of each vector), no
-/// allocation after construction. For the paper's hidden size (216, padded 224) the first
-/// layer runs a kernel that keeps the 224 accumulators in vector registers (Eigen's
-/// general matrix-vector product streams them through memory: ~2.0 us against ~1.3 us here).
-/// Not thread-safe (it owns its scratch vectors).
+/// allocation after construction. The first layer runs in tiles of at most kFrameTileRows rows
+/// whose accumulators stay in vector registers across the column loop, so each weight is read
+/// once and no partial sum goes through memory; for the paper's size the frame is then bound
+/// by streaming W1's 194 kB from the core's L2 cache (bench_recon).
+///
+/// threads = 2 splits the first layer's tiles between the calling thread and a helper thread
+/// of the engine's own, each streaming half of W1 from its core's cache: the same sums in the
+/// same order (the outputs are the same bits as with one thread), about half the latency. The
+/// helper spins for `spin` after each frame (frames closer together than that find it awake,
+/// as a real-time controller's dedicated core would be), then sleeps until the next one, which
+/// then waits for it to wake (tens of microseconds).
+/// Not thread-safe (it owns its scratch vectors): one caller at a time.
+inline constexpr int kFrameTileRows = 112;
 class FrameEngine {
  public:
-  explicit FrameEngine(const Mlp& net);
+  explicit FrameEngine(const Mlp& net, int threads = 1,
+                       std::chrono::microseconds spin = std::chrono::microseconds(200));
+  ~FrameEngine();
+  FrameEngine(const FrameEngine&) = delete;
+  FrameEngine& operator=(const FrameEngine&) = delete;
   /// slopes: n_in floats (arcsec) -> zernikes: n_out floats (nm).
   void predict(const float* slopes, float* zernikes);
   int n_in() const { return static_cast<int>(w1_.cols()); }
   int n_out() const { return n_out_; }
+  int threads() const { return helper_ ? 2 : 1; }
 
  private:
+  struct Helper;
+  /// hidden_ rows [begin, end) (tile boundaries) of W1 x for these slopes
+  void layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end);
+
   MatrixXf w1_, w2_;  ///< padded rows; w1_ column-major, one padded column per input
   VectorXf b1_, b2_, hidden_, out_;
   int n_hidden_, n_out_;
+  Eigen::Index split_ = 0;  ///< the helper's rows start here (a tile boundary)
+  std::unique_ptr<Helper> helper_;
 };
 
 /// Logistic sigmoid 1 / (1 + exp(-z)), elementwise.
