@@ -460,6 +460,8 @@ FrameEngine::~FrameEngine() {
 
 void FrameEngine::layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end) {
   gemv_tiles(w1_, slopes, hidden_.data(), begin, end);
+  auto h = hidden_.segment(begin, end - begin);
+  h = (1.0f + (-(h + b1_.segment(begin, end - begin)).array()).exp()).inverse().matrix();
 }
 
 void FrameEngine::predict(const float* slopes, float* zernikes) {
@@ -478,7 +480,6 @@ void FrameEngine::predict(const float* slopes, float* zernikes) {
   } else {
     layer1_rows(slopes, 0, w1_.rows());
   }
-  hidden_ = (1.0f + (-(hidden_ + b1_).array()).exp()).inverse().matrix();
   out_.noalias() = w2_ * hidden_;
   Eigen::Map<VectorXf>(zernikes, n_out_) = out_.head(n_out_) + b2_.head(n_out_);
 }

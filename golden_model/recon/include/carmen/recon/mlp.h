@@ -93,7 +93,7 @@ class FrameEngine {
 
  private:
   struct Helper;
-  /// hidden_ rows [begin, end) (tile boundaries) of W1 x for these slopes
+  /// hidden_ rows [begin, end) (tile boundaries): sigmoid(W1 x + b1) for these slopes
   void layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end);
 
   MatrixXf w1_, w2_;  ///< padded rows; w1_ column-major, one padded column per input
