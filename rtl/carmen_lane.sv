@@ -80,42 +80,56 @@ module carmen_lane #(
   output logic                   act_sat_o
 );
 
-  localparam int unsigned ProdWidth = carmen_pkg::max2(W1Width, W2Width) +
-                                      carmen_pkg::max2(InWidth, ActOutWidth + 1);
+  localparam int unsigned MulAWidth = carmen_pkg::max2(W1Width, W2Width);
+  localparam int unsigned MulBWidth = carmen_pkg::max2(InWidth, ActOutWidth + 1);
+  localparam int unsigned ProdWidth = MulAWidth + MulBWidth;
   localparam int unsigned TableAddrWidth =
       carmen_pkg::index_width(carmen_pkg::sigmoid_entries(SigmoidMethod, SigmoidSizeLog2));
 
   // ---------------------------------------------------------------------------------------------
   // Stage 2: the multiplier (signed weight x signed slope, or x unsigned h)
   // ---------------------------------------------------------------------------------------------
+  logic signed [MulAWidth-1:0] mul_a;
+  logic signed [MulBWidth-1:0] mul_b;
   logic signed [ProdWidth-1:0] prod_q2;
 
-  // The operands are chosen inside the flop's enable, a multiplexer before the one multiplier
-  // (signed weight x signed slope, or x unsigned h): a simulation selects only for a step.
+  always_comb begin
+    if (layer2_q1_i) begin
+      mul_a = MulAWidth'(signed'(w2_q1_i));
+      mul_b = MulBWidth'(signed'({1'b0, h_q1_i}));
+    end else begin
+      mul_a = MulAWidth'(signed'(w1_q1_i));
+      mul_b = MulBWidth'(signed'(x_q1_i));
+    end
+  end
+
   always_ff @(posedge clk_i) begin
     if (valid_q1_i) begin
-      prod_q2 <= (layer2_q1_i ? ProdWidth'(signed'(w2_q1_i)) : ProdWidth'(signed'(w1_q1_i))) *
-                 (layer2_q1_i ? ProdWidth'(signed'({1'b0, h_q1_i})) : ProdWidth'(signed'(x_q1_i)));
+      prod_q2 <= ProdWidth'(mul_a) * ProdWidth'(mul_b);
     end
   end
 
   // ---------------------------------------------------------------------------------------------
   // Stage 3: accumulators (modular in their widths: the accumulator proof bounds every partial
-  // sum, so the final value is exact); t = the product >>> drop, in the enable as above
+  // sum, so the final value is exact)
   // ---------------------------------------------------------------------------------------------
   logic signed [ProdWidth-1:0] prod1_trn, prod2_trn;
-  logic [Acc1Width-1:0]        acc1_q;
-  logic [Acc2Width-1:0]        acc2_q;
+  logic [Acc1Width-1:0]        term1, acc1_q;
+  logic [Acc2Width-1:0]        term2, acc2_q;
 
-  assign prod1_trn = prod_q2 >>> Acc1Drop;
-  assign prod2_trn = prod_q2 >>> Acc2Drop;
+  always_comb begin
+    prod1_trn = prod_q2 >>> Acc1Drop;
+    prod2_trn = prod_q2 >>> Acc2Drop;
+    term1     = Acc1Width'(prod1_trn);
+    term2     = Acc2Width'(prod2_trn);
+  end
 
   always_ff @(posedge clk_i) begin
     if (valid_q2_i && !layer2_q2_i) begin
-      acc1_q <= (first_q2_i ? bias_i : acc1_q) + Acc1Width'(prod1_trn);
+      acc1_q <= (first_q2_i ? bias_i : acc1_q) + term1;
     end
     if (valid_q2_i && layer2_q2_i) begin
-      acc2_q <= (first_q2_i ? bias2_i : acc2_q) + Acc2Width'(prod2_trn);
+      acc2_q <= (first_q2_i ? bias2_i : acc2_q) + term2;
     end
   end
 
