@@ -37,7 +37,7 @@ module carmen_bank #(
   // The read, then the write, blocking: the read takes the word as it was before this edge,
   // as with a non-blocking write (Yosys builds the same memory from either), and a simulator
   // writes the word in place instead of through a delayed-write shadow that it checks every
-  // cycle (Verilator: a fifth of a wide core's simulation time). mem is read nowhere else.
+  // cycle (Verilator: about 30% of the 54-lane core's simulation time). mem is read nowhere else.
   always_ff @(posedge clk_i) begin
     if (req_i) begin
       data_o <= mem[addr_i];
