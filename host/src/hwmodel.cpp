@@ -142,6 +142,7 @@ RamBlocks ram_blocks_ice40(const std::vector<Memory>& mems, int lanes, int weigh
   const bool pairs = weight_ram == quant::code(WeightRam::kIce40SpramPairs);
   const bool spram = pairs || weight_ram == quant::code(WeightRam::kIce40Spram);
   RamBlocks r;
+  r.spram_pairs = pairs;
   long w1_width = 0, w2_width = 0;
   for (const Memory& m : mems) {
     if (spram && m.weight_layer != 0) {
@@ -438,11 +439,12 @@ void schedule(HwEstimate& e) {
   }
 }
 
-/// The iCE40 weight arrangement's limits (carmen_weights; ConfigError naming the option).
-void check_weight_ram(const HwEstimate& e) {
+/// The iCE40 weight arrangement's code, checked against its limits (carmen_weights;
+/// ConfigError naming the option).
+int checked_weight_ram(const HwEstimate& e) {
   const int ram = parse_weight_ram(e.size.weight_ram, "--weight-ram");
   const bool pairs = ram == quant::code(quant::WeightRam::kIce40SpramPairs);
-  if (ram == quant::code(quant::WeightRam::kBanks)) return;
+  if (ram == quant::code(quant::WeightRam::kBanks)) return ram;
   const std::string option = "--weight-ram " + e.size.weight_ram;
   if (pairs && e.widths.w1 > kSpramBits / 2)
     bad(option, "W1 has " + std::to_string(e.widths.w1) + " bits (" + e.precision_file +
@@ -453,16 +455,16 @@ void check_weight_ram(const HwEstimate& e) {
   if (std::max(e.widths.w1, e.widths.w2) > kSpramBits)
     bad(option, "a weight wider than an SPRAM word's " + std::to_string(kSpramBits) + " bits (" +
                     e.precision_file + ")");
+  return ram;
 }
 
 void memory_and_bandwidth(HwEstimate& e) {
   const carmen_hls::Shape& s = e.shape;
   const Widths& w = e.widths;
-  check_weight_ram(e);
+  const int weight_ram = checked_weight_ram(e);
   e.memories = memories(s, w);
   e.xc7 = ram_blocks_xc7(e.memories);
-  e.ice40 =
-      ram_blocks_ice40(e.memories, s.lanes, parse_weight_ram(e.size.weight_ram, "--weight-ram"));
+  e.ice40 = ram_blocks_ice40(e.memories, s.lanes, weight_ram);
   e.dsp_per_lane_xc7 = dsp_per_lane_xc7(w);
   e.dsp_per_lane_ice40 = dsp_per_lane_ice40(w);
   const long long n_in = s.n_in, n_hidden = s.n_hidden, n_out = s.n_out;
@@ -489,11 +491,9 @@ std::vector<Use> ice40_uses(const HwEstimate& e, const ResourceModel& model, con
                  d.ebr * kSpramBits});
     return u;
   }
-  const bool pairs =
-      parse_weight_ram(e.size.weight_ram) == quant::code(quant::WeightRam::kIce40SpramPairs);
   u.push_back({"SPRAM", static_cast<double>(e.ice40.spram), d.spram});
   // carmen_weights gives a lane (a lane pair) one SPRAM for its banks (check_spram).
-  u.push_back({pairs ? "SPRAM a lane pair (RTL)" : "SPRAM a lane (RTL)",
+  u.push_back({e.ice40.spram_pairs ? "SPRAM a lane pair (RTL)" : "SPRAM a lane (RTL)",
                static_cast<double>(e.ice40.spram_per_lane), 1});
   u.push_back({"RAM read bits a cycle", static_cast<double>(e.ice40.spram_read_bits),
                d.spram * kSpramBits});
@@ -713,11 +713,9 @@ std::string to_text(const HwEstimate& e) {
   o << "  xc7 RAM           " << e.xc7.ramb36 << " RAMB36 + " << e.xc7.ramb18
     << " RAMB18 (= " << e.xc7.ramb36_equivalent() << " RAMB36), " << e.xc7.ram64m << " RAM64M + "
     << e.xc7.ram32m << " RAM32M\n";
-  const bool pairs =
-      parse_weight_ram(e.size.weight_ram) == quant::code(quant::WeightRam::kIce40SpramPairs);
   o << "  iCE40 RAM         " << e.ice40.spram << " SPRAM (" << e.ice40.spram_words_per_lane
-    << " of " << kSpramWords << " words " << (pairs ? "a lane pair" : "a lane") << ", --weight-ram "
-    << e.size.weight_ram << "), " << e.ice40.ebr << " EBR\n";
+    << " of " << kSpramWords << " words " << (e.ice40.spram_pairs ? "a lane pair" : "a lane")
+    << ", --weight-ram " << e.size.weight_ram << "), " << e.ice40.ebr << " EBR\n";
   o << "  weight reads      " << e.weight_read_bits_per_cycle
     << " bits a cycle = " << fmt("%.3g", e.weight_read_gbit_per_s)
     << " Gbit/s; off chip, every weight once a frame: " << fmt("%.3g", e.offchip_gbit_per_s)

@@ -78,6 +78,7 @@ struct RamBlocks {
   long spram = 0, ebr = 0;
   long spram_words_per_lane = 0;  ///< a lane's W1 + W2 words
   int spram_per_lane = 0;         ///< SPRAMs a lane (spram) or a lane pair (spram_pairs)
+  bool spram_pairs = false;       ///< one SPRAM position a lane pair (spram_pairs)
   /// SPRAM bits read a cycle (the busier layer: spram_pairs reads both lanes' W1 in one word,
   /// the even lane's W2)
   long spram_read_bits = 0;
