@@ -1,5 +1,6 @@
 // bench_recon: inference of the reconstructors (float) and of the integer reference, one core.
-//   single frame (CARMEN 216-216-27, folded scaling, no allocation): target <= 2.5 us
+//   single frame (CARMEN 216-216-27, folded scaling, no allocation): target <= 1.5 us, beside
+//   the time to stream W1 once (its floor on one core)
 //   batched (frames as columns): target >= 800,000 frames/s
 //   integer reference batched, default formats: target >= 250,000 frames/s, beside the double
 //   GEMM probe of the same network (its sums alone in double precision)

@@ -1,6 +1,7 @@
 #include "carmen/recon/mlp.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "carmen/sim/rng.h"
 
@@ -328,63 +330,63 @@ Mlp Mlp::folded() const {
 
 namespace {
 
-/// out[0..R) = rows [0, R) of W x for a column-major W with `ld` rows (w: its first row): R / 8
-/// accumulators of eight floats, at most 14 (kFrameTileRows), which with the broadcast slope
-/// and a weight vector fit the 16 AVX registers, so each column costs R / 8 loads and
-/// multiply-adds and nothing goes through memory. Each sum runs over the columns in order.
-template <int R>
-void gemv_tile(const float* __restrict w, Eigen::Index ld, const float* __restrict x,
-               float* __restrict out, Eigen::Index cols) {
-  static_assert(R % 8 == 0 && R <= kFrameTileRows, "a tile of whole vectors, in registers");
-  using v8 = float __attribute__((vector_size(32)));
-  constexpr int V = R / 8;
-  v8 acc[V] = {};
-  for (Eigen::Index j = 0; j < cols; ++j) {
-    const float xj = x[j];
-    const v8 b = {xj, xj, xj, xj, xj, xj, xj, xj};
-    const float* c = w + j * ld;
+/// Floats in one vector register of the build's target: the frame engine's accumulators.
+#if defined(__AVX512F__)
+constexpr int kVectorFloats = 16;
+#else
+constexpr int kVectorFloats = 8;
+#endif
+/// Accumulators of a tile: with the broadcast slope they fit 16 vector registers, so nothing
+/// spills (AVX-512 has 32, AVX2 16).
+constexpr int kTileVectors = 14;
+constexpr int kFrameTileRows = kTileVectors * kVectorFloats;
+typedef float VectorF __attribute__((vector_size(4 * kVectorFloats)));
+
+/// out[0..V * kVectorFloats) = W x for one tile: W column-major with exactly those rows (w: the
+/// tile's first weight, its columns contiguous, so the tile streams through memory in order).
+/// Each column costs V loads and multiply-adds. C > 1 sums columns j = c mod C into C separate
+/// accumulators, added at the end: a tile of few vectors then keeps enough multiply-adds in
+/// flight to hide their latency. With C = 1 each sum runs over the columns in order.
+template <int V, int C>
+void gemv_tile(const float* __restrict w, const float* __restrict x, float* __restrict out,
+               Eigen::Index cols) {
+  static_assert(V * C <= kTileVectors, "the accumulators in registers");
+  VectorF acc[C][V] = {};
+  auto column = [&](Eigen::Index j, VectorF* sum) {
+    const VectorF b = VectorF{} + x[j];
+    const float* col = w + j * V * kVectorFloats;
 #pragma GCC unroll 16
     for (int v = 0; v < V; ++v) {
-      v8 wv;
-      std::memcpy(&wv, c + 8 * v, sizeof wv);
-      acc[v] += wv * b;
+      VectorF wv;
+      std::memcpy(&wv, col + kVectorFloats * v, sizeof wv);
+      sum[v] += wv * b;
     }
+  };
+  Eigen::Index j = 0;
+  for (; j + C <= cols; j += C) {
+#pragma GCC unroll 8
+    for (int c = 0; c < C; ++c) column(j + c, acc[c]);
   }
-  std::memcpy(out, acc, sizeof acc);
+  for (; j < cols; ++j) column(j, acc[0]);
+  for (int c = 1; c < C; ++c) {
+    for (int v = 0; v < V; ++v) acc[0][v] += acc[c][v];
+  }
+  std::memcpy(out, acc[0], sizeof acc[0]);
 }
 
-/// Rows [begin, end) of W x, tile by tile (begin a multiple of kFrameTileRows, end - begin a
-/// multiple of 16).
-void gemv_tiles(const MatrixXf& w, const float* x, float* out, Eigen::Index begin,
-                Eigen::Index end) {
-  for (Eigen::Index r = begin; r < end; r += kFrameTileRows) {
-    const float* wr = w.data() + r;
-    const Eigen::Index ld = w.rows(), cols = w.cols();
-    switch (std::min<Eigen::Index>(kFrameTileRows, end - r) / 16) {
-      case 1:
-        gemv_tile<16>(wr, ld, x, out + r, cols);
-        break;
-      case 2:
-        gemv_tile<32>(wr, ld, x, out + r, cols);
-        break;
-      case 3:
-        gemv_tile<48>(wr, ld, x, out + r, cols);
-        break;
-      case 4:
-        gemv_tile<64>(wr, ld, x, out + r, cols);
-        break;
-      case 5:
-        gemv_tile<80>(wr, ld, x, out + r, cols);
-        break;
-      case 6:
-        gemv_tile<96>(wr, ld, x, out + r, cols);
-        break;
-      default:
-        gemv_tile<kFrameTileRows>(wr, ld, x, out + r, cols);
-        break;
-    }
-  }
+using TileKernel = void (*)(const float*, const float*, float*, Eigen::Index);
+/// Columns in flight for a tile of V vectors in the second layer: about eight accumulators.
+constexpr int split_columns(int v) { return v == 1 ? 8 : v == 2 ? 4 : v <= 4 ? 2 : 1; }
+template <bool Split, int... I>
+constexpr std::array<TileKernel, sizeof...(I)> tile_kernels(std::integer_sequence<int, I...>) {
+  return {&gemv_tile < I + 1, Split ? split_columns(I + 1) : 1 > ...};
 }
+/// [V - 1]: the kernel of a tile of V vectors. The first layer's sums run in column order
+/// whatever the tiles (the same bits with one thread or two); the second layer's, which the
+/// calling thread alone computes, keep more columns in flight.
+constexpr auto kLayer1Kernels =
+    tile_kernels<false>(std::make_integer_sequence<int, kTileVectors>{});
+constexpr auto kLayer2Kernels = tile_kernels<true>(std::make_integer_sequence<int, kTileVectors>{});
 
 }  // namespace
 
@@ -408,22 +410,26 @@ FrameEngine::FrameEngine(const Mlp& net, int threads, std::chrono::microseconds 
     throw std::invalid_argument("FrameEngine: threads must be 1 or 2, got " +
                                 std::to_string(threads));
   const Mlp f = net.folded();
-  auto pad16 = [](int n) { return (n + 15) / 16 * 16; };
-  w1_ = MatrixXf::Zero(pad16(n_hidden_), f.n_in());
-  w1_.topRows(n_hidden_) = f.w1;
-  b1_ = VectorXf::Zero(w1_.rows());
+  auto pad16 = [](Eigen::Index n) { return (n + 15) / 16 * 16; };
+  const Eigen::Index rows = pad16(n_hidden_);
+  // Two threads only with at least two 16-row units to share.
+  const bool two = threads == 2 && rows >= 32;
+  const Eigen::Index split = two ? pad16(rows / 2) : rows;
+  MatrixXf w1 = MatrixXf::Zero(rows, f.n_in());
+  w1.topRows(n_hidden_) = f.w1;
+  w1_ = Tiled(w1, split);
+  split_tile_ = w1_.tiles_before(split);
+  b1_ = VectorXf::Zero(rows);
   b1_.head(n_hidden_) = f.b1;
-  // Padded hidden units have zero weights in the next layer: their sigmoid(0) is harmless.
-  w2_ = MatrixXf::Zero(pad16(n_out_), w1_.rows());
-  w2_.topLeftCorner(n_out_, n_hidden_) = f.w2;
-  b2_ = VectorXf::Zero(w2_.rows());
+  // The next layer reads the real hidden units only (not the padding's sigmoid(0)).
+  MatrixXf w2 = MatrixXf::Zero(pad16(n_out_), n_hidden_);
+  w2.topRows(n_out_) = f.w2;
+  w2_ = Tiled(w2, w2.rows());
+  b2_ = VectorXf::Zero(w2.rows());
   b2_.head(n_out_) = f.b2;
-  hidden_.resize(w1_.rows());
-  out_.resize(w2_.rows());
-  // The helper takes the second half of the tiles (none with a single tile: one thread).
-  const Eigen::Index tiles = (w1_.rows() + kFrameTileRows - 1) / kFrameTileRows;
-  split_ = (tiles + 1) / 2 * kFrameTileRows;
-  if (threads == 1 || tiles < 2) return;
+  hidden_.resize(rows);
+  out_.resize(w2.rows());
+  if (!two) return;
   helper_ = std::make_unique<Helper>();
   helper_->spin = spin;
   helper_->thread = std::thread([this] {
@@ -442,7 +448,7 @@ FrameEngine::FrameEngine(const Mlp& net, int threads, std::chrono::microseconds 
       }
       if (h.stop) return;
       seen = h.go.load(std::memory_order_acquire);
-      layer1_rows(h.slopes, split_, w1_.rows());
+      layer1_tiles(h.slopes, split_tile_, w1_.tiles.size());
       h.done.store(seen, std::memory_order_release);
     }
   });
@@ -458,10 +464,39 @@ FrameEngine::~FrameEngine() {
   helper_->thread.join();
 }
 
-void FrameEngine::layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end) {
-  gemv_tiles(w1_, slopes, hidden_.data(), begin, end);
-  auto h = hidden_.segment(begin, end - begin);
-  h = (1.0f + (-(h + b1_.segment(begin, end - begin)).array()).exp()).inverse().matrix();
+FrameEngine::Tiled::Tiled(const MatrixXf& m, Eigen::Index split) : cols(m.cols()) {
+  for (Eigen::Index r = 0; r < m.rows();) {
+    const Eigen::Index end = r < split ? split : m.rows();
+    const Eigen::Index n = std::min<Eigen::Index>(kFrameTileRows, end - r);
+    tiles.push_back({r, n});
+    r += n;
+  }
+  w.resize(m.size());
+  for (const Tile& t : tiles)
+    Eigen::Map<MatrixXf>(w.data() + t.row * cols, t.rows, cols) = m.middleRows(t.row, t.rows);
+}
+
+std::size_t FrameEngine::Tiled::tiles_before(Eigen::Index row) const {
+  std::size_t k = 0;
+  while (k < tiles.size() && tiles[k].row < row) ++k;
+  return k;
+}
+
+void FrameEngine::multiply(const Tiled& w, bool layer2, const float* x, float* y, std::size_t first,
+                           std::size_t last) {
+  const auto& kernels = layer2 ? kLayer2Kernels : kLayer1Kernels;
+  for (std::size_t k = first; k < last; ++k) {
+    const Tile& t = w.tiles[k];
+    kernels[t.rows / kVectorFloats - 1](w.w.data() + t.row * w.cols, x, y + t.row, w.cols);
+  }
+}
+
+void FrameEngine::layer1_tiles(const float* slopes, std::size_t first, std::size_t last) {
+  if (first == last) return;
+  multiply(w1_, false, slopes, hidden_.data(), first, last);
+  const Tile &a = w1_.tiles[first], &z = w1_.tiles[last - 1];
+  auto h = hidden_.segment(a.row, z.row + z.rows - a.row);
+  h = (1.0f + (-(h + b1_.segment(a.row, h.size())).array()).exp()).inverse().matrix();
 }
 
 void FrameEngine::predict(const float* slopes, float* zernikes) {
@@ -474,13 +509,13 @@ void FrameEngine::predict(const float* slopes, float* zernikes) {
       std::lock_guard<std::mutex> lock(h.m);  // it waits on the condition, or is about to
       h.cv.notify_one();
     }
-    layer1_rows(slopes, 0, split_);
+    layer1_tiles(slopes, 0, split_tile_);
     while (h.done.load(std::memory_order_acquire) != frame) {
     }
   } else {
-    layer1_rows(slopes, 0, w1_.rows());
+    layer1_tiles(slopes, 0, w1_.tiles.size());
   }
-  out_.noalias() = w2_ * hidden_;
+  multiply(w2_, true, hidden_.data(), out_.data(), 0, w2_.tiles.size());
   Eigen::Map<VectorXf>(zernikes, n_out_) = out_.head(n_out_) + b2_.head(n_out_);
 }
 

@@ -161,26 +161,33 @@ TEST(Mlp, FoldedNetworkComputesTheSameFunction) {
   EXPECT_LT((one - b.col(7)).cwiseAbs().maxCoeff(), 1e-5f * (b.cwiseAbs().maxCoeff() + 1.0f));
 }
 
+/// The paper's size: 216 hidden units (padded to 224) fill one tile with AVX-512, two with
+/// AVX2, and two threads take half each. 300 (padded to 304) leaves a thread a last tile
+/// shorter than the others.
 TEST(Mlp, FrameEngineMatchesBatchedPredictionAtThePaperSize) {
-  // 216 hidden units (padded to 224) take two full tiles; the 9 above one tile of 16 rows.
-  Mlp net(216, 216, 27, 5);
-  net.b1 = random_matrix(216, 1, 19, 0.5).col(0);
-  net.scaling.in_scale.setConstant(4.0f);
-  net.scaling.out_scale = 0.01f;
-  const MatrixXf x = random_matrix(216, 20, 20, 0.2);
-  const MatrixXf ref = net.predict(x);
-  FrameEngine engine(net);
-  Eigen::VectorXf y(27);
-  for (int k = 0; k < 20; ++k) {
-    engine.predict(x.col(k).data(), y.data());
-    EXPECT_LT((y - ref.col(k)).cwiseAbs().maxCoeff(), 1e-4f * (ref.cwiseAbs().maxCoeff() + 1.0f))
-        << "frame " << k;
+  for (int hidden : {216, 300}) {
+    Mlp net(216, hidden, 27, 5);
+    net.b1 = random_matrix(hidden, 1, 19, 0.5).col(0);
+    net.scaling.in_scale.setConstant(4.0f);
+    net.scaling.out_scale = 0.01f;
+    const MatrixXf x = random_matrix(216, 20, 20, 0.2);
+    const MatrixXf ref = net.predict(x);
+    for (int threads : {1, 2}) {
+      FrameEngine engine(net, threads);
+      Eigen::VectorXf y(27);
+      for (int k = 0; k < 20; ++k) {
+        engine.predict(x.col(k).data(), y.data());
+        EXPECT_LT((y - ref.col(k)).cwiseAbs().maxCoeff(),
+                  1e-4f * (ref.cwiseAbs().maxCoeff() + 1.0f))
+            << hidden << " hidden units, " << threads << " threads, frame " << k;
+      }
+    }
   }
 }
 
 /// Two threads sum the same rows in the same order: the same bits as one, frame after frame,
-/// whether the helper is awake (no spin: it sleeps between frames) or spinning; one tile's
-/// network keeps one thread.
+/// whether the helper is awake (no spin: it sleeps between frames) or spinning; a network of
+/// 16 hidden units keeps one thread.
 TEST(Mlp, FrameEngineOnTwoThreadsGivesTheSameBits) {
   Mlp net(216, 216, 27, 6);
   net.b1 = random_matrix(216, 1, 21, 0.5).col(0);

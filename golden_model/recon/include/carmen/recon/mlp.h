@@ -65,19 +65,22 @@ class Mlp {
 
 /// One frame at a time with the lowest latency: the folded network, both layers' rows padded
 /// to a multiple of 16 (a 27-row matrix-vector product wastes most of each vector), no
-/// allocation after construction. The first layer runs in tiles of at most kFrameTileRows rows
-/// whose accumulators stay in vector registers across the column loop, so each weight is read
-/// once and no partial sum goes through memory; for the paper's size the frame is then bound
-/// by streaming W1's 194 kB from the core's L2 cache (bench_recon).
+/// allocation after construction. Both layers run in tiles of up to 14 vector registers of
+/// rows (224 rows with AVX-512, 112 with AVX2) whose accumulators stay in registers across the
+/// column loop, so each weight is read once and no partial sum goes through memory. Each
+/// matrix is stored tile after tile, each tile's columns contiguous, so a thread reads its
+/// weights in address order: for the paper's size the frame is then bound by streaming W1's
+/// 194 kB and W2's 23 kB from the core's L2 cache (bench_recon's BM_W1StreamProbe times W1).
 ///
-/// threads = 2 splits the first layer's tiles between the calling thread and a helper thread
-/// of the engine's own, each streaming half of W1 from its core's cache: the same sums in the
-/// same order (the outputs are the same bits as with one thread), about half the latency. The
-/// helper spins for `spin` after each frame (frames closer together than that find it awake,
-/// as a real-time controller's dedicated core would be), then sleeps until the next one, which
-/// then waits for it to wake (tens of microseconds).
+/// threads = 2 splits the first layer's rows in two halves, one for the calling thread and one
+/// for a helper thread of the engine's own, each streaming its half of W1 from its core's
+/// cache: the same sums in the same order (the outputs are the same bits as with one thread).
+/// It pays only where a hand-off between the cores costs much less than half the first layer
+/// (bench_recon's BM_CarmenSingleFrame/2 beside /1). The helper spins for `spin` after each
+/// frame (frames closer together than that find it awake, as a real-time controller's
+/// dedicated core would be), then sleeps until the next one, which then waits for it to wake
+/// (tens of microseconds). A network of at most 16 hidden units keeps one thread.
 /// Not thread-safe (it owns its scratch vectors): one caller at a time.
-inline constexpr int kFrameTileRows = 112;
 class FrameEngine {
  public:
   explicit FrameEngine(const Mlp& net, int threads = 1,
@@ -87,19 +90,38 @@ class FrameEngine {
   FrameEngine& operator=(const FrameEngine&) = delete;
   /// slopes: n_in floats (arcsec) -> zernikes: n_out floats (nm).
   void predict(const float* slopes, float* zernikes);
-  int n_in() const { return static_cast<int>(w1_.cols()); }
+  int n_in() const { return static_cast<int>(w1_.cols); }
   int n_out() const { return n_out_; }
   int threads() const { return helper_ ? 2 : 1; }
 
  private:
+  /// Rows [row, row + rows) of a tiled matrix.
+  struct Tile {
+    Eigen::Index row, rows;
+  };
+  /// A matrix stored tile after tile, each tile column-major with its own rows, so a thread
+  /// reads its tiles in address order: tiles of at most 14 vector registers of rows, none
+  /// across `split` (tile t at w[t.row * cols]).
+  struct Tiled {
+    Tiled() = default;
+    Tiled(const MatrixXf& m, Eigen::Index split);
+    std::size_t tiles_before(Eigen::Index row) const;
+    VectorXf w;
+    std::vector<Tile> tiles;
+    Eigen::Index cols = 0;
+  };
   struct Helper;
-  /// hidden_ rows [begin, end) (tile boundaries): sigmoid(W1 x + b1) for these slopes
-  void layer1_rows(const float* slopes, Eigen::Index begin, Eigen::Index end);
+  /// y = W x over W's tiles [first, last); layer 2 keeps several columns in flight, layer 1
+  /// sums each row over the columns in order (the same bits whatever the tiles).
+  static void multiply(const Tiled& w, bool layer2, const float* x, float* y, std::size_t first,
+                       std::size_t last);
+  /// hidden_ for w1_'s tiles [first, last) (contiguous rows): sigmoid(W1 x + b1)
+  void layer1_tiles(const float* slopes, std::size_t first, std::size_t last);
 
-  MatrixXf w1_, w2_;  ///< padded rows; w1_ column-major, one padded column per input
+  Tiled w1_, w2_;  ///< rows padded to a multiple of 16
   VectorXf b1_, b2_, hidden_, out_;
   int n_hidden_, n_out_;
-  Eigen::Index split_ = 0;  ///< the helper's rows start here (a tile boundary)
+  std::size_t split_tile_ = 0;  ///< the helper's first tile of W1
   std::unique_ptr<Helper> helper_;
 };
 
