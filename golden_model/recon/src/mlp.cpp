@@ -377,9 +377,14 @@ void gemv_tile(const float* __restrict w, const float* __restrict x, float* __re
 using TileKernel = void (*)(const float*, const float*, float*, Eigen::Index);
 /// Columns in flight for a tile of V vectors in the second layer: about eight accumulators.
 constexpr int split_columns(int v) { return v == 1 ? 8 : v == 2 ? 4 : v <= 4 ? 2 : 1; }
+template <bool Split, int V>
+constexpr TileKernel tile_kernel() {
+  constexpr int columns = Split ? split_columns(V) : 1;
+  return &gemv_tile<V, columns>;
+}
 template <bool Split, int... I>
 constexpr std::array<TileKernel, sizeof...(I)> tile_kernels(std::integer_sequence<int, I...>) {
-  return {&gemv_tile < I + 1, Split ? split_columns(I + 1) : 1 > ...};
+  return {tile_kernel<Split, I + 1>()...};
 }
 /// [V - 1]: the kernel of a tile of V vectors. The first layer's sums run in column order
 /// whatever the tiles (the same bits with one thread or two); the second layer's, which the
