@@ -51,6 +51,7 @@ add_library(carmen_host
   src/outputs.cpp
   src/plots.cpp
   src/process.cpp
+  src/profile_prior.cpp
   src/progress.cpp
   src/quantize.cpp
   src/qstudy.cpp
@@ -96,6 +97,7 @@ carmen_add_gtest(test_host
   SOURCES tests/test_config.cpp tests/test_dataset.cpp tests/test_cli.cpp tests/test_fits.cpp
     tests/test_evaluate.cpp tests/test_quantize.cpp tests/test_qstudy.cpp tests/test_montecarlo.cpp
     tests/test_hwmodel.cpp tests/test_reliability.cpp tests/test_determinism.cpp
+    tests/test_profile_prior.cpp
   LIBS carmen::host PkgConfig::CFITSIO)
 target_compile_definitions(test_host PRIVATE
   CARMEN_EXE="$<TARGET_FILE:carmen>"

@@ -127,51 +127,109 @@ sim::LayerConfig read_layer(Section s) {
   return l;
 }
 
-std::vector<AtmosphereCase> read_atmosphere(Section s, const std::string& scenario_name,
-                                            std::optional<AltitudeSweep>& sweep) {
-  s.keys({"r0_m", "L0_m", "layers", "single_layer_sweep"});
+sim::AtmosphereConfig read_layers(Section& s, sim::AtmosphereConfig base) {
+  base.layers.clear();
+  for (auto& l : s.list("layers")) base.layers.push_back(read_layer(l));
+  if (base.layers.empty()) s.fail("layers", "must not be empty");
+  if (base.layers.size() > 64) s.fail("layers", "at most 64 layers");
+  double sum = 0.0;
+  for (const auto& l : base.layers) sum += l.fraction;
+  if (std::fabs(sum - 1.0) > 1e-6) {
+    std::ostringstream os;
+    os << "the layer fractions must sum to 1, they sum to " << sum;
+    s.fail("layers", os.str());
+  }
+  return base;
+}
+
+std::vector<AtmosphereCase> read_sweep(Section w, const sim::AtmosphereConfig& base,
+                                       std::optional<AltitudeSweep>& sweep) {
+  w.keys({"altitude_start_m", "altitude_stop_m", "count"});
+  const double h0 = w.number_in("altitude_start_m", 0.0, kMaxAltitudeM);
+  const double h1 = w.number_in("altitude_stop_m", 0.0, kMaxAltitudeM);
+  const long count = w.integer_in("count", 2, 2, 10000);
+  if (h0 < 0.0 || h1 < h0)
+    w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
+  w.finish();
+  sweep = AltitudeSweep{h0, h1, count};
+  std::vector<AtmosphereCase> cases;
+  for (long i = 0; i < count; ++i) {
+    AtmosphereCase c;
+    const double h = h0 + (h1 - h0) * static_cast<double>(i) / static_cast<double>(count - 1);
+    char name[64];
+    std::snprintf(name, sizeof name, "h=%.0fm", h);
+    c.name = name;
+    c.atmosphere = base;
+    c.atmosphere.layers = {sim::LayerConfig{h, 1.0, 0.0, 0.0}};
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+/// `key: {min, max}` within [lo, hi] (both given, min <= max); `def` when the key is absent.
+Interval read_interval(Section& s, const std::string& key, Interval def, Bounds b) {
+  if (!s.has(key)) return def;
+  Section r = s.child(key);
+  r.keys({"min", "max"});
+  const Interval i{r.number_in("min", b.lo, b.hi), r.number_in("max", b.lo, b.hi)};
+  if (!(i.min <= i.max)) r.fail("max", "must not be below min");
+  r.finish();
+  return i;
+}
+
+ProfilePrior read_prior(Section p, const sim::AtmosphereConfig& base) {
+  p.keys({"profiles", "seed", "layers", "ground_fraction", "altitude_m", "r0_m", "L0_m"});
+  ProfilePrior prior;
+  prior.profiles = p.integer_in("profiles", 1, 1, 1'000'000);
+  prior.seed = static_cast<std::uint64_t>(p.integer_at_least("seed", 1, 0));
+  const Interval layers = read_interval(p, "layers", {1.0, 1.0}, {1.0, 64.0});
+  if (layers.min != std::floor(layers.min) || layers.max != std::floor(layers.max))
+    p.fail("layers", "min and max must be whole numbers of layers");
+  prior.layers_min = static_cast<long>(layers.min);
+  prior.layers_max = static_cast<long>(layers.max);
+  prior.ground_fraction = read_interval(p, "ground_fraction", {1.0, 1.0}, {0.0, 1.0});
+  prior.altitude_m = read_interval(p, "altitude_m", {0.0, 0.0}, {0.0, kMaxAltitudeM});
+  prior.r0_m = read_interval(p, "r0_m", {base.r0_m, base.r0_m}, kR0Bounds);
+  prior.L0_m = {base.L0_m};
+  if (p.has("L0_m")) {
+    const YAML::Node list = p.raw("L0_m");
+    if (!list.IsSequence() || list.size() == 0 || list.size() > 8)
+      p.fail("L0_m", "expected a list of 1 to 8 outer scales in m (one screen generator each)");
+    prior.L0_m.clear();
+    for (const auto& n : list) {
+      double v = 0.0;
+      if (!detail::yaml_number(n, v) || !(v >= kL0Bounds.lo && v <= kL0Bounds.hi))
+        p.fail("L0_m", "each outer scale must be a number in [0.1, 1e5] m");
+      prior.L0_m.push_back(v);
+    }
+  }
+  p.finish();
+  return prior;
+}
+
+void read_atmosphere(Section s, Scenario& sc) {
+  s.keys({"r0_m", "L0_m", "layers", "single_layer_sweep", "profile_prior"});
   sim::AtmosphereConfig base;
   base.r0_m = s.number_in("r0_m", base.r0_m, kR0Bounds.lo, kR0Bounds.hi);
   base.L0_m = s.number_in("L0_m", base.L0_m, kL0Bounds.lo, kL0Bounds.hi);
-  std::vector<AtmosphereCase> cases;
-  if (s.has("layers") == s.has("single_layer_sweep"))
-    s.fail("layers", "give exactly one of 'layers' or 'single_layer_sweep'");
+  if (s.has("layers") + s.has("single_layer_sweep") + s.has("profile_prior") != 1)
+    s.fail("layers", "give exactly one of 'layers', 'single_layer_sweep' or 'profile_prior'");
+  sc.cases.clear();
   if (s.has("layers")) {
-    base.layers.clear();
-    for (auto& l : s.list("layers")) base.layers.push_back(read_layer(l));
-    if (base.layers.empty()) s.fail("layers", "must not be empty");
-    if (base.layers.size() > 64) s.fail("layers", "at most 64 layers");
-    double sum = 0.0;
-    for (const auto& l : base.layers) sum += l.fraction;
-    if (std::fabs(sum - 1.0) > 1e-6) {
-      std::ostringstream os;
-      os << "the layer fractions must sum to 1, they sum to " << sum;
-      s.fail("layers", os.str());
-    }
-    cases.push_back({scenario_name, base});
+    sc.cases.push_back({sc.name, read_layers(s, base)});
+  } else if (s.has("single_layer_sweep")) {
+    sc.cases = read_sweep(s.child("single_layer_sweep"), base, sc.sweep);
   } else {
-    Section w = s.child("single_layer_sweep");
-    w.keys({"altitude_start_m", "altitude_stop_m", "count"});
-    const double h0 = w.number_in("altitude_start_m", 0.0, kMaxAltitudeM);
-    const double h1 = w.number_in("altitude_stop_m", 0.0, kMaxAltitudeM);
-    const long count = w.integer_in("count", 2, 2, 10000);
-    if (h0 < 0.0 || h1 < h0)
-      w.fail("altitude_stop_m", "need 0 <= altitude_start_m <= altitude_stop_m");
-    w.finish();
-    sweep = AltitudeSweep{h0, h1, count};
-    for (long i = 0; i < count; ++i) {
-      AtmosphereCase c;
-      const double h = h0 + (h1 - h0) * static_cast<double>(i) / static_cast<double>(count - 1);
-      char name[64];
-      std::snprintf(name, sizeof name, "h=%.0fm", h);
-      c.name = name;
-      c.atmosphere = base;
-      c.atmosphere.layers = {sim::LayerConfig{h, 1.0, 0.0, 0.0}};
-      cases.push_back(c);
+    sc.prior = read_prior(s.child("profile_prior"), base);
+    const std::vector<sim::AtmosphereConfig> profiles = draw_profiles(*sc.prior);
+    const int digits = static_cast<int>(std::to_string(profiles.size() - 1).size());
+    for (std::size_t k = 0; k < profiles.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "profile_%0*zu", digits, k);
+      sc.cases.push_back({name, profiles[k]});
     }
   }
   s.finish();
-  return cases;
 }
 
 /// The phase screens' memory (one generator a distinct L0 with its FFT work arrays, one
@@ -224,7 +282,7 @@ Scenario read_scenario(Section top, const std::string& origin, const std::string
     sc.psf.padding = static_cast<int>(s.integer_in("padding", sc.psf.padding, 2, 16));
     s.finish();
   }
-  sc.cases = read_atmosphere(top.child("atmosphere"), sc.name, sc.sweep);
+  read_atmosphere(top.child("atmosphere"), sc);
   top.finish();
   // Physics-level checks of the assembled system (geometry, WFS sampling) by construction.
   try {
@@ -304,7 +362,18 @@ nlohmann::json to_json(const Scenario& s) {
   j["psf"] = {{"wavelength_nm", s.psf.wavelength_nm}, {"padding", s.psf.padding}};
   const auto& atm = s.cases.at(0).atmosphere;
   json a = {{"r0_m", atm.r0_m}, {"L0_m", atm.L0_m}};
-  if (s.sweep) {
+  if (s.prior) {
+    const ProfilePrior& p = *s.prior;
+    auto interval = [](const Interval& i) { return json{{"min", i.min}, {"max", i.max}}; };
+    a = {{"profile_prior",
+          {{"profiles", p.profiles},
+           {"seed", p.seed},
+           {"layers", {{"min", p.layers_min}, {"max", p.layers_max}}},
+           {"ground_fraction", interval(p.ground_fraction)},
+           {"altitude_m", interval(p.altitude_m)},
+           {"r0_m", interval(p.r0_m)},
+           {"L0_m", p.L0_m}}}};
+  } else if (s.sweep) {
     a["single_layer_sweep"] = {{"altitude_start_m", s.sweep->start_m},
                                {"altitude_stop_m", s.sweep->stop_m},
                                {"count", s.sweep->count}};

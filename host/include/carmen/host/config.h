@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "carmen/host/profile_prior.h"
 #include "carmen/sim/psf.h"
 #include "carmen/sim/simulator.h"
 
@@ -63,6 +64,7 @@ struct Scenario {
   sim::PsfConfig psf;
   std::vector<AtmosphereCase> cases;
   std::optional<AltitudeSweep> sweep;  ///< set when the cases come from single_layer_sweep
+  std::optional<ProfilePrior> prior;   ///< set when the cases come from profile_prior
 };
 
 /// Reads and validates a scenario file. Throws ConfigError.
