@@ -198,8 +198,12 @@ ProfilePrior read_prior(Section p, const sim::AtmosphereConfig& base) {
     prior.L0_m.clear();
     for (const auto& n : list) {
       double v = 0.0;
-      if (!detail::yaml_number(n, v) || !(v >= kL0Bounds.lo && v <= kL0Bounds.hi))
-        p.fail("L0_m", "each outer scale must be a number in [0.1, 1e5] m");
+      if (!detail::yaml_number(n, v) || !(v >= kL0Bounds.lo && v <= kL0Bounds.hi)) {
+        std::ostringstream os;
+        os << "each outer scale must be a number in [" << kL0Bounds.lo << ", " << kL0Bounds.hi
+           << "] m, got " << YAML::Dump(n);
+        p.fail("L0_m", os.str());
+      }
       prior.L0_m.push_back(v);
     }
   }
