@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "carmen/sim/rng.h"
 
@@ -36,6 +37,11 @@ sim::AtmosphereConfig draw_profile(const ProfilePrior& p, sim::Rng& rng) {
 }  // namespace
 
 std::vector<sim::AtmosphereConfig> draw_profiles(const ProfilePrior& prior) {
+  // The scenario reader gives only valid priors; a caller building one by hand may not.
+  if (prior.L0_m.empty() || !(prior.r0_m.min > 0.0) || prior.r0_m.max < prior.r0_m.min ||
+      prior.layers_min < 1 || prior.layers_max < prior.layers_min)
+    throw std::invalid_argument(
+        "draw_profiles: a prior needs L0 values, 0 < r0 min <= max and 1 <= layers min <= max");
   std::vector<sim::AtmosphereConfig> profiles;
   for (long k = 0; k < prior.profiles; ++k) {
     sim::Rng rng(prior.seed, static_cast<std::uint64_t>(k));

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include "carmen/host/config.h"
@@ -98,6 +99,19 @@ TEST(ProfilePrior, ProfileKDoesNotDependOnHowManyAreDrawn) {
     p.seed = 6;
     return draw_profiles(p)[0].r0_m;
   }());
+}
+
+TEST(ProfilePrior, AnIncompletePriorIsRefused) {
+  EXPECT_THROW(draw_profiles([] {
+                 ProfilePrior p = broad_prior(3);
+                 p.L0_m.clear();
+                 return p;
+               }()),
+               std::invalid_argument);
+  ProfilePrior p;  // no r0 range given
+  p.profiles = 3;
+  p.L0_m = {30.0};
+  EXPECT_THROW(draw_profiles(p), std::invalid_argument);
 }
 
 TEST(ProfilePrior, OneLayerProfilesAreTheGroundLayerAlone) {

@@ -34,7 +34,8 @@ struct ProfilePrior {
   std::vector<double> L0_m;
 };
 
-/// The prior's profiles, profile k at [k].
+/// The prior's profiles, profile k at [k]. Throws std::invalid_argument for a prior without
+/// L0 values or with an empty r0 or layer-count range (the scenario reader refuses those).
 std::vector<sim::AtmosphereConfig> draw_profiles(const ProfilePrior& prior);
 
 }  // namespace carmen::host
