@@ -7,7 +7,9 @@
 #include <functional>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
+#include "carmen/host/dataset.h"
 #include "carmen/host/fits.h"
 #include "carmen/host/montecarlo.h"
 #include "carmen/host/outputs.h"
@@ -49,7 +51,53 @@ std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
-/// The reconstructors every case shares: carmen_linear, CARMEN, the hardware entries.
+/// The entries every case runs, in the order run_case gives them to the Monte-Carlo.
+std::vector<std::string> entry_names(const EvaluationConfig& cfg) {
+  std::vector<std::string> n = {"uncorrected", "ideal"};
+  if (cfg.ls) n.push_back("ls");
+  if (cfg.la) {
+    n.push_back("la");
+    for (long k : cfg.la->convergence_frames) n.push_back("la_" + std::to_string(k));
+    if (cfg.la->learn == LearnApplyConfig::Learn::kBoth) n.push_back("la_noisy");
+  }
+  for (const LinearPriorConfig& p : cfg.linear_priors) n.push_back(p.entry);
+  if (!cfg.carmen_weights.empty()) n.push_back("carmen");
+  for (const HardwareEntry& h : cfg.hardware) n.push_back(h.name());
+  return n;
+}
+
+/// A linear MMSE entry learned on its prior's frames: the training scenario simulated, or the
+/// dataset's frames as they are.
+McEntry linear_prior_entry(const LinearPriorConfig& p, std::uint64_t test_seed,
+                           const sim::MoaoSimulator& probe, int threads, const Log& log) {
+  auto check = [&](long slopes, long modes) {
+    if (slopes != probe.nslopes() || modes != probe.nmodes())
+      throw ConfigError(p.key + ": " + p.source() + " gives " + std::to_string(slopes) +
+                        " slopes and " + std::to_string(modes) + " modes a frame; the cases " +
+                        std::to_string(probe.nslopes()) + " and " + std::to_string(probe.nmodes()));
+  };
+  auto learned = [&](const Eigen::Ref<const Eigen::MatrixXf>& x,
+                     const Eigen::Ref<const Eigen::MatrixXf>& y) {
+    return McEntry{p.entry, std::make_shared<recon::LinearReconstructor>(
+                                recon::LinearEstimator::learn(x, y, p.regularisation))};
+  };
+  if (!p.training) {
+    const Dataset d = read_dataset(p.dataset);
+    check(d.header.nslopes, d.header.nmodes);
+    log(p.entry + ": learning on the " + std::to_string(d.header.frames) + " frames of " +
+        p.dataset);
+    return learned(d.slopes.transpose(), d.zernikes.transpose());
+  }
+  check(scenario_slopes(*p.training), probe.nmodes());
+  log(p.entry + ": simulating " + std::to_string(p.frames_per_case) + " frames x " +
+      std::to_string(p.training->cases.size()) + " training cases of " + p.training->source);
+  const SampleMatrix m = simulate_samples(
+      *p.training, p.frames_per_case, p.seed.value_or(test_seed + kTrainingSeedOffset), threads);
+  check(m.slopes.rows(), m.zernikes.rows());
+  return learned(m.slopes, m.zernikes);
+}
+
+/// The reconstructors every case shares: the linear priors, CARMEN, the hardware entries.
 struct SharedEntries {
   std::vector<McEntry> entries;
   bool hardware = false;
@@ -58,21 +106,8 @@ struct SharedEntries {
 SharedEntries shared_entries(const EvaluationConfig& cfg, const EvaluateOptions& opt,
                              const sim::MoaoSimulator& probe, int threads, const Log& log) {
   SharedEntries s;
-  if (cfg.carmen_linear) {
-    const Scenario tr = load_scenario(cfg.carmen_linear->training);
-    log("carmen_linear: simulating " + std::to_string(cfg.carmen_linear->frames_per_altitude) +
-        " frames x " + std::to_string(tr.cases.size()) + " training cases");
-    const SampleMatrix m = simulate_samples(tr, cfg.carmen_linear->frames_per_altitude,
-                                            cfg.seed + kTrainingSeedOffset, threads);
-    if (m.slopes.rows() != probe.nslopes())
-      throw ConfigError(cfg.carmen_linear->training + ": its system gives " +
-                        std::to_string(m.slopes.rows()) + " slopes, the cases " +
-                        std::to_string(probe.nslopes()));
-    s.entries.push_back({"carmen_linear", std::make_shared<recon::LinearReconstructor>(
-                                              recon::LinearEstimator::learn(
-                                                  m.slopes, m.zernikes,
-                                                  cfg.carmen_linear->regularisation))});
-  }
+  for (const LinearPriorConfig& p : cfg.linear_priors)
+    s.entries.push_back(linear_prior_entry(p, cfg.seed, probe, threads, log));
   if (!cfg.carmen_weights.empty())
     s.entries.push_back({"carmen", std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
                                        cfg.carmen_weights, probe.nslopes(), probe.nmodes()))});
@@ -177,7 +212,7 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
   o.count = range.count;
   o.seed = cfg.seed;
   o.threads = threads;
-  o.keep_frame_errors = shared.hardware;
+  o.keep_frame_errors = shared.hardware || !cfg.paired.empty();
   o.progress = progress_line(c.name, progress);
   const MonteCarlo mc(c.scenario, o);
   if (mc.nslopes() != system.first || mc.nmodes() != system.second)
@@ -188,6 +223,10 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
   if (cfg.la)
     for (McEntry& e : la_entries(cfg, ic, cal, threads, r.extra, log)) entries.push_back(e);
   entries.insert(entries.end(), shared.entries.begin(), shared.entries.end());
+  std::vector<std::string> names;
+  for (const McEntry& e : entries) names.push_back(e.name);
+  if (names != entry_names(cfg))
+    throw std::logic_error("evaluate: the entries built differ from entry_names()");
   // The hardware's Zernikes against the integer reference's, frame by frame.
   std::size_t fixed = entries.size();
   std::vector<std::size_t> others;
@@ -285,6 +324,22 @@ nlohmann::json paired(const CaseResult& r, const EvaluationConfig& cfg) {
   return j;
 }
 
+/// Per reference entry R of `paired`: every other entry's WFE minus R's on the same frames,
+/// with the paired error.
+nlohmann::json paired_references(const CaseResult& r, const EvaluationConfig& cfg) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const std::string& ref : cfg.paired) {
+    nlohmann::json& to = j[ref];
+    to = nlohmann::json::object();
+    for (const std::string& name : r.mc.order) {
+      if (name == ref) continue;
+      const Wfe d = paired_difference(r.mc.at(name), r.mc.at(ref));
+      to[name] = {{"wfe_delta_nm", d.nm}, {"wfe_delta_err_nm", d.err_nm}};
+    }
+  }
+  return j;
+}
+
 nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseResult>& done,
                             const std::string& revision, const fs::path& dir) {
   nlohmann::json results;
@@ -304,6 +359,7 @@ nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseR
       c["reconstructors"][r.mc.order[e]] = metrics(r, e, cfg, dir);
     const nlohmann::json p = paired(r, cfg);
     if (!p.empty()) c["hardware"] = p;
+    if (!cfg.paired.empty()) c["paired"] = paired_references(r, cfg);
     results["cases"].push_back(c);
   }
   return results;
@@ -322,6 +378,21 @@ std::string results_csv(const nlohmann::json& results) {
   return csv;
 }
 
+/// A case's paired differences (results.json's `paired`), a table per reference entry.
+std::string paired_markdown(const nlohmann::json& c) {
+  std::string md;
+  for (const auto& [ref, entries] : c["paired"].items()) {
+    md += "\n| reconstructor | WFE - " + ref + " (nm), paired |\n| --- | --- |\n";
+    for (const auto& name : c["order"]) {
+      if (!entries.contains(name.get<std::string>())) continue;
+      const auto& d = entries[name.get<std::string>()];
+      md += "| " + name.get<std::string>() + " | " + fmt(d["wfe_delta_nm"].get<double>(), 2) +
+            " +- " + fmt(d["wfe_delta_err_nm"].get<double>(), 2) + " |\n";
+    }
+  }
+  return md;
+}
+
 std::string results_markdown(const nlohmann::json& results, const EvaluationConfig& cfg) {
   std::string md = "# " + cfg.name + "\n\nGenerated by `carmen evaluate --config " + cfg.source +
                    "` (" + std::to_string(cfg.frames) + " test frames per case, seed " +
@@ -336,6 +407,7 @@ std::string results_markdown(const nlohmann::json& results, const EvaluationConf
             fmt(m["wfe_err_nm"].get<double>(), 1) + " | " + fmt(m["strehl"].get<double>(), 3) + " | " +
             fmt(m["fwhm_arcsec"].get<double>(), 3) + " | " + fmt(m["e50d_arcsec"].get<double>(), 3) + " |\n";
     }
+    if (c.contains("paired")) md += paired_markdown(c);
     if (!c.contains("hardware")) continue;
     md += "\n| hardware | WFE - carmen (nm) | frames differing from carmen_fixed |\n"
           "| --- | --- | --- |\n";
@@ -363,9 +435,8 @@ std::vector<InputPath> evaluation_inputs(const EvaluateOptions& opt, const Evalu
       {cfg.source + ": reconstructors.carmen.weights", cfg.carmen_weights}};
   for (const HardwareEntry& h : cfg.hardware)
     in.push_back({cfg.source + ": reconstructors.carmen_" + to_string(h.kind) + ".net", h.net});
-  if (cfg.carmen_linear)
-    in.push_back(
-        {cfg.source + ": reconstructors.carmen_linear.training", cfg.carmen_linear->training});
+  for (const LinearPriorConfig& p : cfg.linear_priors)
+    in.push_back({cfg.source + ": " + p.key + (p.training ? ".training" : ".dataset"), p.source()});
   for (const auto& c : cfg.cases) {
     in.push_back({cfg.source + ": cases (" + c.name + ")", c.scenario.source});
     if (c.calibrate_on)
@@ -406,6 +477,14 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
     throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
+  const std::vector<std::string> names = entry_names(cfg);
+  for (const std::string& ref : cfg.paired)
+    if (std::find(names.begin(), names.end(), ref) == names.end()) {
+      std::string known;
+      for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+      throw ConfigError(cfg.source + ": paired: '" + ref +
+                        "' is none of this evaluation's reconstructors (" + known + ")");
+    }
   check_paths(evaluation_inputs(opt, cfg), {{"--out", opt.out_dir, OutputPath::Kind::kDirectory,
                                              opt.shard ? kShardMarker : kResultsFile}});
   return cfg;
@@ -423,7 +502,10 @@ std::string evaluation_hash(const EvaluationConfig& cfg) {
   for (const auto& c : cfg.cases)
     id["cases"].push_back({c.name, to_json(c.scenario),
                            c.calibrate_on ? to_json(*c.calibrate_on) : nlohmann::json()});
-  if (cfg.carmen_linear) id["carmen_linear"] = to_json(load_scenario(cfg.carmen_linear->training));
+  for (const LinearPriorConfig& p : cfg.linear_priors)
+    id["linear"].push_back(
+        {p.entry, p.training ? to_json(*p.training) : nlohmann::json(file_hash(p.dataset)),
+         p.frames_per_case, p.seed.value_or(cfg.seed + kTrainingSeedOffset), p.regularisation});
   if (!cfg.carmen_weights.empty()) id["carmen"] = file_hash(cfg.carmen_weights);
   for (const HardwareEntry& h : cfg.hardware)
     id["hardware"].push_back(
@@ -438,6 +520,7 @@ nlohmann::json report_record(const EvaluationConfig& cfg) {
                       {"seed", cfg.seed},
                       {"frames", cfg.frames},
                       {"carmen", !cfg.carmen_weights.empty()},
+                      {"paired", cfg.paired},
                       {"hardware", nlohmann::json::array()},
                       {"combined", nlohmann::json::array()}};
   for (const HardwareEntry& h : cfg.hardware) r["hardware"].push_back(to_string(h.kind));
@@ -453,6 +536,7 @@ EvaluationConfig report_config(const nlohmann::json& r) {
   cfg.seed = r.at("seed").get<std::uint64_t>();
   cfg.frames = r.at("frames").get<long>();
   if (r.at("carmen").get<bool>()) cfg.carmen_weights = "(the shards' carmen)";
+  cfg.paired = r.at("paired").get<std::vector<std::string>>();
   for (const auto& k : r.at("hardware")) {
     HardwareEntry h;
     h.kind = parse_backends(k.get<std::string>(), "report.hardware").front();

@@ -1,5 +1,6 @@
 // `carmen evaluate`'s configuration file (carmen/host/evaluate.h), read strictly: unknown keys,
 // wrong types and unphysical values name the file and the key.
+#include <algorithm>
 #include <filesystem>
 #include <regex>
 
@@ -219,18 +220,83 @@ LsEvalConfig read_ls(Section& r) {
   return ls;
 }
 
-CarmenLinearConfig read_carmen_linear(Section& r, const std::string& base) {
+/// The training scenario `file` of a linear entry, its frames capped as a calibration's.
+Scenario read_training(Section& s, const std::string& file, long frames_per_case,
+                       const std::string& key) {
+  Scenario tr = load_scenario(file);
+  if (static_cast<double>(frames_per_case) * static_cast<double>(tr.cases.size()) >
+      static_cast<double>(kMaxCalibrationFrames))
+    s.fail(key, std::to_string(frames_per_case) + " frames x " + std::to_string(tr.cases.size()) +
+                    " cases of " + file + " is over the " + std::to_string(kMaxCalibrationFrames) +
+                    " frames a calibration may hold");
+  return tr;
+}
+
+LinearPriorConfig read_carmen_linear(Section& r, const std::string& base) {
   Section s = r.child("carmen_linear");
   s.keys({"training", "frames_per_altitude", "regularisation"});
-  CarmenLinearConfig cl;
-  cl.training = (fs::path(base) / s.string("training", "")).string();
+  LinearPriorConfig cl;
+  cl.entry = "carmen_linear";
+  cl.key = r.qualified("carmen_linear");
   if (s.string("training", "").empty()) s.fail("training", "missing required key");
-  cl.frames_per_altitude =
-      s.integer_in("frames_per_altitude", cl.frames_per_altitude, 1, kMaxCalibrationFrames);
+  cl.frames_per_case = s.integer_in("frames_per_altitude", 300, 1, kMaxCalibrationFrames);
+  cl.training = read_training(s, (fs::path(base) / s.string("training", "")).string(),
+                              cl.frames_per_case, "frames_per_altitude");
   cl.regularisation = s.number("regularisation", cl.regularisation);
   if (cl.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
   s.finish();
   return cl;
+}
+
+/// One linear_prior item: {name, training, frames_per_case, seed, regularisation} or
+/// {name, dataset, regularisation}.
+LinearPriorConfig read_linear_prior(const YAML::Node& node, const std::string& path,
+                                    const std::string& key, const std::string& base) {
+  Section s(node, path, key, base);
+  s.keys({"name", "training", "dataset", "frames_per_case", "seed", "regularisation"});
+  LinearPriorConfig p;
+  p.key = key;
+  const std::string name = s.string("name", "");
+  static const std::regex safe("[A-Za-z0-9_+=-]+");  // it names files (psf_<case>_<entry>.fits)
+  if (!std::regex_match(name, safe))
+    s.fail("name", "'" + name + "': expected letters, digits and _ + = - only");
+  p.entry = "linear_prior_" + name;
+  if (s.has("training") == s.has("dataset"))
+    s.fail("training", "give exactly one of 'training' (a scenario) and 'dataset' (a .ds file)");
+  if (s.has("dataset")) {
+    for (const char* k : {"frames_per_case", "seed"})
+      if (s.has(k)) s.fail(k, "applies to a 'training' scenario; a dataset's frames are fixed");
+    p.dataset = (fs::path(base) / s.string("dataset", "")).string();
+  } else {
+    const std::string file = (fs::path(base) / s.string("training", "")).string();
+    const long declared = load_scenario(file).frames;
+    p.frames_per_case = s.integer_in("frames_per_case", declared, 1, kMaxCalibrationFrames);
+    p.training = read_training(s, file, p.frames_per_case, "frames_per_case");
+    if (s.has("seed")) {
+      const long seed = s.integer("seed", 0);
+      if (seed < 0) s.fail("seed", "must be >= 0");
+      p.seed = static_cast<std::uint64_t>(seed);
+    }
+  }
+  p.regularisation = s.number("regularisation", p.regularisation);
+  if (p.regularisation < 0.0) s.fail("regularisation", "must be >= 0");
+  s.finish();
+  return p;
+}
+
+void read_linear_priors(Section& r, const std::string& path, const std::string& base,
+                        EvaluationConfig& cfg) {
+  if (!r.has("linear_prior")) return;
+  const YAML::Node list = r.raw("linear_prior");
+  if (!list.IsSequence() || list.size() == 0)
+    r.fail("linear_prior", "expected a non-empty list of {name, training | dataset}");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string key = r.qualified("linear_prior") + "[" + std::to_string(i) + "]";
+    LinearPriorConfig p = read_linear_prior(list[i], path, key, base);
+    for (const auto& other : cfg.linear_priors)
+      if (other.entry == p.entry) r.fail("linear_prior", "duplicate name: " + p.entry);
+    cfg.linear_priors.push_back(std::move(p));
+  }
 }
 
 constexpr BackendKind kHardwareKinds[] = {BackendKind::kFixed, BackendKind::kHls,
@@ -266,14 +332,16 @@ void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
   }
 }
 
-void read_reconstructors(Section& top, const std::string& base, EvaluationConfig& cfg) {
+void read_reconstructors(Section& top, const std::string& path, const std::string& base,
+                         EvaluationConfig& cfg) {
   Section r = top.child("reconstructors");
-  std::vector<std::string> known = {"la", "ls", "carmen_linear", "carmen"};
+  std::vector<std::string> known = {"la", "ls", "carmen_linear", "linear_prior", "carmen"};
   for (BackendKind k : kHardwareKinds) known.push_back("carmen_" + to_string(k));
   r.keys(known);
   if (r.has("la")) cfg.la = read_la(r);
   if (r.has("ls")) cfg.ls = read_ls(r);
-  if (r.has("carmen_linear")) cfg.carmen_linear = read_carmen_linear(r, base);
+  if (r.has("carmen_linear")) cfg.linear_priors.push_back(read_carmen_linear(r, base));
+  read_linear_priors(r, path, base, cfg);
   if (r.has("carmen")) {
     Section s = r.child("carmen");
     s.keys({"weights"});
@@ -286,12 +354,27 @@ void read_reconstructors(Section& top, const std::string& base, EvaluationConfig
   r.finish();
 }
 
+/// paired: [entry, ...]. Whether each names an entry of the evaluation is checked once the
+/// command line's options are applied (--weights and --hardware add entries).
+void read_paired(Section& top, EvaluationConfig& cfg) {
+  if (!top.has("paired")) return;
+  const YAML::Node list = top.raw("paired");
+  if (!list.IsSequence() || list.size() == 0)
+    top.fail("paired", "expected a non-empty list of reconstructor names, e.g. [la]");
+  for (const auto& n : list) {
+    if (!n.IsScalar() || n.Scalar().empty()) top.fail("paired", "expected reconstructor names");
+    if (std::find(cfg.paired.begin(), cfg.paired.end(), n.Scalar()) != cfg.paired.end())
+      top.fail("paired", "'" + n.Scalar() + "' is given twice");
+    cfg.paired.push_back(n.Scalar());
+  }
+}
+
 }  // namespace
 
 EvaluationConfig load_evaluation(const std::string& path) {
   const std::string base = fs::path(path).parent_path().string();
   Section top(detail::load_yaml_file(path), path, "", base);
-  top.keys({"name", "frames", "seed", "cases", "combined", "reconstructors"});
+  top.keys({"name", "frames", "seed", "cases", "combined", "reconstructors", "paired"});
   EvaluationConfig cfg;
   cfg.source = path;
   cfg.name = top.string("name", fs::path(path).stem().string());
@@ -301,7 +384,8 @@ EvaluationConfig load_evaluation(const std::string& path) {
   cfg.seed = static_cast<std::uint64_t>(seed);
   read_cases(top, path, base, cfg);
   read_combined(top, path, base, cfg);
-  read_reconstructors(top, base, cfg);
+  read_reconstructors(top, path, base, cfg);
+  read_paired(top, cfg);
   top.finish();
   return cfg;
 }

@@ -183,12 +183,14 @@ Wfe paired_difference(const McSums& a, const McSums& b) {
 
 Wfe paired_difference(const Eigen::Ref<const Eigen::VectorXd>& ea,
                       const Eigen::Ref<const Eigen::VectorXd>& eb) {
-  const Eigen::VectorXd diff = ea - eb;  // paired: the frames' own variance cancels
-  const double n = static_cast<double>(diff.size());
-  const double sd = std::sqrt((diff.array() - diff.mean()).square().sum() / (n - 1.0));
   const double wa = std::sqrt(ea.mean()), wb = std::sqrt(eb.mean());
-  // d(sqrt(A) - sqrt(B)) = (dA - dB) / (sqrt(A) + sqrt(B)) to first order when A ~ B.
-  return {wa - wb, sd / std::sqrt(n) / (wa + wb)};
+  // The delta method: sqrt(mean A) - sqrt(mean B) varies to first order as the mean of
+  // a_k / (2 wa) - b_k / (2 wb), whose frames are independent; paired, the frames' own variance
+  // cancels in each term's difference. One reconstructor against itself: u = 0, 0 +- 0.
+  const Eigen::VectorXd u = ea / (2.0 * wa) - eb / (2.0 * wb);
+  const double n = static_cast<double>(u.size());
+  const double sd = std::sqrt((u.array() - u.mean()).square().sum() / (n - 1.0));
+  return {wa - wb, sd / std::sqrt(n)};
 }
 
 const McSums& McCase::at(const std::string& name) const {

@@ -237,7 +237,8 @@ std::vector<std::string> evaluation_inputs(const RunConfig::Evaluation& e) {
     parts.push_back(config_hash(cs.scenario));
     if (cs.calibrate_on) parts.push_back(config_hash(*cs.calibrate_on));
   }
-  if (c.carmen_linear) parts.push_back(config_hash(load_scenario(c.carmen_linear->training)));
+  for (const LinearPriorConfig& p : c.linear_priors)
+    parts.push_back(p.training ? config_hash(*p.training) : file_hash(p.dataset));
   return parts;
 }
 

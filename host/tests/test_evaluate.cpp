@@ -37,13 +37,23 @@ class ShortEvaluation : public ::testing::Test {
     tc.max_epochs = 40;
     recon::train(net, s.slopes, s.zernikes, tc);
     recon::save_mlp((*dir_ / "carmen.json").string(), net, {});
+    SimulateOptions so;  // the same training set as a dataset of seed 6
+    so.out = (*dir_ / "train.ds").string();
+    so.frames = 150;
+    so.seed = 6;
+    run_simulate(tr, so);
     std::ofstream(*dir_ / "eval.yaml")
         << "name: short\nframes: 300\nseed: 77\ncases: [" << configs << "/sim/atm2.yaml]\n"
         << "reconstructors:\n  la: {learn_frames: 3000}\n"
         << "  ls: {calibration_frames: 500, altitude_sets: [[0], [0, 6000]], pitches_m: [0.6], "
            "conditionings: [1e-2, 1e-1]}\n"
         << "  carmen_linear: {training: train.yaml, frames_per_altitude: 150}\n"
-        << "  carmen: {weights: carmen.json}\n";
+        << "  linear_prior:\n"
+        << "    - {name: same, training: train.yaml, frames_per_case: 150}\n"
+        << "    - {name: seeded, training: train.yaml, frames_per_case: 150, seed: 6}\n"
+        << "    - {name: ds, dataset: train.ds}\n"
+        << "  carmen: {weights: carmen.json}\n"
+        << "paired: [la, carmen_linear]\n";
     EvaluateOptions opt;
     opt.config = (*dir_ / "eval.yaml").string();
     opt.out_dir = (*dir_ / "out").string();
@@ -87,6 +97,46 @@ TEST_F(ShortEvaluation, ResultsJsonHasTheContractShape) {
   EXPECT_EQ(cases[0]["ls_search"]["trials"].size(), 4u);
   for (const char* f : {"results.json", "results.csv", "results.md"})
     EXPECT_TRUE(fs::exists(*dir_ / "out" / f)) << f;
+}
+
+TEST_F(ShortEvaluation, LinearPriorsLearnOnTheirTrainingSetOrOnADatasetsFrames) {
+  const auto& c = (*results_)["cases"][0];
+  const auto& r = c["reconstructors"];
+  // On CARMEN's training set with the same frames and seed it is carmen_linear, bit for bit.
+  EXPECT_EQ(r["linear_prior_same"]["wfe_nm"], r["carmen_linear"]["wfe_nm"]);
+  EXPECT_EQ(c["paired"]["carmen_linear"]["linear_prior_same"]["wfe_delta_nm"], 0.0);
+  EXPECT_EQ(c["paired"]["carmen_linear"]["linear_prior_same"]["wfe_delta_err_nm"], 0.0);
+  // A dataset's frames are those `carmen simulate` made: learned on them, the entry is the one
+  // simulated with the dataset's seed, and other draws than carmen_linear's.
+  EXPECT_EQ(r["linear_prior_ds"]["wfe_nm"], r["linear_prior_seeded"]["wfe_nm"]);
+  EXPECT_NE(r["linear_prior_ds"]["wfe_nm"], r["carmen_linear"]["wfe_nm"]);
+  EXPECT_NEAR(r["linear_prior_ds"]["wfe_nm"].get<double>(),
+              r["carmen_linear"]["wfe_nm"].get<double>(),
+              0.05 * r["carmen_linear"]["wfe_nm"].get<double>());
+}
+
+TEST_F(ShortEvaluation, PairedDifferencesCoverEveryOtherEntryWithSmallerErrors) {
+  const auto& c = (*results_)["cases"][0];
+  const auto& r = c["reconstructors"];
+  for (const char* ref : {"la", "carmen_linear"}) {
+    const auto& p = c["paired"][ref];
+    EXPECT_FALSE(p.contains(ref)) << ref;
+    EXPECT_EQ(p.size(), c["order"].size() - 1) << ref;
+    for (const char* name : {"ls", "carmen", "linear_prior_ds"}) {
+      if (name == std::string(ref)) continue;
+      const double delta = p[name]["wfe_delta_nm"], err = p[name]["wfe_delta_err_nm"];
+      const double wa = r[name]["wfe_nm"], wb = r[ref]["wfe_nm"];
+      EXPECT_NEAR(delta, wa - wb, 1e-9 * wb) << name << " - " << ref;
+      EXPECT_GT(err, 0.0) << name << " - " << ref;
+      // Both see the same frames: the difference is known far better than either WFE.
+      EXPECT_LT(err,
+                std::hypot(r[name]["wfe_err_nm"].get<double>(), r[ref]["wfe_err_nm"].get<double>()))
+          << name << " - " << ref;
+    }
+  }
+  std::ifstream md(*dir_ / "out" / "results.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| reconstructor | WFE - la (nm), paired |"), std::string::npos);
 }
 
 TEST_F(ShortEvaluation, IdealBeatsEveryReconstructorWhichBeatsUncorrected) {
@@ -174,6 +224,42 @@ TEST_F(EvaluationConfigFile, MistakesNameTheFileAndKey) {
   EXPECT_NE(e.find("duplicate"), std::string::npos) << e;
   e = error("cases: [" + std::string(CARMEN_CONFIG_DIR) + "/training/carmen_paper.yaml]\n");
   EXPECT_NE(e.find("exactly one"), std::string::npos) << e;
+}
+
+TEST_F(EvaluationConfigFile, LinearPriorMistakesNameTheItemAndKey) {
+  const std::string head = "cases: [" + atm2_ + "]\nreconstructors:\n  linear_prior:\n";
+  const std::string train = std::string(CARMEN_CONFIG_DIR) + "/training/reduced.yaml";
+  std::string e = error(head + "    - {name: a, training: " + train + ", dataset: x.ds}\n");
+  EXPECT_NE(e.find("reconstructors.linear_prior[0].training"), std::string::npos) << e;
+  EXPECT_NE(e.find("exactly one"), std::string::npos) << e;
+  e = error(head + "    - {name: a, dataset: x.ds, seed: 3}\n");
+  EXPECT_NE(e.find("linear_prior[0].seed"), std::string::npos) << e;
+  e = error(head + "    - {name: a/b, training: " + train + "}\n");
+  EXPECT_NE(e.find("linear_prior[0].name"), std::string::npos) << e;
+  e = error(head + "    - {name: a, training: " + train + "}\n    - {name: a, dataset: x.ds}\n");
+  EXPECT_NE(e.find("duplicate name: linear_prior_a"), std::string::npos) << e;
+  e = error(head + "    - {name: a, training: " + train + ", frames_per_case: 1000000}\n");
+  EXPECT_NE(e.find("linear_prior[0].frames_per_case"), std::string::npos) << e;
+  e = error("cases: [" + atm2_ + "]\npaired: [la, la]\n");
+  EXPECT_NE(e.find("paired"), std::string::npos) << e;
+}
+
+TEST_F(EvaluationConfigFile, APairedReferenceMustBeAnEntryOfTheEvaluation) {
+  std::ofstream(path_) << "cases: [" << atm2_ << "]\nreconstructors: {la: {learn_frames: 100}}\n"
+                       << "paired: [carmen]\n";
+  EvaluateOptions opt;
+  opt.config = path_.string();
+  opt.out_dir =
+      (fs::temp_directory_path() / ("carmen_paired_" + std::to_string(getpid()))).string();
+  try {
+    run_evaluate(opt);
+    ADD_FAILURE() << "a paired reference that is no entry was taken";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("paired: 'carmen'"), std::string::npos) << m;
+    EXPECT_NE(m.find("uncorrected, ideal, la"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(opt.out_dir));
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 // the pupil variance of (target OPD - sum c_k Z_k), frame by frame.
 #include <gtest/gtest.h>
 
+#include <numeric>
+#include <random>
+
 #include "carmen/host/montecarlo.h"
 #include "carmen/host/simulate.h"
 #include "carmen/recon/linear.h"
@@ -88,6 +91,41 @@ TEST(MonteCarlo, FramesInMemoryScoreAsTheStreamedRunAndTheThreadCountChangesNoth
   const Eigen::VectorXd e2 = mc.residual_variance(f, la->reconstruct(f.slopes).cast<double>());
   for (Eigen::Index k = 0; k < e2.size(); ++k)
     EXPECT_NEAR(e2(k), two.sums[0].frame_e2[static_cast<std::size_t>(k)], 1e-9 * e2(k)) << k;
+}
+
+}  // namespace
+}  // namespace carmen::host
+
+namespace carmen::host {
+namespace {
+
+TEST(PairedDifference, ItsErrorIsTheSpreadOfTheDifferenceOverRepeatedRuns) {
+  // Frames whose e2 share a turbulence strength t (log-normal) and differ by their own terms,
+  // with means far apart (like uncorrected against L+A): the error the formula gives for one
+  // run of n frames must match the spread of the difference over many independent runs.
+  std::mt19937_64 rng(11);
+  std::lognormal_distribution<double> strength(0.0, 0.3);
+  std::gamma_distribution<double> own(4.0, 0.25);  // mean 1
+  const int n = 400, runs = 2000;
+  std::vector<double> deltas, errors;
+  for (int r = 0; r < runs; ++r) {
+    Eigen::VectorXd a(n), b(n);
+    for (int k = 0; k < n; ++k) {
+      const double t = strength(rng);
+      a(k) = 9e4 * t * own(rng);
+      b(k) = 6e3 * t * own(rng) + 2e3 * t;
+    }
+    const Wfe d = paired_difference(a, b);
+    deltas.push_back(d.nm);
+    errors.push_back(d.err_nm);
+  }
+  const double mean = std::accumulate(deltas.begin(), deltas.end(), 0.0) / runs;
+  double var = 0.0;
+  for (double d : deltas) var += (d - mean) * (d - mean);
+  const double spread = std::sqrt(var / (runs - 1));
+  const double typical = std::accumulate(errors.begin(), errors.end(), 0.0) / runs;
+  // 2000 runs: the spread itself is known to about 1.6%; the delta method is first order.
+  EXPECT_NEAR(typical / spread, 1.0, 0.06) << "formula " << typical << " nm, spread " << spread;
 }
 
 }  // namespace

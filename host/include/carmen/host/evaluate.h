@@ -18,10 +18,16 @@
 //          convergence_frames: [300, 1000, 3000]}                    # extra la_<n> entries
 //     carmen_linear: {training: ../training/carmen_paper.yaml, frames_per_altitude: 300,
 //                     regularisation: 1e-6}
+//     linear_prior:                # linear MMSE estimators learned on training priors
+//       - {name: multi, training: ../training/prior_multi.yaml,   # -> linear_prior_multi
+//          frames_per_case: 200, seed: 7, regularisation: 1e-6}   # defaults: the scenario's
+//                                  # frames, a seed derived from the test seed's, 1e-6
+//       - {name: mine, dataset: ../../build/prior.ds}              # learned on its frames
 //     carmen: {weights: ../../build/carmen.json}   # --weights overrides
 //     carmen_fixed: {net: DIR}     # a `carmen quantize` directory through the fixed backend
 //     carmen_hls: {net: DIR}       # ... through hls/'s carmen_top in C simulation
 //     carmen_rtl: {net: DIR, threads: 2, weight_ram: banks}   # ... through the Verilated RTL
+//   paired: [la]          # every entry's WFE minus each of these, on the same frames
 // `set` keys: atmosphere.r0_m, atmosphere.L0_m, wfs.model, wfs.noise,
 // wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
 //
@@ -62,10 +68,19 @@ struct LsEvalConfig {
   recon::LsSearch search;
 };
 
-struct CarmenLinearConfig {
-  std::string training;            ///< training scenario file
-  long frames_per_altitude = 300;  ///< frames per training case
+/// A linear MMSE estimator learned on the frames of a training prior (recon::LinearEstimator):
+/// `carmen_linear` on CARMEN's own training set, `linear_prior_<name>` on any training scenario
+/// or dataset. Learned once and shared by every case.
+struct LinearPriorConfig {
+  std::string entry;  ///< the reconstructor's name
+  std::string key;    ///< the configuration key that gave it (for messages)
+  /// The training scenario, simulated for frames_per_case frames a case with `seed`...
+  std::optional<Scenario> training;
+  long frames_per_case = 0;
+  std::optional<std::uint64_t> seed;  ///< empty: one derived from the test seed
+  std::string dataset;                ///< ... or a `carmen simulate` dataset, all its frames
   double regularisation = 1e-6;
+  std::string source() const { return training ? training->source : dataset; }
 };
 
 /// A quantised network through a fixed-point backend (carmen_fixed, carmen_hls, carmen_rtl).
@@ -95,9 +110,10 @@ struct EvaluationConfig {
   std::vector<Combined> combined;
   std::optional<LearnApplyConfig> la;
   std::optional<LsEvalConfig> ls;
-  std::optional<CarmenLinearConfig> carmen_linear;
+  std::vector<LinearPriorConfig> linear_priors;  ///< carmen_linear first, if given
   std::string carmen_weights;  ///< empty: no CARMEN
   std::vector<HardwareEntry> hardware;
+  std::vector<std::string> paired;  ///< reference entries of the paired differences
 };
 
 EvaluationConfig load_evaluation(const std::string& path);

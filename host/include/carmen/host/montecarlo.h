@@ -10,8 +10,9 @@
 //   long-exposure PSF  the residual map opd - sum c_k Z_k through sim::PsfImager, for the first
 //     psf_frames frames.
 // WFE = sqrt(mean e2), its Monte-Carlo error by the delta method; a paired difference of two
-// reconstructors' WFE on the same frames has the far smaller error of the frame-by-frame
-// differences of their e2.
+// reconstructors' WFE on the same frames, sqrt(mean a) - sqrt(mean b), has by the same method
+// the error of the mean of a_k / (2 WFE_a) - b_k / (2 WFE_b) over the frames k: far smaller
+// than either WFE's own, since a frame's turbulence strength moves a_k and b_k together.
 //
 // Shards: a run may compute only frames [first, first + count) of its `frames` (McOptions).
 // Every sum is exact (carmen/host/exact_sum.h) and every frame is estimated in the same block
@@ -81,7 +82,7 @@ struct Wfe {
 Wfe wfe(const McSums& s);
 
 /// WFE(a) - WFE(b) on the same frames and the standard error of that difference (from the
-/// frame-by-frame differences of e2). Both need their frame errors kept.
+/// frame-by-frame e2, above). Both need their frame errors kept, and a WFE > 0.
 Wfe paired_difference(const McSums& a, const McSums& b);
 /// The same from the two reconstructors' e2 of every frame.
 Wfe paired_difference(const Eigen::Ref<const Eigen::VectorXd>& e2a,
