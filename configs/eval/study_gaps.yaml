@@ -6,6 +6,8 @@
 # error; what a network could win on a prior is at most linear_prior_<prior> - la.
 # Priors: the paper's single layer at 155 altitudes (carmen_linear's set), ground plus one
 # layer anywhere (prior_ground_moving) and 2-7 random layers (prior_multi); and LS beside them.
+# The test profiles: atm1-3, the seven-layer profile (inside the priors' support, none of
+# their draws) and six profiles from outside every prior (configs/sim/study_outside.yaml).
 name: study_gaps
 frames: 2000
 seed: 2012
@@ -14,6 +16,7 @@ cases:
   - ../sim/atm2.yaml
   - ../sim/atm3.yaml
   - ../sim/seven_layer.yaml
+  - {scenario: ../sim/study_outside.yaml, each_case: true}
 reconstructors:
   ls: {calibration_frames: 3000, altitude_sets: [[0], [0, 4000], [0, 8000], [0, 12000],
                                                  [0, 4000, 12000]],

@@ -23,9 +23,9 @@ namespace {
 using detail::Section;
 
 /// Bounds of what the simulation models (docs/configuration.md): sources within a degree of
-/// the axis, turbulence below 100 km, a few tens of guide stars.
+/// the axis, turbulence below 100 km (kAltitudeBounds), a few tens of guide stars.
 constexpr double kMaxFieldArcsec = 3600.0;
-constexpr double kMaxAltitudeM = 1e5;
+constexpr double kMaxAltitudeM = kAltitudeBounds.hi;
 constexpr std::size_t kMaxGuideStars = 64;
 
 sim::TelescopeConfig read_telescope(Section s) {

@@ -40,7 +40,7 @@ using Recon = std::shared_ptr<const recon::Reconstructor>;
 struct CaseResult {
   std::string name;
   McCase mc;
-  nlohmann::json extra = nlohmann::json::object();  ///< ls_search, la, scenario
+  nlohmann::json extra = nlohmann::json::object();  ///< ls_search, la, scenario, atmosphere
   /// Per hardware entry: frames whose Zernikes differ from carmen_fixed's.
   std::map<std::string, long> differing;
 };
@@ -212,7 +212,7 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
   o.count = range.count;
   o.seed = cfg.seed;
   o.threads = threads;
-  o.keep_frame_errors = shared.hardware || !cfg.paired.empty();
+  o.keep_frame_errors = shared.hardware || !cfg.paired.empty() || !cfg.paired_across.empty();
   o.progress = progress_line(c.name, progress);
   const MonteCarlo mc(c.scenario, o);
   if (mc.nslopes() != system.first || mc.nmodes() != system.second)
@@ -246,6 +246,7 @@ CaseResult run_case(const EvaluationConfig& cfg, std::size_t ic, const SharedEnt
     }
   });
   r.extra["scenario"] = c.scenario.source;
+  r.extra["atmosphere"] = to_json(c.scenario)["atmosphere"];  // what the case ran, resolved
   log(c.name + ": " + std::to_string(range.count) + " test frames done");
   return r;
 }
@@ -340,6 +341,33 @@ nlohmann::json paired_references(const CaseResult& r, const EvaluationConfig& cf
   return j;
 }
 
+/// paired_across: one case's entry against another's, on the test frames both cases share.
+nlohmann::json paired_across(const EvaluationConfig& cfg, const std::vector<CaseResult>& done) {
+  auto find = [&](const std::string& name) -> const CaseResult& {
+    return *std::find_if(done.begin(), done.end(),
+                         [&](const CaseResult& d) { return d.name == name; });
+  };
+  nlohmann::json out = nlohmann::json::array();
+  for (const EvaluationConfig::CrossPair& p : cfg.paired_across) {
+    const CaseResult& a = find(p.case_a);
+    const CaseResult& b = find(p.case_b);
+    // The same truth, frame by frame: what the pairing rests on.
+    if (a.mc.at("uncorrected").frame_e2 != b.mc.at("uncorrected").frame_e2)
+      throw ConfigError(cfg.source + ": paired_across '" + p.name + "': cases '" + p.case_a +
+                        "' and '" + p.case_b + "' do not share their test frames");
+    const McSums& sa = a.mc.at(p.entry_a);
+    const McSums& sb = b.mc.at(p.entry_b);
+    const Wfe d = paired_difference(sa, sb);
+    out.push_back(
+        {{"name", p.name},
+         {"a", {{"case", p.case_a}, {"reconstructor", p.entry_a}, {"wfe_nm", wfe(sa).nm}}},
+         {"b", {{"case", p.case_b}, {"reconstructor", p.entry_b}, {"wfe_nm", wfe(sb).nm}}},
+         {"wfe_delta_nm", d.nm},
+         {"wfe_delta_err_nm", d.err_nm}});
+  }
+  return out;
+}
+
 nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseResult>& done,
                             const std::string& revision, const fs::path& dir) {
   nlohmann::json results;
@@ -362,6 +390,7 @@ nlohmann::json results_json(const EvaluationConfig& cfg, const std::vector<CaseR
     if (!cfg.paired.empty()) c["paired"] = paired_references(r, cfg);
     results["cases"].push_back(c);
   }
+  if (!cfg.paired_across.empty()) results["paired_across"] = paired_across(cfg, done);
   return results;
 }
 
@@ -389,6 +418,22 @@ std::string paired_markdown(const nlohmann::json& c) {
       md += "| " + name.get<std::string>() + " | " + fmt(d["wfe_delta_nm"].get<double>(), 2) +
             " +- " + fmt(d["wfe_delta_err_nm"].get<double>(), 2) + " |\n";
     }
+  }
+  return md;
+}
+
+std::string paired_across_markdown(const nlohmann::json& results) {
+  std::string md =
+      "\n## Paired across cases\n\n| pair | a | b | WFE a - WFE b (nm), paired |\n"
+      "| --- | --- | --- | --- |\n";
+  for (const auto& p : results["paired_across"]) {
+    auto side = [](const nlohmann::json& s) {
+      return s["case"].get<std::string>() + " " + s["reconstructor"].get<std::string>() + " (" +
+             fmt(s["wfe_nm"].get<double>(), 1) + ")";
+    };
+    md += "| " + p["name"].get<std::string>() + " | " + side(p["a"]) + " | " + side(p["b"]) +
+          " | " + fmt(p["wfe_delta_nm"].get<double>(), 2) + " +- " +
+          fmt(p["wfe_delta_err_nm"].get<double>(), 2) + " |\n";
   }
   return md;
 }
@@ -422,6 +467,7 @@ std::string results_markdown(const nlohmann::json& results, const EvaluationConf
                  : std::string("-")) +
             " |\n";
   }
+  if (results.contains("paired_across")) md += paired_across_markdown(results);
   return md;
 }
 
@@ -478,13 +524,18 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
   const std::vector<std::string> names = entry_names(cfg);
-  for (const std::string& ref : cfg.paired)
-    if (std::find(names.begin(), names.end(), ref) == names.end()) {
-      std::string known;
-      for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-      throw ConfigError(cfg.source + ": paired: '" + ref +
-                        "' is none of this evaluation's reconstructors (" + known + ")");
-    }
+  auto check = [&](const std::string& key, const std::string& ref) {
+    if (std::find(names.begin(), names.end(), ref) != names.end()) return;
+    std::string known;
+    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw ConfigError(cfg.source + ": " + key + ": '" + ref +
+                      "' is none of this evaluation's reconstructors (" + known + ")");
+  };
+  for (const std::string& ref : cfg.paired) check("paired", ref);
+  for (const auto& p : cfg.paired_across) {
+    check("paired_across (" + p.name + ").a", p.entry_a);
+    check("paired_across (" + p.name + ").b", p.entry_b);
+  }
   check_paths(evaluation_inputs(opt, cfg), {{"--out", opt.out_dir, OutputPath::Kind::kDirectory,
                                              opt.shard ? kShardMarker : kResultsFile}});
   return cfg;
@@ -521,11 +572,14 @@ nlohmann::json report_record(const EvaluationConfig& cfg) {
                       {"frames", cfg.frames},
                       {"carmen", !cfg.carmen_weights.empty()},
                       {"paired", cfg.paired},
+                      {"paired_across", nlohmann::json::array()},
                       {"hardware", nlohmann::json::array()},
                       {"combined", nlohmann::json::array()}};
   for (const HardwareEntry& h : cfg.hardware) r["hardware"].push_back(to_string(h.kind));
   for (const auto& c : cfg.combined)
     r["combined"].push_back({{"name", c.name}, {"cases", c.cases}});
+  for (const auto& p : cfg.paired_across)
+    r["paired_across"].push_back({p.name, p.case_a, p.entry_a, p.case_b, p.entry_b});
   return r;
 }
 
@@ -537,6 +591,8 @@ EvaluationConfig report_config(const nlohmann::json& r) {
   cfg.frames = r.at("frames").get<long>();
   if (r.at("carmen").get<bool>()) cfg.carmen_weights = "(the shards' carmen)";
   cfg.paired = r.at("paired").get<std::vector<std::string>>();
+  for (const auto& p : r.at("paired_across"))
+    cfg.paired_across.push_back({p.at(0), p.at(1), p.at(2), p.at(3), p.at(4)});
   for (const auto& k : r.at("hardware")) {
     HardwareEntry h;
     h.kind = parse_backends(k.get<std::string>(), "report.hardware").front();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <regex>
+#include <tuple>
 
 #include "carmen/host/evaluate.h"
 #include "carmen/quant/contract.h"
@@ -28,7 +29,15 @@ void apply_override(Scenario& sc, const std::string& key, const YAML::Node& valu
   };
   auto& atm = sc.cases.at(0).atmosphere;
   auto& wfs = sc.sim.wfs;
-  if (key == "atmosphere.r0_m") {
+  static const std::regex layer_altitude(R"(atmosphere\.layers\.([0-9]{1,4})\.altitude_m)");
+  std::smatch layer;
+  if (std::regex_match(key, layer, layer_altitude)) {
+    const std::size_t i = std::stoul(layer[1].str());
+    if (i >= atm.layers.size())
+      where.fail(
+          key, "the profile has " + std::to_string(atm.layers.size()) + " layers, numbered from 0");
+    atm.layers[i].altitude_m = number(kAltitudeBounds);
+  } else if (key == "atmosphere.r0_m") {
     atm.r0_m = number(kR0Bounds);
   } else if (key == "atmosphere.L0_m") {
     atm.L0_m = number(kL0Bounds);
@@ -54,48 +63,78 @@ void apply_override(Scenario& sc, const std::string& key, const YAML::Node& valu
   }
 }
 
+/// The scenario's atmosphere case k as a one-case scenario (a profile of a prior, say).
+Scenario one_case(const Scenario& sc, std::size_t k) {
+  Scenario one = sc;
+  one.cases = {sc.cases[k]};
+  one.sweep.reset();  // the case's layers describe it now, not the sweep or prior it came from
+  one.prior.reset();
+  return one;
+}
+
 Scenario load_single_case(const std::string& path, Section& where, const std::string& key) {
   Scenario sc = load_scenario(path);
   if (sc.cases.size() != 1)
     where.fail(key, path + " holds " + std::to_string(sc.cases.size()) +
-                        " atmosphere cases; an evaluation case needs exactly one");
+                        " atmosphere cases; an evaluation case needs exactly one (or each_case: "
+                        "true, one evaluation case per atmosphere case)");
   return sc;
 }
 
-EvaluationConfig::Case read_case(const YAML::Node& node, const std::string& path,
-                                 const std::string& key, const std::string& base,
-                                 Section& top) {
+/// The case's name becomes part of file names (psf_<case>_<reconstructor>.fits): no path in it.
+void check_case_name(const std::string& name, Section& top, const std::string& key) {
+  static const std::regex safe("[A-Za-z0-9_+=-][A-Za-z0-9._+=-]*");
+  if (!std::regex_match(name, safe))
+    top.fail(key,
+             "case name '" + name +
+                 "': letters, digits and . _ + = - only, not starting with '.' (it names files)");
+}
+
+/// One `cases` item: a scenario file, or a mapping {scenario, name, set, calibrate_on,
+/// each_case}; each_case: true gives one case per atmosphere case, named <name>.<case>.
+std::vector<EvaluationConfig::Case> read_case(const YAML::Node& node, const std::string& path,
+                                              const std::string& key, const std::string& base,
+                                              Section& top) {
   auto resolve = [&](const std::string& p) { return (fs::path(base) / p).string(); };
-  EvaluationConfig::Case c;
+  std::vector<EvaluationConfig::Case> out;
   if (node.IsScalar()) {
+    EvaluationConfig::Case c;
     c.scenario = load_single_case(resolve(node.Scalar()), top, key);
     c.name = c.scenario.name;
+    out.push_back(std::move(c));
   } else {
     Section cs(node, path, key, base);
-    cs.keys({"scenario", "name", "set", "calibrate_on"});
-    c.scenario = load_single_case(resolve(cs.string("scenario", "")), cs, "scenario");
-    c.name = cs.string("name", c.scenario.name);
-    if (cs.has("set")) {
-      const YAML::Node set = cs.raw("set");
-      if (!set.IsMap()) cs.fail("set", "expected a mapping of key: value");
-      Section ss(set, path, key + ".set", base);
-      for (const auto& kv : set) {
-        const std::string k = kv.first.Scalar();
-        apply_override(c.scenario, k, ss.raw(k), ss);
-      }
-    }
+    cs.keys({"scenario", "name", "set", "calibrate_on", "each_case"});
+    const std::string file = resolve(cs.string("scenario", ""));
+    const bool each = cs.boolean("each_case", false);
+    const Scenario sc = each ? load_scenario(file) : load_single_case(file, cs, "scenario");
+    const std::string name = cs.string("name", sc.name);
+    std::optional<Scenario> cal;
     if (cs.has("calibrate_on"))
-      c.calibrate_on = load_single_case(resolve(cs.string("calibrate_on", "")), cs, "calibrate_on");
+      cal = load_single_case(resolve(cs.string("calibrate_on", "")), cs, "calibrate_on");
+    for (std::size_t k = 0; k < sc.cases.size(); ++k) {
+      EvaluationConfig::Case c;
+      c.scenario = one_case(sc, k);
+      c.name = each ? name + "." + sc.cases[k].name : name;
+      c.calibrate_on = cal;
+      if (cs.has("set")) {
+        const YAML::Node set = cs.raw("set");
+        if (!set.IsMap()) cs.fail("set", "expected a mapping of key: value");
+        Section ss(set, path, key + ".set", base);
+        for (const auto& kv : set) {
+          const std::string k2 = kv.first.Scalar();
+          apply_override(c.scenario, k2, ss.raw(k2), ss);
+        }
+      }
+      out.push_back(std::move(c));
+    }
     cs.finish();
   }
-  // The name becomes part of file names (psf_<case>_<reconstructor>.fits): no path in it.
-  static const std::regex safe("[A-Za-z0-9_+=-][A-Za-z0-9._+=-]*");
-  if (!std::regex_match(c.name, safe))
-    top.fail(key,
-             "case name '" + c.name +
-                 "': letters, digits and . _ + = - only, not starting with '.' (it names files)");
-  c.scenario.name = c.name;
-  return c;
+  for (EvaluationConfig::Case& c : out) {
+    check_case_name(c.name, top, key);
+    c.scenario.name = c.name;
+  }
+  return out;
 }
 
 void read_cases(Section& top, const std::string& path, const std::string& base,
@@ -105,10 +144,11 @@ void read_cases(Section& top, const std::string& path, const std::string& base,
     top.fail("cases", "expected a non-empty list of scenario files");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string key = "cases[" + std::to_string(i) + "]";
-    EvaluationConfig::Case c = read_case(cases[i], path, key, base, top);
-    for (const auto& other : cfg.cases)
-      if (other.name == c.name) top.fail(key, "duplicate case name '" + c.name + "'");
-    cfg.cases.push_back(std::move(c));
+    for (EvaluationConfig::Case& c : read_case(cases[i], path, key, base, top)) {
+      for (const auto& other : cfg.cases)
+        if (other.name == c.name) top.fail(key, "duplicate case name '" + c.name + "'");
+      cfg.cases.push_back(std::move(c));
+    }
   }
 }
 
@@ -369,12 +409,67 @@ void read_paired(Section& top, EvaluationConfig& cfg) {
   }
 }
 
+/// One side of a paired_across item: [case, entry]; the case must be one of the evaluation's.
+std::pair<std::string, std::string> read_side(Section& s, const char* key,
+                                              const EvaluationConfig& cfg) {
+  const YAML::Node n = s.raw(key);
+  if (!n.IsSequence() || n.size() != 2 || !n[0].IsScalar() || !n[1].IsScalar())
+    s.fail(key, "expected [case, reconstructor]");
+  const std::string c = n[0].Scalar();
+  bool found = false;
+  for (const auto& x : cfg.cases) found = found || x.name == c;
+  for (const auto& x : cfg.combined) found = found || x.name == c;
+  if (!found) s.fail(key, "no case named '" + c + "'");
+  return {c, n[1].Scalar()};
+}
+
+/// The scenario without what may differ between two cases that share their test frames.
+nlohmann::json frames_identity(const Scenario& sc) {
+  nlohmann::json j = to_json(sc);
+  for (const char* k : {"name", "seed", "frames", "wfs"}) j.erase(k);
+  return j;
+}
+
+const Scenario* scenario_of(const EvaluationConfig& cfg, const std::string& name) {
+  for (const auto& c : cfg.cases)
+    if (c.name == name) return &c.scenario;
+  return nullptr;  // a combined case: checked when its frames are compared
+}
+
+/// paired_across: [{name, a: [case, entry], b: [case, entry]}, ...].
+void read_paired_across(Section& top, const std::string& path, const std::string& base,
+                        EvaluationConfig& cfg) {
+  if (!top.has("paired_across")) return;
+  const YAML::Node list = top.raw("paired_across");
+  if (!list.IsSequence() || list.size() == 0) top.fail("paired_across", "expected a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Section s(list[i], path, "paired_across[" + std::to_string(i) + "]", base);
+    s.keys({"name", "a", "b"});
+    EvaluationConfig::CrossPair p;
+    p.name = s.string("name", "");
+    if (p.name.empty()) s.fail("name", "missing required key");
+    for (const auto& o : cfg.paired_across)
+      if (o.name == p.name) s.fail("name", "duplicate name '" + p.name + "'");
+    std::tie(p.case_a, p.entry_a) = read_side(s, "a", cfg);
+    std::tie(p.case_b, p.entry_b) = read_side(s, "b", cfg);
+    const Scenario* a = scenario_of(cfg, p.case_a);
+    const Scenario* b = scenario_of(cfg, p.case_b);
+    if (a && b && frames_identity(*a) != frames_identity(*b))
+      s.fail("b", "cases '" + p.case_a + "' and '" + p.case_b +
+                      "' do not share their test frames: their atmosphere or optical system "
+                      "differ (only the WFS model and its noise may)");
+    s.finish();
+    cfg.paired_across.push_back(p);
+  }
+}
+
 }  // namespace
 
 EvaluationConfig load_evaluation(const std::string& path) {
   const std::string base = fs::path(path).parent_path().string();
   Section top(detail::load_yaml_file(path), path, "", base);
-  top.keys({"name", "frames", "seed", "cases", "combined", "reconstructors", "paired"});
+  top.keys(
+      {"name", "frames", "seed", "cases", "combined", "reconstructors", "paired", "paired_across"});
   EvaluationConfig cfg;
   cfg.source = path;
   cfg.name = top.string("name", fs::path(path).stem().string());
@@ -386,6 +481,7 @@ EvaluationConfig load_evaluation(const std::string& path) {
   read_combined(top, path, base, cfg);
   read_reconstructors(top, path, base, cfg);
   read_paired(top, cfg);
+  read_paired_across(top, path, base, cfg);
   top.finish();
   return cfg;
 }

@@ -262,5 +262,81 @@ TEST_F(EvaluationConfigFile, APairedReferenceMustBeAnEntryOfTheEvaluation) {
   EXPECT_FALSE(fs::exists(opt.out_dir));
 }
 
+TEST_F(EvaluationConfigFile, EachCaseGivesOneCaseAPriorProfileAndSetMovesALayer) {
+  const std::string configs = CARMEN_CONFIG_DIR;
+  std::ofstream(path_) << "cases:\n  - {scenario: " << configs
+                       << "/sim/study_outside.yaml, each_case: true, set: {atmosphere.r0_m: 0.1}}\n"
+                       << "  - {scenario: " << configs << "/sim/study_two_layer.yaml, name: up, "
+                       << "set: {atmosphere.layers.1.altitude_m: 9000}}\n";
+  const EvaluationConfig c = load_evaluation(path_.string());
+  const Scenario prior = load_scenario(configs + "/sim/study_outside.yaml");
+  ASSERT_EQ(c.cases.size(), prior.cases.size() + 1);
+  for (std::size_t k = 0; k < prior.cases.size(); ++k) {
+    const EvaluationConfig::Case& e = c.cases[k];
+    EXPECT_EQ(e.name, "outside." + prior.cases[k].name);
+    ASSERT_EQ(e.scenario.cases.size(), 1u);
+    EXPECT_FALSE(e.scenario.prior.has_value());  // its layers describe it now
+    EXPECT_DOUBLE_EQ(e.scenario.cases[0].atmosphere.r0_m, 0.1);
+    ASSERT_EQ(e.scenario.cases[0].atmosphere.layers.size(),
+              prior.cases[k].atmosphere.layers.size());
+    for (std::size_t i = 0; i < e.scenario.cases[0].atmosphere.layers.size(); ++i)
+      EXPECT_EQ(e.scenario.cases[0].atmosphere.layers[i].altitude_m,
+                prior.cases[k].atmosphere.layers[i].altitude_m);
+  }
+  const auto& up = c.cases.back().scenario.cases[0].atmosphere;
+  EXPECT_EQ(up.layers[0].altitude_m, 0.0);
+  EXPECT_EQ(up.layers[1].altitude_m, 9000.0);
+  std::string e = error("cases: [{scenario: " + configs +
+                        "/sim/study_two_layer.yaml, set: {atmosphere.layers.2.altitude_m: 1}}]\n");
+  EXPECT_NE(e.find("atmosphere.layers.2.altitude_m: the profile has 2 layers"), std::string::npos)
+      << e;
+  e = error("cases: [" + configs + "/sim/study_outside.yaml]\n");
+  EXPECT_NE(e.find("each_case: true"), std::string::npos) << e;
+}
+
+TEST_F(EvaluationConfigFile, PairedAcrossRefusesCasesThatDoNotShareTheirFrames) {
+  const std::string head = "cases:\n  - " + atm2_ + "\n  - {scenario: " + atm2_ +
+                           ", name: noisy, set: {wfs.noise: true}}\n  - {scenario: " + atm2_ +
+                           ", name: low_r0, set: {atmosphere.r0_m: 0.08}}\npaired_across:\n";
+  EXPECT_EQ(error(head + "  - {name: ok, a: [noisy, la], b: [atm2, la]}\n"), "");
+  std::string e = error(head + "  - {name: bad, a: [low_r0, la], b: [atm2, la]}\n");
+  EXPECT_NE(e.find("paired_across[0].b"), std::string::npos) << e;
+  EXPECT_NE(e.find("do not share their test frames"), std::string::npos) << e;
+  e = error(head + "  - {name: bad, a: [nope, la], b: [atm2, la]}\n");
+  EXPECT_NE(e.find("no case named 'nope'"), std::string::npos) << e;
+  e = error(head + "  - {name: bad, a: noisy, b: [atm2, la]}\n");
+  EXPECT_NE(e.find("expected [case, reconstructor]"), std::string::npos) << e;
+}
+
+TEST(PairedAcross, NoisyAndGeometricSlopesShareTheirTruthFrameByFrame) {
+  const fs::path dir = fs::temp_directory_path() / ("carmen_across_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string atm2 = std::string(CARMEN_CONFIG_DIR) + "/sim/atm2.yaml";
+  std::ofstream(dir / "eval.yaml")
+      << "frames: 24\nseed: 3\ncases:\n  - " << atm2 << "\n  - {scenario: " << atm2
+      << ", name: noisy, set: {wfs.noise: true, wfs.diffractive.photons_per_subap: 30}}\n"
+      << "reconstructors: {la: {learn_frames: 300}}\n"
+      << "paired_across:\n  - {name: noise, a: [noisy, la], b: [atm2, la]}\n"
+      << "  - {name: truth, a: [noisy, ideal], b: [atm2, ideal]}\n";
+  EvaluateOptions opt;
+  opt.config = (dir / "eval.yaml").string();
+  opt.out_dir = (dir / "out").string();
+  const nlohmann::json r = run_evaluate(opt);
+  const auto& geo = r["cases"][0]["reconstructors"];
+  const auto& noisy = r["cases"][1]["reconstructors"];
+  // The truth is the same: the bounds, which depend on nothing else, agree to the bit.
+  EXPECT_EQ(geo["uncorrected"]["wfe_nm"], noisy["uncorrected"]["wfe_nm"]);
+  EXPECT_EQ(r["paired_across"][1]["wfe_delta_nm"], 0.0);
+  EXPECT_EQ(r["paired_across"][1]["wfe_delta_err_nm"], 0.0);
+  const auto& p = r["paired_across"][0];
+  EXPECT_EQ(p["name"], "noise");
+  EXPECT_NEAR(p["wfe_delta_nm"].get<double>(),
+              noisy["la"]["wfe_nm"].get<double>() - geo["la"]["wfe_nm"].get<double>(), 1e-9);
+  EXPECT_GT(p["wfe_delta_nm"].get<double>(), 0.0);  // 30 photons cost L+A
+  EXPECT_GT(p["wfe_delta_err_nm"].get<double>(), 0.0);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace carmen::host

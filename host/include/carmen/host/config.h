@@ -42,6 +42,7 @@ inline constexpr Bounds kR0Bounds{1e-3, 10.0};       ///< r0 at 500 nm, m
 inline constexpr Bounds kL0Bounds{0.1, 1e5};         ///< outer scale, m
 inline constexpr Bounds kPhotonsBounds{1e-3, 1e12};  ///< photons per subaperture and frame
 inline constexpr Bounds kReadNoiseBounds{0.0, 1e4};  ///< e- rms per pixel
+inline constexpr Bounds kAltitudeBounds{0.0, 1e5};   ///< a layer's altitude, m
 
 struct AtmosphereCase {
   std::string name;  ///< e.g. "atm2" or "h=2500m"

@@ -28,8 +28,12 @@
 //     carmen_hls: {net: DIR}       # ... through hls/'s carmen_top in C simulation
 //     carmen_rtl: {net: DIR, threads: 2, weight_ram: banks}   # ... through the Verilated RTL
 //   paired: [la]          # every entry's WFE minus each of these, on the same frames
-// `set` keys: atmosphere.r0_m, atmosphere.L0_m, wfs.model, wfs.noise,
-// wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
+//   paired_across:        # one case's entry minus another's, on the same truth frames
+//     - {name: noise_cost, a: [atm2_100ph, la], b: [atm2, la]}
+// `set` keys: atmosphere.r0_m, atmosphere.L0_m, atmosphere.layers.<i>.altitude_m (layer i from
+// 0), wfs.model, wfs.noise, wfs.diffractive.photons_per_subap, wfs.diffractive.read_noise_e.
+// A case {scenario: FILE, each_case: true, ...} gives one case per atmosphere case of FILE (a
+// prior's profiles, say), named <name>.<case name>, every one with the same set and calibrate_on.
 //
 // Every case runs on the Monte-Carlo engine (carmen/host/montecarlo.h). The hardware entries
 // (carmen_fixed, carmen_hls, carmen_rtl) also get, in results.json, their WFE difference from
@@ -114,6 +118,11 @@ struct EvaluationConfig {
   std::string carmen_weights;  ///< empty: no CARMEN
   std::vector<HardwareEntry> hardware;
   std::vector<std::string> paired;  ///< reference entries of the paired differences
+  struct CrossPair {
+    std::string name;
+    std::string case_a, entry_a, case_b, entry_b;  ///< WFE(a) - WFE(b)
+  };
+  std::vector<CrossPair> paired_across;
 };
 
 EvaluationConfig load_evaluation(const std::string& path);
@@ -141,7 +150,8 @@ struct EvaluateOptions {
 inline constexpr const char kResultsFile[] = "results.json";
 
 /// Runs the evaluation and writes DIR/results.json, results.csv, results.md and the
-/// long-exposure PSFs (FITS), every reconstructor's metrics per case: WFE (nm rms over the
+/// long-exposure PSFs (FITS); per case its resolved atmosphere (r0, L0, layers) and every
+/// reconstructor's metrics: WFE (nm rms over the
 /// pupil, piston removed, fitting error included) with its Monte-Carlo error, Strehl, FWHM and
 /// 50% encircled-energy diameter of the long-exposure PSF, residual variance per mode, radial
 /// profile.

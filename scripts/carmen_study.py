@@ -1,0 +1,305 @@
+#!/usr/bin/python3
+"""Writes docs/results/carmen_study.md from the outputs of scripts/carmen_study.sh (issue 15's
+design study): the framing and its derivations, then what every stage measured, each figure
+with its paired error and the command that gave it.
+Usage: scripts/carmen_study.py RUN_DIR DOCS_DIR
+"""
+import json
+import os
+import sys
+
+PRIORS = [("single", "the paper's single layer at 155 altitudes (configs/training/carmen_paper.yaml, "
+           "300 frames a case: carmen_linear's set)"),
+          ("ground_moving", "ground plus one layer anywhere in 0.5-15.5 km "
+           "(configs/training/prior_ground_moving.yaml, 300 profiles x 200 frames)"),
+          ("multi", "2-7 random layers, random r0 and L0 (configs/training/prior_multi.yaml, "
+           "300 profiles x 200 frames)")]
+
+FRAMING = """## The framing: what a network can win, and where
+
+**One known profile: the optimal estimator is linear.** A Shack-Hartmann WFS with geometric
+slopes measures, per subaperture and guide star, the mean gradient of the sum of the layers'
+phases along that star's direction; our simulator takes it from the bilinearly interpolated
+screens. Both operations are linear, so the slopes are `s = G phi` for the stacked layer phases
+`phi`, and the on-axis Zernike coefficients are `z = Z phi` (projections of the summed on-axis
+phase). Each layer is a zero-mean Gaussian random field (von Karman statistics; our screens are
+filtered Gaussian noise), independent of the others, so `(z, s)` is jointly Gaussian with
+`C_ss = G S(p) G^T` and `C_zs = Z S(p) G^T`, where `S(p)` is the phase covariance of profile
+`p`. For jointly Gaussian vectors the conditional mean is
+
+    E[z | s] = C_zs C_ss^-1 s,
+
+linear in `s`, and the conditional mean minimises `E[(z - f(s))^T Q (z - f(s))]` over *all*
+functions `f` for every positive definite `Q`, in particular the pupil's Zernike Gram matrix
+that turns mode errors into residual WFE (carmen/host/montecarlo.h; the fitting error does not
+depend on the estimator). L+A learned on the profile itself, `W = C^_zs (C^_ss + lambda I)^-1`
+from N frames (golden_model/recon/linear.h), converges to it: its excess error falls as
+`n_slopes / N` (216 slopes; `la` uses 30,000 frames and `la_10000` 10,000, and the table below
+shows how little they differ). So on one known profile no network can beat L+A except by L+A's
+finite-sample error.
+
+**An unknown profile drawn from a prior: the optimum is no longer linear.** If the profile `p` is
+drawn from a prior `pi`, then given `p` the slopes are `N(0, C_ss(p))` and
+
+    E[z | s] = sum_p w_p(s) C_zs(p) C_ss(p)^-1 s,
+    w_p(s) = pi(p) N(s; 0, C_ss(p)) / sum_q pi(q) N(s; 0, C_ss(q)),
+
+a mixture whose weights depend on `s` through `s^T C_ss(p)^-1 s` and `det C_ss(p)`: non-linear.
+The best *linear* estimator on the prior is `W_pi = E_pi[C_zs] (E_pi[C_ss])^-1`, which
+`linear_prior_<prior>` learns on the prior's frames (and `carmen_linear` on CARMEN's own
+single-layer set). On a test profile `p`, L+A learned on `p` is optimal among all estimators, so
+the most any network trained on that prior can win over the prior's linear MMSE is
+
+    gap 1 (p, prior) = WFE(linear_prior_<prior>) - WFE(la on p),
+
+measured below on the same test frames with paired errors. A network that reaches `la` on `p`
+has closed the gap; none can go below it (beyond `la`'s finite-sample error).
+
+**A corollary, and a check of the framing.** If a prior varied only r0 (the Cn2 fractions and L0
+fixed), every covariance would scale by the same `(r0 / r0_ref)^(-5/3)`, `W(p)` would be the same
+matrix for every `p`, and the mixture's conditional mean would be that one linear map: no room
+for a network at all without noise. Noise breaks this (`C_nn` does not scale with r0), and so do
+L0 (it changes the spectrum's shape) and the altitudes and fractions of the layers, which is what
+the multi-layer priors vary.
+
+**Non-linear measurement opens more room.** With photon and read noise, a thresholded centre of
+gravity and the diffractive WFS's spot truncation, `s` is no longer `G phi`, `(z, s)` is no longer
+jointly Gaussian and even for one known profile `E[z | s]` need not be linear. Gap 2 below
+measures what that costs the best linear estimator, on the same truth frames.
+"""
+
+PROFILES = ["atm1", "atm2", "atm3", "seven_layer"]
+
+
+def load(run, name):
+    with open(os.path.join(run, name, "results.json")) as f:
+        return json.load(f)
+
+
+def pm(v, e, prec=1):
+    return f"{v:.{prec}f} +- {e:.{prec}f}"
+
+
+def gap1_table(res):
+    """Per case: la's WFE, then every entry's paired difference from la."""
+    entries = ["la_10000", "ls"] + [f"linear_prior_{p}" for p, _ in PRIORS]
+    rows = ["| case | ideal | la (nm) | " + " | ".join(f"{e} - la" for e in entries) + " |",
+            "| --- | --- | --- |" + " --- |" * len(entries)]
+    for c in res["cases"]:
+        r, p = c["reconstructors"], c["paired"]["la"]
+        cells = [pm(p[e]["wfe_delta_nm"], p[e]["wfe_delta_err_nm"]) for e in entries]
+        rows.append(f"| {c['name']} | {r['ideal']['wfe_nm']:.0f} | "
+                    f"{pm(r['la']['wfe_nm'], r['la']['wfe_err_nm'])} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def gap1_reading(res):
+    """The sentences the numbers support, computed from them."""
+    def delta(c, e):
+        return c["paired"]["la"][e]["wfe_delta_nm"]
+
+    out = []
+    for prior, _ in PRIORS:
+        g = [delta(c, f"linear_prior_{prior}") for c in res["cases"]]
+        out.append(f"- `linear_prior_{prior}`: gap 1 is {min(g):.1f} to {max(g):.1f} nm over the "
+                   f"four profiles.")
+    own = [delta(c, "la_10000") / 2 for c in res["cases"]]
+    out.append(f"- `la` itself is not quite the optimum: its excess error falls as 1/N, so with "
+               f"30,000 frames it is about half of `la_10000 - la`, {min(own):.1f} to "
+               f"{max(own):.1f} nm. The true gap 1 is larger than the table's by that much.")
+    ratio = [delta(c, "linear_prior_single") / delta(c, "linear_prior_multi") for c in res["cases"]]
+    multi = [delta(c, "linear_prior_multi") for c in res["cases"]]
+    out.append(f"- The single-layer prior's gap is {min(ratio):.0f} to {max(ratio):.0f} times the "
+               f"multi-layer prior's. A linear estimator learned on random multi-layer profiles "
+               f"comes within {min(multi):.0f}-{max(multi):.0f} nm of L+A on the true profile, so the deficit of CARMEN and "
+               f"carmen_linear in docs/results/paper.md comes from their single-layer training "
+               f"set, not from linearity. In this noiseless geometric regime a network trained on "
+               f"the multi-layer prior can win at most gap 1 over that prior's linear MMSE.")
+    return "\n".join(out)
+
+
+def across(res):
+    return {p["name"]: p for p in res["paired_across"]}
+
+
+def outside_draws(res):
+    """The out-of-prior profiles as evaluated (results.json's resolved atmosphere)."""
+    rows = ["| profile | r0 (m) | L0 (m) | layers: altitude (km) x Cn2 fraction |",
+            "| --- | --- | --- | --- |"]
+    for c in res["cases"]:
+        if not c["name"].startswith("outside."):
+            continue
+        a = c["atmosphere"]
+        layers = ", ".join(f"{l['altitude_m'] / 1000:.1f} x {l['fraction']:.2f}" for l in a["layers"])
+        rows.append(f"| {c['name']} | {a['r0_m']:.3f} | {a['L0_m']:g} | {layers} |")
+    return "\n".join(rows)
+
+
+def gap2_table(res):
+    """Per profile: la on geometric slopes, then what the diffractive WFS and noise add."""
+    pairs = across(res)
+    levels = sorted({int(n.rsplit("_", 1)[1][:-2]) for n in pairs if n.startswith("noise_")})
+    wfe = {c["name"]: c["reconstructors"]["la"] for c in res["cases"]}
+    rows = ["| profile | la, geometric (nm) | diffractive - geometric | "
+            + " | ".join(f"{n} ph - noiseless" for n in levels) + " |",
+            "| --- | --- | --- |" + " --- |" * len(levels)]
+    for p in PROFILES:
+        d = pairs[f"diffraction_{p}"]
+        cells = []
+        for n in levels:
+            q = pairs.get(f"noise_{p}_{n}ph")
+            cells.append(pm(q["wfe_delta_nm"], q["wfe_delta_err_nm"]) if q else "-")
+        rows.append(f"| {p} | {pm(wfe[p]['wfe_nm'], wfe[p]['wfe_err_nm'])} | "
+                    f"{pm(d['wfe_delta_nm'], d['wfe_delta_err_nm'])} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def gap2_reading(res):
+    pairs = across(res)
+    diff = [pairs[f"diffraction_{p}"]["wfe_delta_nm"] for p in PROFILES]
+    n100 = [pairs[f"noise_{p}_100ph"]["wfe_delta_nm"] for p in PROFILES]
+    n10 = [pairs[f"noise_{p}_10ph"]["wfe_delta_nm"] for p in PROFILES]
+    n1000 = [pairs[f"noise_{p}_1000ph"]["wfe_delta_nm"] for p in PROFILES]
+    return "\n".join([
+        f"- The diffractive WFS without noise costs L+A {min(diff):.1f} to {max(diff):.1f} nm "
+        f"over geometric slopes; 100 photons a subaperture (the paper's) {min(n100):.0f} to "
+        f"{max(n100):.0f} nm more; 10 photons {min(n10):.0f} to {max(n10):.0f} nm more; 1000 "
+        f"photons {min(n1000):.1f} to {max(n1000):.1f} nm.",
+        "- This is the cost of non-linear, noisy measurement to the best *linear* estimator of "
+        "that measurement (L+A learned on it). It is the room a network could win only in part: "
+        "the information that noise destroys is gone for every estimator, and gap 2 does not say "
+        "how much of it a non-linear map of the same slopes could recover. What it does say is "
+        "where to look: where it is large against gap 1, at low light."])
+
+
+def stale_table(res):
+    """Per displacement of the 8 km layer: fresh L+A, what stale L+A loses, and the priors'
+    linear MMSE against stale L+A."""
+    pairs = across(res)
+    cases = {c["name"]: c for c in res["cases"]}
+    rows = ["| layer moved by | la fresh (nm) | la stale - la fresh | "
+            "linear_prior_ground_moving - la stale | linear_prior_multi - la stale |",
+            "| --- | --- | --- | --- | --- |"]
+    for d in [0, 250, 500, 1000, 2000]:
+        fresh = cases["two_layer" if d == 0 else f"moved_{d}"]["reconstructors"]["la"]
+        st = pairs[f"stale_{d}m"]
+        lp = cases[f"moved_{d}_stale"]["paired"]["la"]
+        cells = [pm(lp[f"linear_prior_{p}"]["wfe_delta_nm"], lp[f"linear_prior_{p}"]["wfe_delta_err_nm"])
+                 for p in ["ground_moving", "multi"]]
+        rows.append(f"| {d} m | {pm(fresh['wfe_nm'], fresh['wfe_err_nm'])} | "
+                    f"{pm(st['wfe_delta_nm'], st['wfe_delta_err_nm'])} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def stale_reading(res, gaps):
+    pairs = across(res)
+    inside = [c["paired"]["la"][f"linear_prior_{p}"]["wfe_delta_nm"]
+              for c in gaps["cases"] if c["name"] in PROFILES for p in ["ground_moving", "multi"]]
+    cases = {c["name"]: c for c in res["cases"]}
+    base = cases["two_layer"]["paired"]["la"]
+    r0, L0 = pairs["stale_r0"], pairs["stale_L0"]
+    cross = [d for d in [250, 500, 1000, 2000]
+             if cases[f"moved_{d}_stale"]["paired"]["la"]["linear_prior_ground_moving"]["wfe_delta_nm"] < 0]
+    return "\n".join([
+        f"- Control: L+A calibrated on the same profile with other draws differs from fresh L+A by "
+        f"{pm(pairs['stale_0m']['wfe_delta_nm'], pairs['stale_0m']['wfe_delta_err_nm'], 2)} nm.",
+        f"- The framing's corollary holds: r0 changed from 0.12 to 0.08 m since calibration costs "
+        f"{pm(r0['wfe_delta_nm'], r0['wfe_delta_err_nm'], 2)} nm (every covariance scales alike); "
+        f"L0 changed from 30 to 10 m costs {pm(L0['wfe_delta_nm'], L0['wfe_delta_err_nm'], 2)} nm "
+        f"(the spectrum's shape changes, a little).",
+        f"- On this two-layer profile the priors' linear MMSE is far from fresh L+A: "
+        f"{base['linear_prior_ground_moving']['wfe_delta_nm']:.1f} nm (ground_moving) and "
+        f"{base['linear_prior_multi']['wfe_delta_nm']:.1f} nm (multi), against {min(inside):.0f}-"
+        f"{max(inside):.0f} nm on atm1-3 and seven_layer. A strong layer at 8 km is where a linear map averaged over a prior "
+        f"loses most, and so where a network trained on that prior has the most room.",
+        "- Stale L+A stays ahead of the priors' linear MMSE while the layer has moved by less than "
+        + (f"{cross[0]} m; from {cross[0]} m on, the prior's estimator wins." if cross
+           else "2000 m: the priors' estimator never wins here.")])
+
+
+def commands(run):
+    """The driver's log: one line per step, `seconds<TAB>command`."""
+    rows = ["| step | wall time (s) | command |", "| --- | --- | --- |"]
+    with open(os.path.join(run, "commands.txt")) as f:
+        for line in f:
+            name, secs, cmd = line.rstrip("\n").split("\t", 2)
+            rows.append(f"| {name} | {secs} | `{cmd}` |")
+    return "\n".join(rows)
+
+
+def report(run):
+    gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
+    frames = gaps["cases"][0]["frames"]
+    priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
+    return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
+
+Generated by `scripts/carmen_study.sh` (the commands and their wall times are at the end) from
+source revision `{gaps['source_revision']}`. Every figure is a WFE in nm rms over the pupil
+(piston removed, fitting error included) on {frames} test frames per profile, seed
+{gaps['seed']}; a difference between two reconstructors is paired (both on the same frames) and
+carries the standard error of that difference.
+
+This report grows with the study: so far it holds the framing and the two gaps, measured
+before any network is trained, and stale L+A. The networks, the hardware cost and the verdict
+come next.
+
+{FRAMING}
+## Gap 1: the linear MMSE on each prior against L+A on the true profile
+
+`configs/eval/study_gaps.yaml`, noiseless geometric slopes. The training priors:
+{priors}
+
+`la` is L+A learned on 30,000 frames of the test profile itself (the optimum, up to its
+finite-sample error, which `la_10000 - la` measures); `ls` is least squares with virtual DMs,
+searched per profile. The test profiles atm1-3 and the seven-layer profile lie inside the
+multi-layer prior's support but are none of its draws; the six `outside.*` profiles are drawn
+from outside every prior (configs/sim/study_outside.yaml):
+
+{outside_draws(gaps)}
+
+{gap1_table(gaps)}
+
+{gap1_reading(gaps)}
+
+## Gap 2: what non-linear measurement costs the best linear estimator
+
+`configs/eval/study_noise_gap.yaml`, {noise['cases'][0]['frames']} test frames per case. L+A is
+learned per case on 10,000 frames of the case's own measurement (the diffractive WFS: 20x20
+pixels a subaperture, thresholded centre of gravity at 10% of the brightest pixel, photon noise
+and 0.2 e- read noise), so each entry is the best linear estimator of that measurement. All cases
+of one profile share their truth frames, so each difference is paired.
+
+{gap2_table(noise)}
+
+{gap2_reading(noise)}
+
+## Stale L+A: calibrated on one profile, applied after a layer moved
+
+`configs/eval/study_stale.yaml`, {stale['cases'][0]['frames']} test frames per case, noiseless
+geometric slopes: the ground (65%) and a layer at 8 km (35%, configs/sim/study_two_layer.yaml),
+the layer moved up after calibration. The simulator draws independent frames (no wind), so a
+layer "moves" by changing its altitude.
+
+{stale_table(stale)}
+
+{stale_reading(stale, gaps)}
+
+## Commands
+
+{commands(run)}
+"""
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    run, docs = sys.argv[1], sys.argv[2]
+    text = report(run)
+    path = os.path.join(docs, "carmen_study.md")
+    with open(path + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
+
+
+if __name__ == "__main__":
+    main()
