@@ -98,23 +98,33 @@ def gap1_reading(res):
     def delta(c, e):
         return c["paired"]["la"][e]["wfe_delta_nm"]
 
+    inside = [c for c in res["cases"] if c["name"] in PROFILES]
+    outside = [c for c in res["cases"] if c["name"].startswith("outside.")]
     out = []
     for prior, _ in PRIORS:
-        g = [delta(c, f"linear_prior_{prior}") for c in res["cases"]]
-        out.append(f"- `linear_prior_{prior}`: gap 1 is {min(g):.1f} to {max(g):.1f} nm over the "
-                   f"four profiles.")
+        g = [delta(c, f"linear_prior_{prior}") for c in inside]
+        h = [delta(c, f"linear_prior_{prior}") for c in outside]
+        out.append(f"- `linear_prior_{prior}`: gap 1 is {min(g):.1f} to {max(g):.1f} nm on atm1-3 and "
+                   f"seven_layer, {min(h):.0f} to {max(h):.0f} nm on the outside profiles.")
     own = [delta(c, "la_10000") / 2 for c in res["cases"]]
     out.append(f"- `la` itself is not quite the optimum: its excess error falls as 1/N, so with "
                f"30,000 frames it is about half of `la_10000 - la`, {min(own):.1f} to "
                f"{max(own):.1f} nm. The true gap 1 is larger than the table's by that much.")
-    ratio = [delta(c, "linear_prior_single") / delta(c, "linear_prior_multi") for c in res["cases"]]
-    multi = [delta(c, "linear_prior_multi") for c in res["cases"]]
-    out.append(f"- The single-layer prior's gap is {min(ratio):.0f} to {max(ratio):.0f} times the "
-               f"multi-layer prior's. A linear estimator learned on random multi-layer profiles "
-               f"comes within {min(multi):.0f}-{max(multi):.0f} nm of L+A on the true profile, so the deficit of CARMEN and "
-               f"carmen_linear in docs/results/paper.md comes from their single-layer training "
-               f"set, not from linearity. In this noiseless geometric regime a network trained on "
-               f"the multi-layer prior can win at most gap 1 over that prior's linear MMSE.")
+    ratio = [delta(c, "linear_prior_single") / delta(c, "linear_prior_multi") for c in inside]
+    multi = [delta(c, "linear_prior_multi") for c in inside]
+    out.append(f"- On atm1-3 and seven_layer the single-layer prior's gap is {min(ratio):.0f} to "
+               f"{max(ratio):.0f} times the multi-layer prior's. A linear estimator learned on random "
+               f"multi-layer profiles comes within {min(multi):.0f}-{max(multi):.0f} nm of L+A on the "
+               f"true profile, so the deficit of CARMEN and carmen_linear in docs/results/paper.md "
+               f"comes from their single-layer training set, not from linearity. In this noiseless "
+               f"geometric regime a network trained on the multi-layer prior can win at most gap 1 "
+               f"over that prior's linear MMSE.")
+    best = min(PRIORS, key=lambda p: sum(delta(c, f"linear_prior_{p[0]}") for c in outside))[0]
+    out.append(f"- Outside every prior (weak ground, the rest at 16-18 km, r0 and L0 below the "
+               f"priors') every estimator learned elsewhere is hundreds of nm behind L+A learned on "
+               f"the profile, LS too; the `{best}` prior's linear MMSE is the least far. Gap 1 there "
+               f"measures the priors' mismatch: it is room only for an estimator whose prior covers "
+               f"such profiles.")
     return "\n".join(out)
 
 
@@ -162,8 +172,8 @@ def gap2_reading(res):
     n1000 = [pairs[f"noise_{p}_1000ph"]["wfe_delta_nm"] for p in PROFILES]
     return "\n".join([
         f"- The diffractive WFS without noise costs L+A {min(diff):.1f} to {max(diff):.1f} nm "
-        f"over geometric slopes; 100 photons a subaperture (the paper's) {min(n100):.0f} to "
-        f"{max(n100):.0f} nm more; 10 photons {min(n10):.0f} to {max(n10):.0f} nm more; 1000 "
+        f"over geometric slopes; 100 photons a subaperture (the paper's) {min(n100):.1f} to "
+        f"{max(n100):.1f} nm more; 10 photons {min(n10):.0f} to {max(n10):.0f} nm more; 1000 "
         f"photons {min(n1000):.1f} to {max(n1000):.1f} nm.",
         "- This is the cost of non-linear, noisy measurement to the best *linear* estimator of "
         "that measurement (L+A learned on it). It is the room a network could win only in part: "
@@ -217,6 +227,66 @@ def stale_reading(res, gaps):
            else "2000 m: the priors' estimator never wins here.")])
 
 
+NETS = [("single_w216", "single"), ("ground_moving_w216", "ground_moving"), ("multi_w216", "multi"),
+        ("multi_w216_seed2", "multi"), ("multi_w216_seed3", "multi"), ("multi_w432", "multi")]
+
+
+def net_record(run, name):
+    with open(os.path.join(run, "nets", name + ".json")) as f:
+        t = json.load(f)["training"]
+    return t
+
+
+def nets_training(run):
+    rows = ["| network | prior | hidden | seed | epochs (best) | validation rms error per mode (nm) |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    for name, prior in NETS:
+        t = net_record(run, name)
+        hidden = name.split("_w")[1].split("_")[0]
+        rows.append(f"| {name} | {prior} | {hidden} | {t['seed']} | {t['epochs_run']} "
+                    f"({t['best_epoch']}) | {t['best_validation_rmse_nm']:.2f} |")
+    return "\n".join(rows)
+
+
+def nets_table(res, against):
+    """Per case: every network's WFE minus `against(prior)` on the same frames."""
+    rows = ["| case | la (nm) | " + " | ".join(n for n, _ in NETS) + " |",
+            "| --- | --- |" + " --- |" * len(NETS)]
+    for c in res["cases"]:
+        la = c["reconstructors"]["la"]
+        cells = []
+        for name, prior in NETS:
+            d = c["paired"][against(prior)][f"net_{name}"]
+            cells.append(pm(d["wfe_delta_nm"], d["wfe_delta_err_nm"]))
+        rows.append(f"| {c['name']} | {pm(la['wfe_nm'], la['wfe_err_nm'])} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def nets_reading(res):
+    def d(c, ref, e):
+        return c["paired"][ref][e]["wfe_delta_nm"], c["paired"][ref][e]["wfe_delta_err_nm"]
+
+    out = []
+    for name, prior in NETS:
+        wins = [c["name"] for c in res["cases"]
+                if d(c, f"linear_prior_{prior}", f"net_{name}")[0]
+                < -2 * d(c, f"linear_prior_{prior}", f"net_{name}")[1]]
+        inside = [c["name"] for c in res["cases"] if not c["name"].startswith("outside.")]
+        won_inside = [w for w in wins if w in inside]
+        out.append(f"- `{name}` beats its own prior's linear MMSE by more than two standard errors on "
+                   f"{len(won_inside)} of the {len(inside)} profiles inside or near the priors"
+                   + (f" ({', '.join(won_inside)})" if won_inside else "")
+                   + f", and on {len(wins) - len(won_inside)} of the "
+                   f"{len(res['cases']) - len(inside)} outside profiles.")
+    stale = next(c for c in res["cases"] if c["name"] == "moved_1000_stale")
+    best = min(NETS, key=lambda n: d(stale, "la", f"net_{n[0]}")[0])[0]
+    v, e = d(stale, "la", f"net_{best}")
+    out.append(f"- Against L+A calibrated before the layer moved by 1000 m (`moved_1000_stale`), the "
+               f"best network, `{best}`, is {pm(v, e)} nm from stale L+A"
+               + (" (it wins)." if v < -2 * e else " (it does not win)."))
+    return "\n".join(out)
+
+
 def commands(run):
     """The driver's log: one line per step, `seconds<TAB>command`."""
     rows = ["| step | wall time (s) | command |", "| --- | --- | --- |"]
@@ -229,6 +299,7 @@ def commands(run):
 
 def report(run):
     gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
+    nets = load(run, "nets_eval")
     frames = gaps["cases"][0]["frames"]
     priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
     return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
@@ -239,9 +310,10 @@ source revision `{gaps['source_revision']}`. Every figure is a WFE in nm rms ove
 {gaps['seed']}; a difference between two reconstructors is paired (both on the same frames) and
 carries the standard error of that difference.
 
-This report grows with the study: so far it holds the framing and the two gaps, measured
-before any network is trained, and stale L+A. The networks, the hardware cost and the verdict
-come next.
+This report grows with the study: so far it holds the framing, the two gaps and stale L+A,
+measured before any network is trained, and the first networks (the paper's structure trained
+on the new priors). Other structures and activations, the noisy regime's networks, the
+hardware cost and the verdict come next.
 
 {FRAMING}
 ## Gap 1: the linear MMSE on each prior against L+A on the true profile
@@ -283,6 +355,27 @@ layer "moves" by changing its altitude.
 {stale_table(stale)}
 
 {stale_reading(stale, gaps)}
+
+## The first networks: the paper's structure on the new priors
+
+One hidden layer of sigmoids, Adam, early stopping on whole profiles held out (`carmen train
+--validation-by case`: 10% of the prior's profiles, which the training never sees), each
+prior's dataset simulated once so that the network and `linear_prior_<prior>` learn on the
+same frames. `configs/eval/study_nets.yaml`, {nets['cases'][0]['frames']} test frames per case,
+noiseless geometric slopes; `moved_1000_stale` is the two-layer profile with its layer moved
+from 8 to 9 km since L+A's calibration (its `la` is stale).
+
+{nets_training(run)}
+
+Each network's WFE minus its own prior's linear MMSE (negative: the network wins), paired:
+
+{nets_table(nets, lambda prior: "linear_prior_" + prior)}
+
+Each network's WFE minus L+A's on the same frames:
+
+{nets_table(nets, lambda prior: "la")}
+
+{nets_reading(nets)}
 
 ## Commands
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 15's design study: when does a neural tomographic reconstructor earn its place?
 # Runs every stage into OUT and regenerates docs/results/carmen_study.md from it
-# (scripts/carmen_study.py). So far the stages before any network (the two gaps, stale L+A),
-# about 12 minutes on this machine (2 cores).
+# (scripts/carmen_study.py). So far the stages before any network (the two gaps, stale L+A) and
+# the first networks, about 15 minutes on this machine (2 cores).
 # Usage: scripts/carmen_study.sh [--carmen BIN] [--out DIR] [--docs DIR]
 #   --carmen BIN  run this carmen, without setup and build (what a ctest does)
 #   --out DIR     the run's data, commands.txt and timings (default build/study)
@@ -32,7 +32,7 @@ step() {  # step NAME COMMAND...: runs it and logs NAME, its wall time and the c
   local t0; t0=$(date +%s)
   echo "== $name" >&2
   "$@"
-  printf '%s\t%s\t%s\n' "$name" "$(( $(date +%s) - t0 ))" "${*/#$here\//}" >> "$log"
+  printf '%s\t%s\t%s\n' "$name" "$(( $(date +%s) - t0 ))" "${*//$here\//}" >> "$log"
 }
 
 # Before any network: gap 1 (the linear MMSE on each prior against L+A on the true profile),
@@ -41,6 +41,32 @@ step gaps "$carmen" evaluate --quiet --config configs/eval/study_gaps.yaml --out
 step noise_gap "$carmen" evaluate --quiet --config configs/eval/study_noise_gap.yaml \
   --out "$out/noise_gap"
 step stale "$carmen" evaluate --quiet --config configs/eval/study_stale.yaml --out "$out/stale"
+
+# The first networks: each prior simulated once, so that its network and its linear MMSE learn
+# on the same frames; the paper's width (216 hidden, sigmoid), Adam, validation on whole
+# profiles; on the multi-layer prior also three seeds and twice the width.
+mkdir -p "$out/data" "$out/nets"
+step sim_single "$carmen" simulate --quiet --config configs/training/carmen_paper.yaml \
+  --frames 300 --out "$out/data/single.ds"
+for p in ground_moving multi; do
+  step "sim_$p" "$carmen" simulate --quiet --config "configs/training/prior_$p.yaml" \
+    --out "$out/data/$p.ds"
+done
+nets=() priors=()
+train() {  # train NAME DATA [carmen train options]
+  local name="$1" data="$2"; shift 2
+  step "train_$name" "$carmen" train --quiet --data "$out/data/$data.ds" --validation-by case \
+    --out "$out/nets/$name.json" "$@"
+  nets+=(--network "$name=$out/nets/$name.json")
+}
+for p in single ground_moving multi; do
+  train "${p}_w216" "$p"
+  priors+=(--linear-prior "$p=$out/data/$p.ds" --paired "linear_prior_$p")
+done
+for seed in 2 3; do train "multi_w216_seed$seed" multi --seed "$seed"; done
+train multi_w432 multi --hidden 432
+step nets "$carmen" evaluate --quiet --config configs/eval/study_nets.yaml --out "$out/nets_eval" \
+  "${priors[@]}" "${nets[@]}"
 
 /usr/bin/python3 scripts/carmen_study.py "$out" "$docs"
 echo "wrote $docs/carmen_study.md" >&2

@@ -62,6 +62,7 @@ std::vector<std::string> entry_names(const EvaluationConfig& cfg) {
   }
   for (const LinearPriorConfig& p : cfg.linear_priors) n.push_back(p.entry);
   if (!cfg.carmen_weights.empty()) n.push_back("carmen");
+  for (const auto& net : cfg.networks) n.push_back(net.entry);
   for (const HardwareEntry& h : cfg.hardware) n.push_back(h.name());
   return n;
 }
@@ -111,6 +112,9 @@ SharedEntries shared_entries(const EvaluationConfig& cfg, const EvaluateOptions&
   if (!cfg.carmen_weights.empty())
     s.entries.push_back({"carmen", std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
                                        cfg.carmen_weights, probe.nslopes(), probe.nmodes()))});
+  for (const auto& net : cfg.networks)
+    s.entries.push_back({net.entry, std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
+                                        net.weights, probe.nslopes(), probe.nmodes()))});
   for (const HardwareEntry& h : cfg.hardware) {
     BackendOptions b;
     b.model_cache = opt.model_cache;
@@ -479,6 +483,9 @@ std::vector<InputPath> evaluation_inputs(const EvaluateOptions& opt, const Evalu
       {"--weights", opt.weights},
       {"--net", opt.net},
       {cfg.source + ": reconstructors.carmen.weights", cfg.carmen_weights}};
+  for (const auto& net : cfg.networks)
+    in.push_back(
+        {cfg.source + ": reconstructors.networks (" + net.entry + ").weights", net.weights});
   for (const HardwareEntry& h : cfg.hardware)
     in.push_back({cfg.source + ": reconstructors.carmen_" + to_string(h.kind) + ".net", h.net});
   for (const LinearPriorConfig& p : cfg.linear_priors)
@@ -491,8 +498,58 @@ std::vector<InputPath> evaluation_inputs(const EvaluateOptions& opt, const Evalu
   return in;
 }
 
+/// --network and --linear-prior: NAME=FILE entries added to the file's; --paired references.
+void add_entries(const EvaluateOptions& opt, EvaluationConfig& cfg) {
+  auto split = [](const std::string& spec, const char* flag) {
+    const std::size_t eq = spec.find('=');
+    const std::string name = spec.substr(0, eq);
+    if (eq == std::string::npos || eq + 1 == spec.size() || !is_entry_name(name))
+      throw ConfigError(std::string(flag) + " '" + spec +
+                        "': expected NAME=FILE, NAME of letters, digits and _ + - only");
+    return std::make_pair(name, spec.substr(eq + 1));
+  };
+  for (const std::string& spec : opt.networks) {
+    const auto [name, file] = split(spec, "--network");
+    cfg.networks.push_back({"net_" + name, file});
+  }
+  for (const std::string& spec : opt.linear_priors) {
+    const auto [name, file] = split(spec, "--linear-prior");
+    LinearPriorConfig p;
+    p.entry = "linear_prior_" + name;
+    p.key = "--linear-prior " + name;
+    p.dataset = file;
+    cfg.linear_priors.push_back(p);
+  }
+  for (const std::string& ref : opt.paired)
+    if (std::find(cfg.paired.begin(), cfg.paired.end(), ref) == cfg.paired.end())
+      cfg.paired.push_back(ref);
+}
+
+/// Every paired reference names an entry, and no two entries share a name.
+void check_entry_names(const EvaluationConfig& cfg) {
+  const std::vector<std::string> names = entry_names(cfg);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), names[i]) !=
+        names.begin() + static_cast<std::ptrdiff_t>(i))
+      throw ConfigError(cfg.source + ": two reconstructors are named '" + names[i] +
+                        "' (the file's and a --network or --linear-prior?)");
+  auto check = [&](const std::string& key, const std::string& ref) {
+    if (std::find(names.begin(), names.end(), ref) != names.end()) return;
+    std::string known;
+    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw ConfigError(cfg.source + ": " + key + ": '" + ref +
+                      "' is none of this evaluation's reconstructors (" + known + ")");
+  };
+  for (const std::string& ref : cfg.paired) check("paired", ref);
+  for (const auto& p : cfg.paired_across) {
+    check("paired_across (" + p.name + ").a", p.entry_a);
+    check("paired_across (" + p.name + ").b", p.entry_b);
+  }
+}
+
 EvaluationConfig configure(const EvaluateOptions& opt) {
   EvaluationConfig cfg = load_evaluation(opt.config);
+  add_entries(opt, cfg);
   if (opt.frames) cfg.frames = *opt.frames;
   if (opt.seed) cfg.seed = *opt.seed;
   if (!opt.weights.empty()) cfg.carmen_weights = opt.weights;
@@ -523,19 +580,15 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
     throw ConfigError(cfg.source + ": reconstructors.carmen.weights: " + cfg.carmen_weights +
                       " does not exist: train it first (carmen train --data TRAINING.ds --out " +
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
-  const std::vector<std::string> names = entry_names(cfg);
-  auto check = [&](const std::string& key, const std::string& ref) {
-    if (std::find(names.begin(), names.end(), ref) != names.end()) return;
-    std::string known;
-    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    throw ConfigError(cfg.source + ": " + key + ": '" + ref +
-                      "' is none of this evaluation's reconstructors (" + known + ")");
-  };
-  for (const std::string& ref : cfg.paired) check("paired", ref);
-  for (const auto& p : cfg.paired_across) {
-    check("paired_across (" + p.name + ").a", p.entry_a);
-    check("paired_across (" + p.name + ").b", p.entry_b);
-  }
+  for (const auto& net : cfg.networks)
+    if (!fs::exists(net.weights, ec))
+      throw ConfigError(cfg.source + ": reconstructors.networks (" + net.entry +
+                        "): " + net.weights + " does not exist: train it first (carmen train)");
+  for (const LinearPriorConfig& p : cfg.linear_priors)
+    if (!p.training && !fs::exists(p.dataset, ec))
+      throw ConfigError(cfg.source + ": " + p.key + ": dataset " + p.dataset +
+                        " does not exist (carmen simulate writes one)");
+  check_entry_names(cfg);
   check_paths(evaluation_inputs(opt, cfg), {{"--out", opt.out_dir, OutputPath::Kind::kDirectory,
                                              opt.shard ? kShardMarker : kResultsFile}});
   return cfg;
@@ -558,6 +611,8 @@ std::string evaluation_hash(const EvaluationConfig& cfg) {
         {p.entry, p.training ? to_json(*p.training) : nlohmann::json(file_hash(p.dataset)),
          p.frames_per_case, p.seed.value_or(cfg.seed + kTrainingSeedOffset), p.regularisation});
   if (!cfg.carmen_weights.empty()) id["carmen"] = file_hash(cfg.carmen_weights);
+  for (const auto& net : cfg.networks)
+    id["networks"].push_back({net.entry, file_hash(net.weights)});
   for (const HardwareEntry& h : cfg.hardware)
     id["hardware"].push_back(
         {h.name(), file_hash((fs::path(h.net) / quant::kManifestFile).string())});

@@ -297,9 +297,8 @@ LinearPriorConfig read_linear_prior(const YAML::Node& node, const std::string& p
   LinearPriorConfig p;
   p.key = key;
   const std::string name = s.string("name", "");
-  static const std::regex safe("[A-Za-z0-9_+=-]+");  // it names files (psf_<case>_<entry>.fits)
-  if (!std::regex_match(name, safe))
-    s.fail("name", "'" + name + "': expected letters, digits and _ + = - only");
+  if (!is_entry_name(name))
+    s.fail("name", "'" + name + "': expected letters, digits and _ + - only");
   p.entry = "linear_prior_" + name;
   if (s.has("training") == s.has("dataset"))
     s.fail("training", "give exactly one of 'training' (a scenario) and 'dataset' (a .ds file)");
@@ -372,10 +371,33 @@ void read_hardware(Section& r, const std::string& base, EvaluationConfig& cfg) {
   }
 }
 
+/// networks: [{name, weights}, ...], the float networks net_<name>.
+void read_networks(Section& r, const std::string& path, const std::string& base,
+                   EvaluationConfig& cfg) {
+  if (!r.has("networks")) return;
+  const YAML::Node list = r.raw("networks");
+  if (!list.IsSequence() || list.size() == 0)
+    r.fail("networks", "expected a non-empty list of {name, weights}");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Section s(list[i], path, r.qualified("networks") + "[" + std::to_string(i) + "]", base);
+    s.keys({"name", "weights"});
+    const std::string name = s.string("name", "");
+    if (!is_entry_name(name))
+      s.fail("name", "'" + name + "': expected letters, digits and _ + - only");
+    const std::string w = s.string("weights", "");
+    if (w.empty()) s.fail("weights", "missing required key");
+    for (const auto& o : cfg.networks)
+      if (o.entry == "net_" + name) s.fail("name", "duplicate name '" + name + "'");
+    cfg.networks.push_back({"net_" + name, (fs::path(base) / w).string()});
+    s.finish();
+  }
+}
+
 void read_reconstructors(Section& top, const std::string& path, const std::string& base,
                          EvaluationConfig& cfg) {
   Section r = top.child("reconstructors");
-  std::vector<std::string> known = {"la", "ls", "carmen_linear", "linear_prior", "carmen"};
+  std::vector<std::string> known = {"la",           "ls",     "carmen_linear",
+                                    "linear_prior", "carmen", "networks"};
   for (BackendKind k : kHardwareKinds) known.push_back("carmen_" + to_string(k));
   r.keys(known);
   if (r.has("la")) cfg.la = read_la(r);
@@ -390,6 +412,7 @@ void read_reconstructors(Section& top, const std::string& path, const std::strin
     cfg.carmen_weights = (fs::path(base) / w).string();
     s.finish();
   }
+  read_networks(r, path, base, cfg);
   read_hardware(r, base, cfg);
   r.finish();
 }
@@ -464,6 +487,11 @@ void read_paired_across(Section& top, const std::string& path, const std::string
 }
 
 }  // namespace
+
+bool is_entry_name(const std::string& name) {
+  static const std::regex safe("[A-Za-z0-9_+-]+");  // it names files (psf_<case>_<entry>.fits)
+  return std::regex_match(name, safe);
+}
 
 EvaluationConfig load_evaluation(const std::string& path) {
   const std::string base = fs::path(path).parent_path().string();

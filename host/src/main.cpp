@@ -235,9 +235,16 @@ class Train : public Subcommand {
                      "early stopping: epochs without a better validation loss")
         ->check(CLI::Range(1, 1000000))
         ->capture_default_str();
-    app_->add_option("--validation", opt_.train.validation_fraction,
-                     "fraction of the frames held out for validation, in (0, 1)")
+    app_->add_option(
+            "--validation", opt_.train.validation_fraction,
+            "fraction held out for validation, in (0, 1): of the frames, or of the atmosphere "
+            "cases with --validation-by case")
         ->check(CLI::Range(1e-6, 1.0 - 1e-6))
+        ->capture_default_str();
+    app_->add_option("--validation-by", validation_by_,
+                     "frame (a random fraction of the frames) or case (that fraction of the "
+                     "dataset's atmosphere cases, whole: profiles the training never saw)")
+        ->check(CLI::IsMember({"frame", "case"}))
         ->capture_default_str();
     app_->add_option("--hidden", opt_.hidden, "hidden neurons")
         ->check(CLI::Range(1, kMaxHidden))
@@ -258,6 +265,7 @@ class Train : public Subcommand {
       if (!*lr_opt_) opt_.train.learning_rate = 0.01;
     }
     opt_.progress = !quiet_;
+    opt_.validation_by_case = validation_by_ == "case";
     opt_.command = g_command;
     const TrainSummary s = run_train(opt_);
     if (!quiet_)
@@ -278,6 +286,7 @@ class Train : public Subcommand {
  private:
   TrainOptions opt_;
   std::string optimizer_ = "adam";
+  std::string validation_by_ = "frame";
   bool quiet_ = false;
   CLI::Option* batch_opt_;
   CLI::Option* lr_opt_;
@@ -304,6 +313,15 @@ class Evaluate : public Subcommand {
     app_->add_option("--hardware", hardware_,
                      "also run --net through these backends as carmen_<backend> entries "
                      "(comma-separated: fixed, hls, rtl)");
+    app_->add_option("--network", opt_.networks,
+                     "NAME=WEIGHTS: also run this float network (carmen train) as entry "
+                     "net_NAME; repeatable");
+    app_->add_option("--linear-prior", opt_.linear_priors,
+                     "NAME=DATASET: also the linear MMSE estimator learned on all of this "
+                     "dataset's frames (carmen simulate), as entry linear_prior_NAME; repeatable");
+    app_->add_option("--paired", opt_.paired,
+                     "also give every entry's WFE minus this entry's on the same frames, with "
+                     "its paired error (as the file's paired: [...]); repeatable");
     app_->add_option("--model-cache", opt_.model_cache,
                      "where carmen keeps the hls and rtl models it builds");
     app_->add_option("--threads", opt_.threads, "worker threads (0: all cores)")

@@ -1,5 +1,6 @@
 #include "carmen/host/train.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +29,29 @@ std::string curve_csv(const recon::TrainResult& r) {
     out << e.epoch << ',' << e.train_loss << ',' << e.validation_loss << ',' << e.train_rmse_nm
         << ',' << e.validation_rmse_nm << ',' << e.learning_rate << ',' << e.seconds << '\n';
   return out.str();
+}
+
+/// The first frame of each of the dataset's atmosphere cases among its frames (a shard holds a
+/// slice of the run's frames).
+std::vector<long> case_groups(const Dataset& d, const std::string& path) {
+  std::vector<long> first;
+  try {
+    const nlohmann::json& meta = d.header.meta;
+    const long offset =
+        meta.contains("shard") ? meta.at("shard").at("frames").at("first").get<long>() : 0;
+    for (const auto& c : meta.at("cases")) {
+      const long f = c.at("first_frame").get<long>() - offset;
+      const long lo = std::max(f, 0L),
+                 hi = std::min(f + c.at("frames").get<long>(), d.header.frames);
+      if (lo < hi) first.push_back(lo);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw DatasetError(path + ": bad header: cases: " + e.what());
+  }
+  if (first.size() < 2)
+    throw DatasetError(path + ": --validation-by case needs 2 atmosphere cases or more; it holds " +
+                       std::to_string(first.size()));
+  return first;
 }
 
 }  // namespace
@@ -61,6 +85,7 @@ TrainSummary run_train(const TrainOptions& opt) {
   TrainSummary s;
   recon::TrainConfig cfg = opt.train;
   cfg.threads = detail::resolve_threads(cfg.threads);
+  if (opt.validation_by_case) cfg.group_first = case_groups(d, opt.data);
   s.result = recon::train(net, x, y, cfg, progress);
   const auto& best = s.result.curve.at(static_cast<std::size_t>(s.result.best_epoch - 1));
   s.best_validation_rmse_nm = best.validation_rmse_nm;
@@ -82,6 +107,7 @@ TrainSummary run_train(const TrainOptions& opt) {
                         {"patience", t.patience},
                         {"lr_decay", t.lr_decay},
                         {"validation_fraction", t.validation_fraction},
+                        {"validation_by", opt.validation_by_case ? "case" : "frame"},
                         {"seed", t.seed},
                         {"train_samples", s.result.train_samples},
                         {"validation_samples", s.result.validation_samples},

@@ -53,6 +53,7 @@ class ShortEvaluation : public ::testing::Test {
         << "    - {name: seeded, training: train.yaml, frames_per_case: 150, seed: 6}\n"
         << "    - {name: ds, dataset: train.ds}\n"
         << "  carmen: {weights: carmen.json}\n"
+        << "  networks: [{name: again, weights: carmen.json}]\n"
         << "paired: [la, carmen_linear]\n";
     EvaluateOptions opt;
     opt.config = (*dir_ / "eval.yaml").string();
@@ -113,6 +114,12 @@ TEST_F(ShortEvaluation, LinearPriorsLearnOnTheirTrainingSetOrOnADatasetsFrames) 
   EXPECT_NEAR(r["linear_prior_ds"]["wfe_nm"].get<double>(),
               r["carmen_linear"]["wfe_nm"].get<double>(),
               0.05 * r["carmen_linear"]["wfe_nm"].get<double>());
+}
+
+TEST_F(ShortEvaluation, ANetworkEntryIsTheSameNetworkAsCarmen) {
+  const auto& c = (*results_)["cases"][0];
+  EXPECT_EQ(c["reconstructors"]["net_again"]["wfe_nm"], c["reconstructors"]["carmen"]["wfe_nm"]);
+  EXPECT_EQ(c["order"].back(), "net_again");
 }
 
 TEST_F(ShortEvaluation, PairedDifferencesCoverEveryOtherEntryWithSmallerErrors) {
@@ -306,6 +313,37 @@ TEST_F(EvaluationConfigFile, PairedAcrossRefusesCasesThatDoNotShareTheirFrames) 
   EXPECT_NE(e.find("no case named 'nope'"), std::string::npos) << e;
   e = error(head + "  - {name: bad, a: noisy, b: [atm2, la]}\n");
   EXPECT_NE(e.find("expected [case, reconstructor]"), std::string::npos) << e;
+}
+
+TEST_F(EvaluationConfigFile, CommandLineEntriesAreCheckedBeforeAnyWork) {
+  std::ofstream(path_) << "cases: [" << atm2_ << "]\nreconstructors:\n  la: {learn_frames: 100}\n"
+                       << "  networks: [{name: a, weights: " << path_.string() << "}]\n";
+  auto refusal = [&](const std::vector<std::string>& nets, const std::vector<std::string>& priors,
+                     const std::vector<std::string>& paired) {
+    EvaluateOptions opt;
+    opt.config = path_.string();
+    opt.out_dir = (fs::temp_directory_path() / ("carmen_cli_" + std::to_string(getpid()))).string();
+    opt.networks = nets;
+    opt.linear_priors = priors;
+    opt.paired = paired;
+    try {
+      run_evaluate(opt);
+    } catch (const ConfigError& e) {
+      EXPECT_FALSE(fs::exists(opt.out_dir));
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refusal({"noequals"}, {}, {}).find("--network 'noequals': expected NAME=FILE"),
+            std::string::npos);
+  EXPECT_NE(refusal({"b/c=x.json"}, {}, {}).find("expected NAME=FILE"), std::string::npos);
+  EXPECT_NE(refusal({"a=" + path_.string()}, {}, {}).find("two reconstructors are named 'net_a'"),
+            std::string::npos);
+  EXPECT_NE(
+      refusal({}, {"p=/nonexistent.ds"}, {}).find("--linear-prior p: dataset /nonexistent.ds"),
+      std::string::npos);
+  EXPECT_NE(refusal({}, {}, {"linear_prior_q"}).find("paired: 'linear_prior_q' is none"),
+            std::string::npos);
 }
 
 TEST(PairedAcross, NoisyAndGeometricSlopesShareTheirTruthFrameByFrame) {

@@ -529,6 +529,48 @@ void gradient(const Mlp& net, const Eigen::Ref<const MatrixXf>& xn,
   g = BatchGradient(net.n_hidden(), 1)(net, xn, tn);
 }
 
+namespace {
+
+/// Fisher-Yates on train's stream.
+void shuffle(std::vector<Eigen::Index>& v, sim::Rng& rng) {
+  for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng() % i]);
+}
+
+}  // namespace
+
+TrainSplit split_samples(std::size_t n, const TrainConfig& cfg, sim::Rng& rng) {
+  TrainSplit s;
+  if (cfg.group_first.empty()) {  // a seeded permutation, the first validation_fraction held out
+    std::vector<Eigen::Index> perm(n);
+    std::iota(perm.begin(), perm.end(), Eigen::Index{0});
+    shuffle(perm, rng);
+    const auto n_val =
+        static_cast<std::ptrdiff_t>(cfg.validation_fraction * static_cast<double>(n));
+    s.validation.assign(perm.begin(), perm.begin() + n_val);
+    s.train.assign(perm.begin() + n_val, perm.end());
+    return s;
+  }
+  const std::vector<long>& g = cfg.group_first;
+  for (std::size_t k = 0; k < g.size(); ++k)
+    if ((k == 0 && g[0] != 0) || (k > 0 && g[k] <= g[k - 1]) || g[k] >= static_cast<long>(n))
+      throw std::invalid_argument("train: group_first must ascend from 0 within the samples");
+  if (g.size() < 2) throw std::invalid_argument("train: a split by groups needs 2 groups or more");
+  std::vector<Eigen::Index> order(g.size());
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  shuffle(order, rng);
+  const auto groups = static_cast<long>(g.size());
+  const long n_val = std::clamp(std::lround(cfg.validation_fraction * static_cast<double>(groups)),
+                                cfg.validation_fraction > 0.0 ? 1L : 0L, groups - 1);
+  std::vector<char> held(g.size(), 0);
+  for (long k = 0; k < n_val; ++k)
+    held[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 1;
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    const long end = k + 1 < g.size() ? g[k + 1] : static_cast<long>(n);
+    for (long i = g[k]; i < end; ++i) (held[k] ? s.validation : s.train).push_back(i);
+  }
+  return s;
+}
+
 TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
                   const Eigen::Ref<const MatrixXf>& y, const TrainConfig& cfg,
                   const std::function<void(const EpochStats&)>& progress) {
@@ -543,19 +585,10 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
   const int n_hidden = net.w1.rows() > 0 ? net.n_hidden() : static_cast<int>(x.rows());
   net = Mlp(static_cast<int>(x.rows()), n_hidden, static_cast<int>(y.rows()), cfg.seed);
 
-  // Split: a seeded permutation, the first validation_fraction held out.
-  const std::size_t n = static_cast<std::size_t>(x.cols());
-  std::vector<Eigen::Index> perm(n);
-  std::iota(perm.begin(), perm.end(), Eigen::Index{0});
   sim::Rng rng(cfg.seed, 0x53504c4954);  // "SPLIT"
-  auto shuffle = [&rng](std::vector<Eigen::Index>& v) {
-    for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng() % i]);
-  };
-  shuffle(perm);
-  const std::size_t n_val =
-      static_cast<std::size_t>(cfg.validation_fraction * static_cast<double>(n));
-  std::vector<Eigen::Index> val(perm.begin(), perm.begin() + static_cast<std::ptrdiff_t>(n_val));
-  std::vector<Eigen::Index> tr(perm.begin() + static_cast<std::ptrdiff_t>(n_val), perm.end());
+  TrainSplit parts = split_samples(static_cast<std::size_t>(x.cols()), cfg, rng);
+  std::vector<Eigen::Index>& tr = parts.train;
+  const std::vector<Eigen::Index>& val = parts.validation;
 
   // Scaling from the training split only.
   {
@@ -588,7 +621,7 @@ TrainResult train(Mlp& net, const Eigen::Ref<const MatrixXf>& x,
 
   for (int epoch = 1; epoch <= cfg.max_epochs; ++epoch) {
     const double t0 = now_s();
-    shuffle(tr);
+    shuffle(tr, rng);
     double train_loss = 0.0;
     for (std::size_t first = 0; first < tr.size(); first += cfg.batch) {
       const std::size_t count = std::min<std::size_t>(cfg.batch, tr.size() - first);

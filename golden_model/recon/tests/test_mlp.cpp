@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <set>
+#include <vector>
 
 #include "carmen/recon/mlp.h"
 #include "carmen/sim/rng.h"
@@ -218,6 +221,47 @@ TEST(Scaling, NormalisesInputsPerFeatureAndOutputsWithOneScale) {
   EXPECT_NEAR(s.in_scale(1), 0.2f, 0.01f);
   // One rms over both modes: sqrt((9 + 1) / 2).
   EXPECT_NEAR(1.0f / s.out_scale, std::sqrt(5.0f), 0.1f);
+}
+
+}  // namespace
+}  // namespace carmen::recon
+
+namespace carmen::recon {
+namespace {
+
+TEST(TrainSplit, ByGroupsHoldsOutWholeGroupsTheFractionOfThem) {
+  TrainConfig cfg;
+  cfg.validation_fraction = 0.3;
+  cfg.group_first = {0, 10, 25, 40, 41, 70, 90};  // 7 groups of 10, 15, 15, 1, 29, 20, 10
+  const std::size_t n = 100;
+  std::set<std::vector<Eigen::Index>> distinct;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    sim::Rng rng(seed, 1);
+    const TrainSplit s = split_samples(n, cfg, rng);
+    std::vector<int> side(n, -1);
+    for (Eigen::Index i : s.train) side[static_cast<std::size_t>(i)] = 0;
+    for (Eigen::Index i : s.validation) side[static_cast<std::size_t>(i)] = 1;
+    EXPECT_EQ(s.train.size() + s.validation.size(), n) << seed;
+    EXPECT_EQ(std::count(side.begin(), side.end(), -1), 0) << seed;
+    int held = 0;
+    for (std::size_t g = 0; g < cfg.group_first.size(); ++g) {
+      const auto lo = static_cast<std::size_t>(cfg.group_first[g]);
+      const std::size_t hi =
+          g + 1 < cfg.group_first.size() ? static_cast<std::size_t>(cfg.group_first[g + 1]) : n;
+      for (std::size_t i = lo; i < hi; ++i) EXPECT_EQ(side[i], side[lo]) << "group " << g;
+      held += side[lo];
+    }
+    EXPECT_EQ(held, 2) << seed;  // round(0.3 x 7)
+    distinct.insert(s.validation);
+  }
+  EXPECT_GT(distinct.size(), 3u);  // the seed chooses the groups
+  sim::Rng rng(1, 1);
+  cfg.group_first = {0, 10, 10};
+  EXPECT_THROW(split_samples(n, cfg, rng), std::invalid_argument);
+  cfg.group_first = {5, 10};
+  EXPECT_THROW(split_samples(n, cfg, rng), std::invalid_argument);
+  cfg.group_first.clear();  // by sample: the fraction of the samples
+  EXPECT_EQ(split_samples(n, cfg, rng).validation.size(), 30u);
 }
 
 }  // namespace

@@ -24,6 +24,8 @@
 //                                  # frames, a seed derived from the test seed's, 1e-6
 //       - {name: mine, dataset: ../../build/prior.ds}              # learned on its frames
 //     carmen: {weights: ../../build/carmen.json}   # --weights overrides
+//     networks:                    # more float networks beside it: net_<name>
+//       - {name: multi_w216, weights: ../../build/study/nets/multi_w216.json}
 //     carmen_fixed: {net: DIR}     # a `carmen quantize` directory through the fixed backend
 //     carmen_hls: {net: DIR}       # ... through hls/'s carmen_top in C simulation
 //     carmen_rtl: {net: DIR, threads: 2, weight_ram: banks}   # ... through the Verilated RTL
@@ -116,6 +118,11 @@ struct EvaluationConfig {
   std::optional<LsEvalConfig> ls;
   std::vector<LinearPriorConfig> linear_priors;  ///< carmen_linear first, if given
   std::string carmen_weights;  ///< empty: no CARMEN
+  struct Network {
+    std::string entry;    ///< net_<name>
+    std::string weights;  ///< a `carmen train` weights file
+  };
+  std::vector<Network> networks;
   std::vector<HardwareEntry> hardware;
   std::vector<std::string> paired;  ///< reference entries of the paired differences
   struct CrossPair {
@@ -127,6 +134,10 @@ struct EvaluationConfig {
 
 EvaluationConfig load_evaluation(const std::string& path);
 
+/// What names a linear_prior or network entry (it becomes part of file names):
+/// letters, digits and _ + - only.
+bool is_entry_name(const std::string& name);
+
 struct EvaluateOptions {
   std::string config;
   std::string out_dir;
@@ -134,6 +145,10 @@ struct EvaluateOptions {
   std::optional<std::uint64_t> seed;
   std::string weights;  ///< overrides the config's carmen weights
   std::string net;      ///< overrides every hardware entry's network directory
+  /// Entries added to the file's, NAME=FILE each: float networks net_<NAME> (weights files)
+  /// and linear MMSE estimators linear_prior_<NAME> learned on all of a dataset's frames.
+  std::vector<std::string> networks, linear_priors;
+  std::vector<std::string> paired;  ///< more reference entries of the paired differences
   /// Adds carmen_<kind> entries for these backends (fixed, hls, rtl) on `net`.
   std::vector<BackendKind> hardware;
   std::string model_cache;  ///< the hls and rtl models' cache (empty: the default)

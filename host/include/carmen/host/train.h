@@ -13,6 +13,9 @@ struct TrainOptions {
   std::string out;    ///< weights JSON
   std::string curve;  ///< loss-curve CSV (default: <out without .json>.curve.csv)
   int hidden = 216;   ///< hidden neurons (the paper: as many as inputs)
+  /// The validation split holds out frames at random (false) or whole atmosphere cases of the
+  /// dataset (true: profiles the training never saw; recon::TrainConfig::group_first).
+  bool validation_by_case = false;
   recon::TrainConfig train;
   bool progress = true;  ///< one line per epoch on stderr (unless on_epoch is set)
   /// Called after each epoch instead of the line (carmen run draws a bar with it).

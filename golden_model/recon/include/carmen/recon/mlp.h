@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "carmen/sim/rng.h"
+
 namespace carmen::recon {
 
 /// Samples are columns (n_features x n_samples), float: a dataset's row-major frames x n
@@ -150,6 +152,12 @@ struct TrainConfig {
   int max_epochs = 200;
   int patience = 10;  ///< stop after this many epochs without a better validation
   double validation_fraction = 0.1;
+  /// Empty: the validation split holds out a seeded random validation_fraction of the samples.
+  /// Otherwise the samples form groups (a dataset's atmosphere cases: profiles), group g being
+  /// samples [group_first[g], group_first[g + 1]) (the last to the end; ascending from 0), and
+  /// the split holds out that fraction of whole groups (at least one), seeded: validation then
+  /// measures profiles the training never saw, not other frames of the same profiles.
+  std::vector<long> group_first;
   double lr_decay = 0.5;   ///< learning rate factor after patience/2 epochs of no gain
   std::uint64_t seed = 1;  ///< initial weights, split and shuffling
   int threads = 1;         ///< sharing each batch's gradient blocks (kGradientBlockRows)
@@ -170,6 +178,13 @@ struct TrainResult {
   int best_epoch = 0;
   std::size_t train_samples = 0, validation_samples = 0;
 };
+
+/// The samples train() learns on and holds out for validation (cfg.validation_fraction, by
+/// sample or by cfg.group_first's groups), drawn from `rng`, train's own stream.
+struct TrainSplit {
+  std::vector<Eigen::Index> train, validation;
+};
+TrainSplit split_samples(std::size_t n, const TrainConfig& cfg, sim::Rng& rng);
 
 /// Trains `net` on slopes x (n_in x N, arcsec) and truth y (n_out x N, nm). The hidden size is
 /// net's (the input size if net is empty); the weights are re-initialised from cfg.seed. The
