@@ -278,6 +278,24 @@ def nets_reading(res):
                    + (f" ({', '.join(won_inside)})" if won_inside else "")
                    + f", and on {len(wins) - len(won_inside)} of the "
                    f"{len(res['cases']) - len(inside)} outside profiles.")
+    seeds = [n for n, _ in NETS if n.startswith("multi_w216")]
+
+    def by_seed(c):
+        return [d(c, "linear_prior_multi", f"net_{n}")[0] for n in seeds]
+
+    near = [c for c in res["cases"] if not c["name"].startswith("outside.")]
+    far = [c for c in res["cases"] if c["name"].startswith("outside.")]
+    spread_near = [max(by_seed(c)) - min(by_seed(c)) for c in near]
+    spread_far = [max(by_seed(c)) - min(by_seed(c)) for c in far]
+    within = all(min(by_seed(c)) <= d(c, "linear_prior_multi", "net_multi_w432")[0] <= max(by_seed(c))
+                 for c in res["cases"])
+    out.append(f"- The training seed moves a network's result by {min(spread_near):.1f} to "
+               f"{max(spread_near):.1f} nm on the profiles inside or near the priors and "
+               f"{min(spread_far):.1f} to {max(spread_far):.1f} nm outside (the three seeds of "
+               f"`multi_w216`), more than the paired Monte-Carlo error: a network's figure is known "
+               f"to about that, and a win smaller than it is no win. Twice the width "
+               f"(`multi_w432`) " + ("stays within the seeds' spread on every profile."
+                                     if within else "leaves the seeds' spread on some profiles."))
     stale = next(c for c in res["cases"] if c["name"] == "moved_1000_stale")
     best = min(NETS, key=lambda n: d(stale, "la", f"net_{n[0]}")[0])[0]
     v, e = d(stale, "la", f"net_{best}")
