@@ -34,8 +34,8 @@ functions `f` for every positive definite `Q`, in particular the pupil's Zernike
 that turns mode errors into residual WFE (carmen/host/montecarlo.h; the fitting error does not
 depend on the estimator). L+A learned on the profile itself, `W = C^_zs (C^_ss + lambda I)^-1`
 from N frames (golden_model/recon/linear.h), converges to it: its excess error falls as
-`n_slopes / N` (216 slopes; `la` uses 30,000 frames and `la_10000` 10,000, and the table below
-shows how little they differ). So on one known profile no network can beat L+A except by L+A's
+`n_slopes / N` (216 slopes; the table below gives `la_10000 - la`, L+A on a third of `la`'s
+frames against `la`). So on one known profile no network can beat L+A except by L+A's
 finite-sample error.
 
 **An unknown profile drawn from a prior: the optimum is no longer linear.** If the profile `p` is
@@ -69,6 +69,7 @@ measures what that costs the best linear estimator, on the same truth frames.
 """
 
 PROFILES = ["atm1", "atm2", "atm3", "seven_layer"]
+DISPLACEMENTS = [250, 500, 1000, 2000]  # m, configs/eval/study_stale.yaml
 
 
 def load(run, name):
@@ -105,26 +106,35 @@ def gap1_reading(res):
         g = [delta(c, f"linear_prior_{prior}") for c in inside]
         h = [delta(c, f"linear_prior_{prior}") for c in outside]
         out.append(f"- `linear_prior_{prior}`: gap 1 is {min(g):.1f} to {max(g):.1f} nm on atm1-3 and "
-                   f"seven_layer, {min(h):.0f} to {max(h):.0f} nm on the outside profiles.")
+                   f"seven_layer, {min(h):.0f} to {max(h):.0f} nm on the {len(outside)} outside "
+                   f"profiles.")
     own = [delta(c, "la_10000") / 2 for c in res["cases"]]
+    learn = res["cases"][0]["la"]["learn_frames"]
     out.append(f"- `la` itself is not quite the optimum: its excess error falls as 1/N, so with "
-               f"30,000 frames it is about half of `la_10000 - la`, {min(own):.1f} to "
-               f"{max(own):.1f} nm. The true gap 1 is larger than the table's by that much.")
-    ratio = [delta(c, "linear_prior_single") / delta(c, "linear_prior_multi") for c in inside]
+               f"{learn:,} frames it is about half of `la_10000 - la`: {min(own):.1f} to "
+               f"{max(own):.1f} nm here.")
+    single = [delta(c, "linear_prior_single") for c in inside]
     multi = [delta(c, "linear_prior_multi") for c in inside]
-    out.append(f"- On atm1-3 and seven_layer the single-layer prior's gap is {min(ratio):.0f} to "
-               f"{max(ratio):.0f} times the multi-layer prior's. A linear estimator learned on random "
-               f"multi-layer profiles comes within {min(multi):.0f}-{max(multi):.0f} nm of L+A on the "
-               f"true profile, so the deficit of CARMEN and carmen_linear in docs/results/paper.md "
-               f"comes from their single-layer training set, not from linearity. In this noiseless "
-               f"geometric regime a network trained on the multi-layer prior can win at most gap 1 "
-               f"over that prior's linear MMSE.")
-    best = min(PRIORS, key=lambda p: sum(delta(c, f"linear_prior_{p[0]}") for c in outside))[0]
-    out.append(f"- Outside every prior (weak ground, the rest at 16-18 km, r0 and L0 below the "
-               f"priors') every estimator learned elsewhere is hundreds of nm behind L+A learned on "
-               f"the profile, LS too; the `{best}` prior's linear MMSE is the least far. Gap 1 there "
-               f"measures the priors' mismatch: it is room only for an estimator whose prior covers "
-               f"such profiles.")
+    if max(multi) < min(single) / 3:
+        out.append(f"- On atm1-3 and seven_layer the single-layer prior's gap ({min(single):.0f}-"
+                   f"{max(single):.0f} nm) is over three times the multi-layer prior's "
+                   f"({min(multi):.0f}-{max(multi):.0f} nm): a linear estimator learned on random "
+                   f"multi-layer profiles comes within {max(multi):.0f} nm of L+A on the true "
+                   f"profile. Most of the single-layer estimators' deficit (carmen_linear's, and "
+                   f"CARMEN's in docs/results/paper.md) is their training prior's, not a matter of "
+                   f"linearity.")
+    else:
+        out.append(f"- On atm1-3 and seven_layer the single-layer prior's gap is {min(single):.0f}-"
+                   f"{max(single):.0f} nm, the multi-layer prior's {min(multi):.0f}-"
+                   f"{max(multi):.0f} nm.")
+    out.append("- In this noiseless geometric regime a network trained on a prior can win at most "
+               "gap 1 over that prior's linear MMSE (on each profile, L+A on it is optimal).")
+    others = ["ls"] + [f"linear_prior_{p}" for p, _ in PRIORS]
+    nearest = min((delta(c, e), e) for c in outside for e in others)
+    out.append(f"- Outside every prior (configs/sim/study_outside.yaml) every estimator learned "
+               f"elsewhere, LS included, is at least {nearest[0]:.0f} nm behind L+A learned on the "
+               f"profile (the nearest: `{nearest[1]}`). Gap 1 there measures the priors' mismatch: "
+               f"room only for an estimator whose prior covers such profiles.")
     return "\n".join(out)
 
 
@@ -164,7 +174,7 @@ def gap2_table(res):
     return "\n".join(rows)
 
 
-def gap2_reading(res):
+def gap2_reading(res, gap1):
     pairs = across(res)
     diff = [pairs[f"diffraction_{p}"]["wfe_delta_nm"] for p in PROFILES]
     n100 = [pairs[f"noise_{p}_100ph"]["wfe_delta_nm"] for p in PROFILES]
@@ -178,8 +188,22 @@ def gap2_reading(res):
         "- This is the cost of non-linear, noisy measurement to the best *linear* estimator of "
         "that measurement (L+A learned on it). It is the room a network could win only in part: "
         "the information that noise destroys is gone for every estimator, and gap 2 does not say "
-        "how much of it a non-linear map of the same slopes could recover. What it does say is "
-        "where to look: where it is large against gap 1, at low light."])
+        "how much of it a non-linear map of the same slopes could recover."] + room(pairs, gap1))
+
+
+def room(pairs, gap1):
+    """Where gap 2 (atm2's photon sweep) exceeds gap 1 (the multi-layer prior's on atm2)."""
+    levels = sorted(int(n.rsplit("_", 1)[1][:-2]) for n in pairs if n.startswith("noise_atm2_"))
+    cost = {n: pairs[f"noise_atm2_{n}ph"]["wfe_delta_nm"] for n in levels}
+    g1 = next(c for c in gap1["cases"] if c["name"] == "atm2")["paired"]["la"]["linear_prior_multi"]
+    above = [n for n in levels if cost[n] > g1["wfe_delta_nm"]]
+    if not above:
+        return [f"- On atm2 the noise costs less than gap 1 ({g1['wfe_delta_nm']:.1f} nm) at every "
+                f"photon level measured."]
+    return [f"- On atm2 the noise costs more than gap 1 of the multi-layer prior "
+            f"({g1['wfe_delta_nm']:.1f} nm) at {', '.join(str(n) for n in above)} photons a "
+            f"subaperture ({', '.join(f'{cost[n]:.0f}' for n in above)} nm): the regime where a "
+            f"network has more room than on geometric slopes."]
 
 
 def stale_table(res):
@@ -190,7 +214,7 @@ def stale_table(res):
     rows = ["| layer moved by | la fresh (nm) | la stale - la fresh | "
             "linear_prior_ground_moving - la stale | linear_prior_multi - la stale |",
             "| --- | --- | --- | --- | --- |"]
-    for d in [0, 250, 500, 1000, 2000]:
+    for d in [0] + DISPLACEMENTS:
         fresh = cases["two_layer" if d == 0 else f"moved_{d}"]["reconstructors"]["la"]
         st = pairs[f"stale_{d}m"]
         lp = cases[f"moved_{d}_stale"]["paired"]["la"]
@@ -203,28 +227,39 @@ def stale_table(res):
 
 def stale_reading(res, gaps):
     pairs = across(res)
+    cases = {c["name"]: c for c in res["cases"]}
     inside = [c["paired"]["la"][f"linear_prior_{p}"]["wfe_delta_nm"]
               for c in gaps["cases"] if c["name"] in PROFILES for p in ["ground_moving", "multi"]]
-    cases = {c["name"]: c for c in res["cases"]}
     base = cases["two_layer"]["paired"]["la"]
+
+    def significant(p):
+        return abs(p["wfe_delta_nm"]) > 2 * p["wfe_delta_err_nm"]
+
+    out = [f"- Control: L+A calibrated on the same profile with other draws differs from fresh L+A "
+           f"by {pm(pairs['stale_0m']['wfe_delta_nm'], pairs['stale_0m']['wfe_delta_err_nm'], 2)} nm."]
     r0, L0 = pairs["stale_r0"], pairs["stale_L0"]
-    cross = [d for d in [250, 500, 1000, 2000]
-             if cases[f"moved_{d}_stale"]["paired"]["la"]["linear_prior_ground_moving"]["wfe_delta_nm"] < 0]
-    return "\n".join([
-        f"- Control: L+A calibrated on the same profile with other draws differs from fresh L+A by "
-        f"{pm(pairs['stale_0m']['wfe_delta_nm'], pairs['stale_0m']['wfe_delta_err_nm'], 2)} nm.",
-        f"- The framing's corollary holds: r0 changed from 0.12 to 0.08 m since calibration costs "
-        f"{pm(r0['wfe_delta_nm'], r0['wfe_delta_err_nm'], 2)} nm (every covariance scales alike); "
-        f"L0 changed from 30 to 10 m costs {pm(L0['wfe_delta_nm'], L0['wfe_delta_err_nm'], 2)} nm "
-        f"(the spectrum's shape changes, a little).",
-        f"- On this two-layer profile the priors' linear MMSE is far from fresh L+A: "
-        f"{base['linear_prior_ground_moving']['wfe_delta_nm']:.1f} nm (ground_moving) and "
-        f"{base['linear_prior_multi']['wfe_delta_nm']:.1f} nm (multi), against {min(inside):.0f}-"
-        f"{max(inside):.0f} nm on atm1-3 and seven_layer. A strong layer at 8 km is where a linear map averaged over a prior "
-        f"loses most, and so where a network trained on that prior has the most room.",
-        "- Stale L+A stays ahead of the priors' linear MMSE while the layer has moved by less than "
-        + (f"{cross[0]} m; from {cross[0]} m on, the prior's estimator wins." if cross
-           else "2000 m: the priors' estimator never wins here.")])
+    r0_case = cases["atm2_r0_0.08"]["atmosphere"]["r0_m"]
+    L0_case = cases["atm2_L0_10"]["atmosphere"]["L0_m"]
+    out.append(f"- The framing's corollary {'fails' if significant(r0) else 'holds'}: r0 changed to "
+               f"{r0_case:g} m since L+A's calibration on atm2 costs "
+               f"{pm(r0['wfe_delta_nm'], r0['wfe_delta_err_nm'], 2)} nm. L0 changed to {L0_case:g} m "
+               f"costs {pm(L0['wfe_delta_nm'], L0['wfe_delta_err_nm'], 2)} nm"
+               + (" (its spectrum's shape changed)." if significant(L0) else " (nothing measurable)."))
+    gm, mu = base["linear_prior_ground_moving"]["wfe_delta_nm"], base["linear_prior_multi"]["wfe_delta_nm"]
+    out.append(f"- On this two-layer profile the priors' linear MMSE is {gm:.1f} nm (ground_moving) and "
+               f"{mu:.1f} nm (multi) from fresh L+A, against {min(inside):.0f}-{max(inside):.0f} nm on "
+               f"atm1-3 and seven_layer"
+               + (": a strong high layer is where a linear map averaged over a prior loses most, "
+                  "and so where a network trained on that prior has the most room."
+                  if min(gm, mu) > max(inside) else "."))
+    for prior in ["ground_moving", "multi"]:
+        wins = [d for d in DISPLACEMENTS
+                if cases[f"moved_{d}_stale"]["paired"]["la"][f"linear_prior_{prior}"]["wfe_delta_nm"]
+                < -2 * cases[f"moved_{d}_stale"]["paired"]["la"][f"linear_prior_{prior}"]["wfe_delta_err_nm"]]
+        out.append(f"- `linear_prior_{prior}` beats stale L+A by more than two standard errors "
+                   + (f"once the layer has moved by {', '.join(f'{d} m' for d in wins)}." if wins
+                      else "at no displacement measured."))
+    return "\n".join(out)
 
 
 NETS = [("single_w216", "single"), ("ground_moving_w216", "ground_moving"), ("multi_w216", "multi"),
@@ -242,7 +277,8 @@ def nets_training(run):
             "| --- | --- | --- | --- | --- | --- |"]
     for name, prior in NETS:
         t = net_record(run, name)
-        hidden = name.split("_w")[1].split("_")[0]
+        with open(os.path.join(run, "nets", name + ".json")) as f:
+            hidden = json.load(f)["architecture"]["hidden"]
         rows.append(f"| {name} | {prior} | {hidden} | {t['seed']} | {t['epochs_run']} "
                     f"({t['best_epoch']}) | {t['best_validation_rmse_nm']:.2f} |")
     return "\n".join(rows)
@@ -287,13 +323,17 @@ def nets_reading(res):
     far = [c for c in res["cases"] if c["name"].startswith("outside.")]
     spread_near = [max(by_seed(c)) - min(by_seed(c)) for c in near]
     spread_far = [max(by_seed(c)) - min(by_seed(c)) for c in far]
+    paired_err = max(c["paired"]["linear_prior_multi"][f"net_{n}"]["wfe_delta_err_nm"]
+                     for c in res["cases"] for n in seeds)
     within = all(min(by_seed(c)) <= d(c, "linear_prior_multi", "net_multi_w432")[0] <= max(by_seed(c))
                  for c in res["cases"])
     out.append(f"- The training seed moves a network's result by {min(spread_near):.1f} to "
                f"{max(spread_near):.1f} nm on the profiles inside or near the priors and "
                f"{min(spread_far):.1f} to {max(spread_far):.1f} nm outside (the three seeds of "
-               f"`multi_w216`), more than the paired Monte-Carlo error: a network's figure is known "
-               f"to about that, and a win smaller than it is no win. Twice the width "
+               f"`multi_w216`), against paired Monte-Carlo errors of at most {paired_err:.1f} nm"
+               + (": a network's figure is known to about the seed spread, and a win smaller than "
+                  "it is no win." if min(spread_near) > paired_err else ".")
+               + " Twice the width "
                f"(`multi_w432`) " + ("stays within the seeds' spread on every profile."
                                      if within else "leaves the seeds' spread on some profiles."))
     stale = next(c for c in res["cases"] if c["name"] == "moved_1000_stale")
@@ -318,14 +358,13 @@ def commands(run):
 def report(run):
     gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
     nets = load(run, "nets_eval")
-    frames = gaps["cases"][0]["frames"]
     priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
     return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
 
 Generated by `scripts/carmen_study.sh` (the commands and their wall times are at the end) from
 source revision `{gaps['source_revision']}`. Every figure is a WFE in nm rms over the pupil
-(piston removed, fitting error included) on {frames} test frames per profile, seed
-{gaps['seed']}; a difference between two reconstructors is paired (both on the same frames) and
+(piston removed, fitting error included), on the test frames each section names (seed
+{gaps['seed']}); a difference between two reconstructors is paired (both on the same frames) and
 carries the standard error of that difference.
 
 This report grows with the study: so far it holds the framing, the two gaps and stale L+A,
@@ -336,7 +375,8 @@ hardware cost and the verdict come next.
 {FRAMING}
 ## Gap 1: the linear MMSE on each prior against L+A on the true profile
 
-`configs/eval/study_gaps.yaml`, noiseless geometric slopes. The training priors:
+`configs/eval/study_gaps.yaml`, {gaps['cases'][0]['frames']} test frames per profile, noiseless
+geometric slopes. The training priors:
 {priors}
 
 `la` is L+A learned on 30,000 frames of the test profile itself (the optimum, up to its
@@ -361,7 +401,7 @@ of one profile share their truth frames, so each difference is paired.
 
 {gap2_table(noise)}
 
-{gap2_reading(noise)}
+{gap2_reading(noise, gaps)}
 
 ## Stale L+A: calibrated on one profile, applied after a layer moved
 

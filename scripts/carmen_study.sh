@@ -10,11 +10,17 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 carmen="" out="$here/build/study" docs="$here/docs/results"
+absolute() { case "$1" in /*) printf '%s' "$1" ;; *) printf '%s/%s' "$PWD" "$1" ;; esac; }
 while [ $# -gt 0 ]; do
   case "$1" in
-    --carmen) carmen="$2"; shift 2 ;;
-    --out) out="$2"; shift 2 ;;
-    --docs) docs="$2"; shift 2 ;;
+    --carmen|--out|--docs)
+      if [ $# -lt 2 ]; then echo "carmen_study.sh: $1 needs a value" >&2; exit 2; fi
+      case "$1" in
+        --carmen) carmen="$(absolute "$2")" ;;
+        --out) out="$(absolute "$2")" ;;
+        --docs) docs="$(absolute "$2")" ;;
+      esac
+      shift 2 ;;
     *) echo "carmen_study.sh: unknown argument '$1' (see the header for the usage)" >&2; exit 2 ;;
   esac
 done
@@ -32,7 +38,8 @@ step() {  # step NAME COMMAND...: runs it and logs NAME, its wall time and the c
   local t0; t0=$(date +%s)
   echo "== $name" >&2
   "$@"
-  printf '%s\t%s\t%s\n' "$name" "$(( $(date +%s) - t0 ))" "${*//$here\//}" >> "$log"
+  local cmd; cmd="$(printf '%q ' "$@")"
+  printf '%s\t%s\t%s\n' "$name" "$(( $(date +%s) - t0 ))" "${cmd//"$here/"/}" >> "$log"
 }
 
 # Before any network: gap 1 (the linear MMSE on each prior against L+A on the true profile),

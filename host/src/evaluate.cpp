@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -69,16 +70,20 @@ std::vector<std::string> entry_names(const EvaluationConfig& cfg) {
 
 /// A linear MMSE entry learned on its prior's frames: the training scenario simulated, or the
 /// dataset's frames as they are.
-McEntry linear_prior_entry(const LinearPriorConfig& p, std::uint64_t test_seed,
+McEntry linear_prior_entry(const EvaluationConfig& cfg, const LinearPriorConfig& p,
                            const sim::MoaoSimulator& probe, int threads, const Log& log) {
+  const std::string where = cfg.source + ": " + p.key + ": " + p.source();
   auto check = [&](long slopes, long modes) {
     if (slopes != probe.nslopes() || modes != probe.nmodes())
-      throw ConfigError(p.key + ": " + p.source() + " gives " + std::to_string(slopes) +
-                        " slopes and " + std::to_string(modes) + " modes a frame; the cases " +
+      throw ConfigError(where + " gives " + std::to_string(slopes) + " slopes and " +
+                        std::to_string(modes) + " modes a frame; the cases " +
                         std::to_string(probe.nslopes()) + " and " + std::to_string(probe.nmodes()));
   };
   auto learned = [&](const Eigen::Ref<const Eigen::MatrixXf>& x,
                      const Eigen::Ref<const Eigen::MatrixXf>& y) {
+    if (x.cols() < 2)
+      throw ConfigError(where + ": " + std::to_string(x.cols()) +
+                        " frames; a linear estimator needs 2 or more");
     return McEntry{p.entry, std::make_shared<recon::LinearReconstructor>(
                                 recon::LinearEstimator::learn(x, y, p.regularisation))};
   };
@@ -92,8 +97,8 @@ McEntry linear_prior_entry(const LinearPriorConfig& p, std::uint64_t test_seed,
   check(scenario_slopes(*p.training), probe.nmodes());
   log(p.entry + ": simulating " + std::to_string(p.frames_per_case) + " frames x " +
       std::to_string(p.training->cases.size()) + " training cases of " + p.training->source);
-  const SampleMatrix m = simulate_samples(
-      *p.training, p.frames_per_case, p.seed.value_or(test_seed + kTrainingSeedOffset), threads);
+  const SampleMatrix m = simulate_samples(*p.training, p.frames_per_case,
+                                          p.seed.value_or(cfg.seed + kTrainingSeedOffset), threads);
   check(m.slopes.rows(), m.zernikes.rows());
   return learned(m.slopes, m.zernikes);
 }
@@ -107,14 +112,17 @@ struct SharedEntries {
 SharedEntries shared_entries(const EvaluationConfig& cfg, const EvaluateOptions& opt,
                              const sim::MoaoSimulator& probe, int threads, const Log& log) {
   SharedEntries s;
-  for (const LinearPriorConfig& p : cfg.linear_priors)
-    s.entries.push_back(linear_prior_entry(p, cfg.seed, probe, threads, log));
+  // The networks are read first (a wrong file fails at once), the linear priors learned after.
+  std::vector<McEntry> nets;
   if (!cfg.carmen_weights.empty())
-    s.entries.push_back({"carmen", std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
-                                       cfg.carmen_weights, probe.nslopes(), probe.nmodes()))});
+    nets.push_back({"carmen", std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
+                                  cfg.carmen_weights, probe.nslopes(), probe.nmodes()))});
   for (const auto& net : cfg.networks)
-    s.entries.push_back({net.entry, std::make_shared<recon::MlpReconstructor>(recon::load_mlp(
-                                        net.weights, probe.nslopes(), probe.nmodes()))});
+    nets.push_back({net.entry, std::make_shared<recon::MlpReconstructor>(
+                                   recon::load_mlp(net.weights, probe.nslopes(), probe.nmodes()))});
+  for (const LinearPriorConfig& p : cfg.linear_priors)
+    s.entries.push_back(linear_prior_entry(cfg, p, probe, threads, log));
+  s.entries.insert(s.entries.end(), nets.begin(), nets.end());
   for (const HardwareEntry& h : cfg.hardware) {
     BackendOptions b;
     b.model_cache = opt.model_cache;
@@ -510,7 +518,7 @@ void add_entries(const EvaluateOptions& opt, EvaluationConfig& cfg) {
   };
   for (const std::string& spec : opt.networks) {
     const auto [name, file] = split(spec, "--network");
-    cfg.networks.push_back({"net_" + name, file});
+    cfg.networks.push_back({"net_" + name, file, "--network " + name});
   }
   for (const std::string& spec : opt.linear_priors) {
     const auto [name, file] = split(spec, "--linear-prior");
@@ -525,7 +533,8 @@ void add_entries(const EvaluateOptions& opt, EvaluationConfig& cfg) {
       cfg.paired.push_back(ref);
 }
 
-/// Every paired reference names an entry, and no two entries share a name.
+/// Every paired reference names an entry, no two entries share a name and no two PSF files
+/// would.
 void check_entry_names(const EvaluationConfig& cfg) {
   const std::vector<std::string> names = entry_names(cfg);
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -533,6 +542,18 @@ void check_entry_names(const EvaluationConfig& cfg) {
         names.begin() + static_cast<std::ptrdiff_t>(i))
       throw ConfigError(cfg.source + ": two reconstructors are named '" + names[i] +
                         "' (the file's and a --network or --linear-prior?)");
+  // Every case's PSF of every entry is a file psf_<case>_<entry>.fits: no two may collide.
+  std::map<std::string, std::string> files;
+  std::vector<std::string> cases;
+  for (const auto& c : cfg.cases) cases.push_back(c.name);
+  for (const auto& c : cfg.combined) cases.push_back(c.name);
+  for (const std::string& c : cases)
+    for (const std::string& e : names) {
+      const auto [it, fresh] = files.emplace(c + "_" + e, c + " " + e);
+      if (!fresh)
+        throw ConfigError(cfg.source + ": case " + c + "'s " + e + " and case " + it->second +
+                          " would both write psf_" + it->first + ".fits: rename a case or entry");
+    }
   auto check = [&](const std::string& key, const std::string& ref) {
     if (std::find(names.begin(), names.end(), ref) != names.end()) return;
     std::string known;
@@ -582,8 +603,8 @@ EvaluationConfig configure(const EvaluateOptions& opt) {
                       cfg.carmen_weights + ", or scripts/reproduce_paper.sh), or give --weights");
   for (const auto& net : cfg.networks)
     if (!fs::exists(net.weights, ec))
-      throw ConfigError(cfg.source + ": reconstructors.networks (" + net.entry +
-                        "): " + net.weights + " does not exist: train it first (carmen train)");
+      throw ConfigError(cfg.source + ": " + net.key + ": " + net.weights +
+                        " does not exist: train it first (carmen train)");
   for (const LinearPriorConfig& p : cfg.linear_priors)
     if (!p.training && !fs::exists(p.dataset, ec))
       throw ConfigError(cfg.source + ": " + p.key + ": dataset " + p.dataset +

@@ -99,7 +99,7 @@ std::vector<EvaluationConfig::Case> read_case(const YAML::Node& node, const std:
   std::vector<EvaluationConfig::Case> out;
   if (node.IsScalar()) {
     EvaluationConfig::Case c;
-    c.scenario = load_single_case(resolve(node.Scalar()), top, key);
+    c.scenario = one_case(load_single_case(resolve(node.Scalar()), top, key), 0);
     c.name = c.scenario.name;
     out.push_back(std::move(c));
   } else {
@@ -388,7 +388,8 @@ void read_networks(Section& r, const std::string& path, const std::string& base,
     if (w.empty()) s.fail("weights", "missing required key");
     for (const auto& o : cfg.networks)
       if (o.entry == "net_" + name) s.fail("name", "duplicate name '" + name + "'");
-    cfg.networks.push_back({"net_" + name, (fs::path(base) / w).string()});
+    cfg.networks.push_back({"net_" + name, (fs::path(base) / w).string(),
+                            r.qualified("networks") + "[" + std::to_string(i) + "]"});
     s.finish();
   }
 }
@@ -453,10 +454,16 @@ nlohmann::json frames_identity(const Scenario& sc) {
   return j;
 }
 
-const Scenario* scenario_of(const EvaluationConfig& cfg, const std::string& name) {
+/// What the test frames of a case depend on: its scenario's, or each part's of a combined case
+/// (its frames are its parts', in order).
+std::vector<nlohmann::json> frames_of(const EvaluationConfig& cfg, const std::string& name) {
   for (const auto& c : cfg.cases)
-    if (c.name == name) return &c.scenario;
-  return nullptr;  // a combined case: checked when its frames are compared
+    if (c.name == name) return {frames_identity(c.scenario)};
+  std::vector<nlohmann::json> parts;
+  for (const auto& comb : cfg.combined)
+    if (comb.name == name)
+      for (const std::string& part : comb.cases) parts.push_back(frames_of(cfg, part).front());
+  return parts;
 }
 
 /// paired_across: [{name, a: [case, entry], b: [case, entry]}, ...].
@@ -475,12 +482,10 @@ void read_paired_across(Section& top, const std::string& path, const std::string
       if (o.name == p.name) s.fail("name", "duplicate name '" + p.name + "'");
     std::tie(p.case_a, p.entry_a) = read_side(s, "a", cfg);
     std::tie(p.case_b, p.entry_b) = read_side(s, "b", cfg);
-    const Scenario* a = scenario_of(cfg, p.case_a);
-    const Scenario* b = scenario_of(cfg, p.case_b);
-    if (a && b && frames_identity(*a) != frames_identity(*b))
+    if (frames_of(cfg, p.case_a) != frames_of(cfg, p.case_b))
       s.fail("b", "cases '" + p.case_a + "' and '" + p.case_b +
                       "' do not share their test frames: their atmosphere or optical system "
-                      "differ (only the WFS model and its noise may)");
+                      "differ, or their parts (only the WFS model and its noise may)");
     s.finish();
     cfg.paired_across.push_back(p);
   }

@@ -169,8 +169,10 @@ Wfe wfe(const McSums& s) {
 }
 
 Wfe paired_difference(const McSums& a, const McSums& b) {
-  if (a.frame_e2.size() != b.frame_e2.size() || a.frame_e2.empty())
-    throw std::logic_error("paired_difference: both need the same frames' errors kept");
+  if (a.frame_e2.size() != b.frame_e2.size() || a.frame_e2.empty() ||
+      a.frame_e2.size() != static_cast<std::size_t>(a.frames) ||
+      b.frame_e2.size() != static_cast<std::size_t>(b.frames))
+    throw std::logic_error("paired_difference: both need every frame's error kept");
   // Copied into Eigen's aligned storage: a vectorised sum starts with scalar steps up to the
   // first aligned element, so over a std::vector's (16-byte aligned) data its rounding would
   // depend on where the allocator put it, and differ between a run and a merge of shards.

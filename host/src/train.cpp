@@ -43,11 +43,16 @@ std::vector<long> case_groups(const Dataset& d, const std::string& path) {
       const long f = c.at("first_frame").get<long>() - offset;
       const long lo = std::max(f, 0L),
                  hi = std::min(f + c.at("frames").get<long>(), d.header.frames);
+      if (lo < hi && !first.empty() && lo <= first.back())
+        throw DatasetError(path + ": bad header: cases: case " + c.value("name", std::string()) +
+                           " does not follow the one before it");
       if (lo < hi) first.push_back(lo);
     }
   } catch (const nlohmann::json::exception& e) {
     throw DatasetError(path + ": bad header: cases: " + e.what());
   }
+  if (!first.empty() && first.front() != 0)
+    throw DatasetError(path + ": bad header: cases: frame 0 belongs to none");
   if (first.size() < 2)
     throw DatasetError(path + ": --validation-by case needs 2 atmosphere cases or more; it holds " +
                        std::to_string(first.size()));

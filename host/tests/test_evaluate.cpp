@@ -313,6 +313,32 @@ TEST_F(EvaluationConfigFile, PairedAcrossRefusesCasesThatDoNotShareTheirFrames) 
   EXPECT_NE(e.find("no case named 'nope'"), std::string::npos) << e;
   e = error(head + "  - {name: bad, a: noisy, b: [atm2, la]}\n");
   EXPECT_NE(e.find("expected [case, reconstructor]"), std::string::npos) << e;
+  // A combined case's frames are its parts': only another sequence of the same parts pairs.
+  const std::string both =
+      "combined:\n  - {name: both, cases: [atm2, low_r0]}\n"
+      "  - {name: both_noisy, cases: [noisy, low_r0]}\n";
+  const std::string head2 = head.substr(0, head.find("paired_across")) + both + "paired_across:\n";
+  EXPECT_EQ(error(head2 + "  - {name: ok, a: [both_noisy, la], b: [both, la]}\n"), "");
+  e = error(head2 + "  - {name: bad, a: [both, la], b: [atm2, la]}\n");
+  EXPECT_NE(e.find("do not share their test frames"), std::string::npos) << e;
+}
+
+TEST_F(EvaluationConfigFile, TwoEntriesThatWouldWriteOnePsfFileAreRefused) {
+  std::ofstream(path_) << "cases:\n  - {scenario: " << atm2_
+                       << ", name: x}\n  - {scenario: " << atm2_
+                       << ", name: x_net}\nreconstructors:\n  la: {learn_frames: 100}\n"
+                       << "  networks: [{name: la, weights: " << path_.string() << "}]\n";
+  EvaluateOptions opt;
+  opt.config = path_.string();
+  opt.out_dir = (fs::temp_directory_path() / ("carmen_psf_" + std::to_string(getpid()))).string();
+  try {
+    run_evaluate(opt);
+    ADD_FAILURE() << "two entries writing psf_x_net_la.fits were taken";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("would both write psf_x_net_la.fits"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(opt.out_dir));
 }
 
 TEST_F(EvaluationConfigFile, CommandLineEntriesAreCheckedBeforeAnyWork) {

@@ -121,6 +121,7 @@ struct EvaluationConfig {
   struct Network {
     std::string entry;    ///< net_<name>
     std::string weights;  ///< a `carmen train` weights file
+    std::string key;      ///< the configuration key or flag that gave it (for messages)
   };
   std::vector<Network> networks;
   std::vector<HardwareEntry> hardware;
