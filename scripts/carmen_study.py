@@ -345,6 +345,24 @@ def nets_reading(res):
     return "\n".join(out)
 
 
+def hardware(run):
+    """Per width: the data path's cost from `carmen hwmodel --json`."""
+    rows = ["| hidden | MACs a frame | cycles a frame (4 lanes) | frames/s at the clock | "
+            "fits the UP5K? | devices it fits |", "| --- | --- | --- | --- | --- | --- |"]
+    clock = None
+    for name in sorted(os.listdir(os.path.join(run, "hw")), key=lambda n: int(n[1:-5])):
+        with open(os.path.join(run, "hw", name)) as f:
+            h = json.load(f)
+        clock = h["system"]["clock_mhz"]
+        up5k = next(d for d in h["devices"] if d["name"] == "up5k")
+        fits = [d["name"] for d in h["devices"] if d["fits"]]
+        rows.append(f"| {h['system']['hidden']} | {h['macs_per_frame']:,} | "
+                    f"{h['cycles']['interval_cycles']:,} | {h['frames_per_second']:.0f} | "
+                    + ("yes" if up5k["fits"] else "no: " + ", ".join(up5k["over"])) + " | "
+                    + (", ".join(fits) if fits else "none") + " |")
+    return clock, "\n".join(rows)
+
+
 def commands(run):
     """The driver's log: one line per step, `seconds<TAB>command`."""
     rows = ["| step | wall time (s) | command |", "| --- | --- | --- |"]
@@ -358,6 +376,7 @@ def commands(run):
 def report(run):
     gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
     nets = load(run, "nets_eval")
+    hw_clock, hw_table = hardware(run)
     priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
     return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
 
@@ -434,6 +453,15 @@ Each network's WFE minus L+A's on the same frames:
 {nets_table(nets, lambda prior: "la")}
 
 {nets_reading(nets)}
+
+## What the networks cost in hardware
+
+`carmen hwmodel --hidden H --json` (the cycle model of carmen_hls/latency.h, which the RTL meets
+to the cycle; the default precision; every device of configs/devices.yaml). The clock is the
+routed Fmax of the UP5K build, {hw_clock} MHz (docs/results/hardware.md), assumed for the other
+width too, which has not been synthesised.
+
+{hw_table}
 
 ## Commands
 

@@ -2,7 +2,7 @@
 # Issue 15's design study: when does a neural tomographic reconstructor earn its place?
 # Runs every stage into OUT and regenerates docs/results/carmen_study.md from it
 # (scripts/carmen_study.py). So far the stages before any network (the two gaps, stale L+A) and
-# the first networks, about 15 minutes on this machine (2 cores).
+# the first networks, 12 to 13 minutes on this machine (2 cores).
 # Usage: scripts/carmen_study.sh [--carmen BIN] [--out DIR] [--docs DIR]
 #   --carmen BIN  run this carmen, without setup and build (what a ctest does)
 #   --out DIR     the run's data, commands.txt and timings (default build/study)
@@ -74,6 +74,13 @@ for seed in 2 3; do train "multi_w216_seed$seed" multi --seed "$seed"; done
 train multi_w432 multi --hidden 432
 step nets "$carmen" evaluate --quiet --config configs/eval/study_nets.yaml --out "$out/nets_eval" \
   "${priors[@]}" "${nets[@]}"
+
+# What each width costs the data path (carmen hwmodel: the cycle model, 4 lanes, the UP5K
+# build's routed clock, the devices it fits).
+mkdir -p "$out/hw"
+for h in 216 432; do
+  step "hwmodel_w$h" "$carmen" hwmodel --hidden "$h" --json > "$out/hw/w$h.json"
+done
 
 /usr/bin/python3 scripts/carmen_study.py "$out" "$docs"
 echo "wrote $docs/carmen_study.md" >&2
