@@ -369,7 +369,7 @@ def commands(run):
     with open(os.path.join(run, "commands.txt")) as f:
         for line in f:
             name, secs, cmd = line.rstrip("\n").split("\t", 2)
-            rows.append(f"| {name} | {secs} | `{cmd}` |")
+            rows.append(f"| {name} | {secs} | `{cmd.rstrip()}` |")
     return "\n".join(rows)
 
 
