@@ -267,18 +267,17 @@ NETS = [("single_w216", "single"), ("ground_moving_w216", "ground_moving"), ("mu
 
 
 def net_record(run, name):
+    """A network's weights file (carmen train): its architecture and training record."""
     with open(os.path.join(run, "nets", name + ".json")) as f:
-        t = json.load(f)["training"]
-    return t
+        return json.load(f)
 
 
 def nets_training(run):
     rows = ["| network | prior | hidden | seed | epochs (best) | validation rms error per mode (nm) |",
             "| --- | --- | --- | --- | --- | --- |"]
     for name, prior in NETS:
-        t = net_record(run, name)
-        with open(os.path.join(run, "nets", name + ".json")) as f:
-            hidden = json.load(f)["architecture"]["hidden"]
+        net = net_record(run, name)
+        t, hidden = net["training"], net["architecture"]["hidden"]
         rows.append(f"| {name} | {prior} | {hidden} | {t['seed']} | {t['epochs_run']} "
                     f"({t['best_epoch']}) | {t['best_validation_rmse_nm']:.2f} |")
     return "\n".join(rows)
