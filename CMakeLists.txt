@@ -102,6 +102,18 @@ add_test(NAME no_verilator
           ${PROJECT_BINARY_DIR}/no_verilator)
 set_tests_properties(no_verilator PROPERTIES LABELS slow TIMEOUT 3600)
 
+# Issue 15's design study (scripts/carmen_study.sh) end to end: every stage and the report writer
+# on a few frames each (--smoke, seconds, in the default run), and the full study (label slow,
+# about 20 minutes); both write under the build tree, never docs/.
+add_test(NAME carmen_study_smoke
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/carmen_study.sh --smoke --carmen $<TARGET_FILE:carmen>
+          --out ${PROJECT_BINARY_DIR}/study_smoke --docs ${PROJECT_BINARY_DIR}/study_smoke/docs)
+set_tests_properties(carmen_study_smoke PROPERTIES TIMEOUT 600)
+add_test(NAME carmen_study
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/carmen_study.sh --carmen $<TARGET_FILE:carmen>
+          --out ${PROJECT_BINARY_DIR}/study_test --docs ${PROJECT_BINARY_DIR}/study_test/docs)
+set_tests_properties(carmen_study PROPERTIES LABELS slow TIMEOUT 5400)
+
 # The default suite built with -DCARMEN_SANITIZE=ON and run under ASan, LSan and UBSan
 # (scripts/test_sanitize.sh), in a tree of its own, labelled sanitize (README gives its time).
 add_test(NAME sanitize

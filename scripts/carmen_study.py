@@ -2,10 +2,13 @@
 """Writes docs/results/carmen_study.md from the outputs of scripts/carmen_study.sh (issue 15's
 design study): the framing and its derivations, then what every stage measured, each figure
 with its paired error and the command that gave it.
-Usage: scripts/carmen_study.py RUN_DIR DOCS_DIR
+Usage: scripts/carmen_study.py report RUN_DIR DOCS_DIR   write DOCS_DIR/carmen_study.md
+       scripts/carmen_study.py best RUN_DIR              print the network the hardware stage
+                                                         takes and its evaluation stage
 """
 import json
 import os
+import re
 import sys
 
 PRIORS = [("single", "the paper's single layer at 155 altitudes (configs/training/carmen_paper.yaml, "
@@ -34,7 +37,7 @@ functions `f` for every positive definite `Q`, in particular the pupil's Zernike
 that turns mode errors into residual WFE (carmen/host/montecarlo.h; the fitting error does not
 depend on the estimator). L+A learned on the profile itself, `W = C^_zs (C^_ss + lambda I)^-1`
 from N frames (golden_model/recon/linear.h), converges to it: its excess error falls as
-`n_slopes / N` (216 slopes; the table below gives `la_10000 - la`, L+A on a third of `la`'s
+`n_slopes / N` (216 slopes; the table below gives `la_<N> - la`, L+A on fewer of the profile's
 frames against `la`). So on one known profile no network can beat L+A except by L+A's
 finite-sample error.
 
@@ -81,9 +84,16 @@ def pm(v, e, prec=1):
     return f"{v:.{prec}f} +- {e:.{prec}f}"
 
 
+def la_frames(res):
+    """L+A's learning frames and those of its convergence entry la_<N> (the first case's)."""
+    c = res["cases"][0]
+    n = next(int(e[3:]) for e in c["reconstructors"] if re.fullmatch(r"la_[0-9]+", e))
+    return c["la"]["learn_frames"], n
+
+
 def gap1_table(res):
     """Per case: la's WFE, then every entry's paired difference from la."""
-    entries = ["la_10000", "ls"] + [f"linear_prior_{p}" for p, _ in PRIORS]
+    entries = [f"la_{la_frames(res)[1]}", "ls"] + [f"linear_prior_{p}" for p, _ in PRIORS]
     rows = ["| case | ideal | la (nm) | " + " | ".join(f"{e} - la" for e in entries) + " |",
             "| --- | --- | --- |" + " --- |" * len(entries)]
     for c in res["cases"]:
@@ -108,11 +118,12 @@ def gap1_reading(res):
         out.append(f"- `linear_prior_{prior}`: gap 1 is {min(g):.1f} to {max(g):.1f} nm on atm1-3 and "
                    f"seven_layer, {min(h):.0f} to {max(h):.0f} nm on the {len(outside)} outside "
                    f"profiles.")
-    own = [delta(c, "la_10000") / 2 for c in res["cases"]]
-    learn = res["cases"][0]["la"]["learn_frames"]
+    learn, n = la_frames(res)
+    # excess(N) = k / N, so excess(learn) = (la_n - la) n / (learn - n)
+    own = [delta(c, f"la_{n}") * n / (learn - n) for c in res["cases"]]
     out.append(f"- `la` itself is not quite the optimum: its excess error falls as 1/N, so with "
-               f"{learn:,} frames it is about half of `la_10000 - la`: {min(own):.1f} to "
-               f"{max(own):.1f} nm here.")
+               f"{learn:,} frames it is {n / (learn - n):.2f} times `la_{n} - la`: {min(own):.1f} "
+               f"to {max(own):.1f} nm here.")
     single = [delta(c, "linear_prior_single") for c in inside]
     multi = [delta(c, "linear_prior_multi") for c in inside]
     if max(multi) < min(single) / 3:
@@ -349,7 +360,8 @@ def hardware(run):
     rows = ["| hidden | MACs a frame | cycles a frame (4 lanes) | frames/s at the clock | "
             "fits the UP5K? | devices it fits |", "| --- | --- | --- | --- | --- | --- |"]
     clock = None
-    for name in sorted(os.listdir(os.path.join(run, "hw")), key=lambda n: int(n[1:-5])):
+    widths = [n for n in os.listdir(os.path.join(run, "hw")) if re.fullmatch(r"w[0-9]+\.json", n)]
+    for name in sorted(widths, key=lambda n: int(n[1:-5])):
         with open(os.path.join(run, "hw", name)) as f:
             h = json.load(f)
         clock = h["system"]["clock_mhz"]
@@ -360,6 +372,170 @@ def hardware(run):
                     + ("yes" if up5k["fits"] else "no: " + ", ".join(up5k["over"])) + " | "
                     + (", ".join(fits) if fits else "none") + " |")
     return clock, "\n".join(rows)
+
+
+NOISE_NETS = [("multi_10ph_w216", "multi_10ph", 10), ("multi_30ph_w216", "multi_30ph", 30)]
+
+
+def photons(case):
+    """A low-light case's photons a subaperture, from its name (configs/eval/study_nets_noise.yaml:
+    <profile>_<n>ph)."""
+    return int(case["name"].rsplit("_", 1)[1][:-2])
+
+
+def noise_table(res):
+    """Per case: what each estimator loses to L+A learned on the case's own noisy frames, the
+    network of the case's photon level also against its prior's linear MMSE."""
+    rows = ["| case | la (nm) | linear_prior_multi - la | net_multi_w216 - la | "
+            "linear_prior_multi_<n>ph - la | net_multi_<n>ph_w216 - la | "
+            "net_multi_<n>ph_w216 - linear_prior_multi_<n>ph |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
+    for c in res["cases"]:
+        n, la, p = photons(c), c["reconstructors"]["la"], c["paired"]
+        cells = [p["la"][e] for e in ["linear_prior_multi", "net_multi_w216",
+                                      f"linear_prior_multi_{n}ph", f"net_multi_{n}ph_w216"]]
+        cells.append(p[f"linear_prior_multi_{n}ph"][f"net_multi_{n}ph_w216"])
+        rows.append(f"| {c['name']} | {pm(la['wfe_nm'], la['wfe_err_nm'])} | "
+                    + " | ".join(pm(d["wfe_delta_nm"], d["wfe_delta_err_nm"]) for d in cells) + " |")
+    return "\n".join(rows)
+
+
+def noise_reading(res):
+    out = []
+    for name, prior, n in NOISE_NETS:
+        cases = [c for c in res["cases"] if photons(c) == n]
+        own = [c["paired"][f"linear_prior_{prior}"][f"net_{name}"] for c in cases]
+        vs_la = [c["paired"]["la"][f"net_{name}"] for c in cases]
+        lin = [c["paired"]["la"][f"linear_prior_{prior}"]["wfe_delta_nm"] for c in cases]
+        mism = [c["paired"]["la"]["linear_prior_multi"]["wfe_delta_nm"] for c in cases]
+        wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in own)
+        beats_la = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in vs_la)
+        deltas = [d["wfe_delta_nm"] for d in own]
+        out.append(f"- At {n} photons, each estimator's WFE minus L+A's (learned on the true "
+                   f"profile's own noisy frames): the prior's linear MMSE (`linear_prior_{prior}`) "
+                   f"{min(lin):+.1f} to {max(lin):+.1f} nm, the noiseless prior's "
+                   f"(`linear_prior_multi`) {min(mism):+.0f} to {max(mism):+.0f} nm. `{name}` minus "
+                   f"its prior's linear MMSE is {min(deltas):+.1f} to {max(deltas):+.1f} nm: it beats "
+                   f"it by more than two standard errors on {wins} of {len(cases)} profiles, and "
+                   f"L+A on {beats_la}.")
+        if min(mism) > 0 and min(lin) >= 0:
+            kept = [100 * (1 - a / b) for a, b in zip(lin, mism)]
+            out.append(f"  Learning on the noisy frames recovers {min(kept):.0f}-{max(kept):.0f}% "
+                       f"of what the noiseless prior's estimator loses to L+A; at most "
+                       f"{max(lin):.1f} nm is left between the noisy prior's linear MMSE and L+A.")
+    return "\n".join(out)
+
+
+def candidates(run):
+    """Every network the study trains, with its prior and the cases of its own regime."""
+    nets, noise = load(run, "nets_eval"), load(run, "nets_noise_eval")
+    for name, prior in NETS:
+        yield name, prior, "nets", nets["cases"]
+    for name, prior, n in NOISE_NETS:
+        yield name, prior, "nets_noise", [c for c in noise["cases"] if photons(c) == n]
+
+
+def gain(name, prior, cases):
+    """A network's mean WFE difference from its own prior's linear MMSE over its cases (nm)."""
+    return sum(c["paired"][f"linear_prior_{prior}"][f"net_{name}"]["wfe_delta_nm"]
+               for c in cases) / len(cases)
+
+
+def best(run):
+    """The network the hardware stage takes: of all the study's networks (each runs on the data
+    path: one hidden layer of sigmoids), the one furthest below its own prior's linear MMSE on
+    average over the cases of its regime."""
+    return min(candidates(run), key=lambda c: gain(c[0], c[1], c[3]))
+
+
+def best_table(run):
+    rows = ["| network | evaluation | cases | mean WFE - its prior's linear MMSE (nm) |",
+            "| --- | --- | --- | --- |"]
+    for name, prior, stage, cases in sorted(candidates(run), key=lambda c: gain(c[0], c[1], c[3])):
+        rows.append(f"| {name} | {stage} | {len(cases)} | {gain(name, prior, cases):+.1f} |")
+    return "\n".join(rows)
+
+
+def read_json(*parts):
+    with open(os.path.join(*parts)) as f:
+        return json.load(f)
+
+
+def rom_images(run):
+    """The quantised network (carmen quantize): its formats and ROM images."""
+    m = read_json(run, "hw", "net_l4", "manifest.json")
+    f, sched = m["formats"], m["schedule"]
+    bits = sum(i["depth"] * i["width"] for i in m["images"])
+    rows = ["| image | tensor | depth (words) | width (bits) | format |", "| --- | --- | --- | --- | --- |"]
+    rows += [f"| {i['name']} | {i['tensor']} | {i['depth']:,} | {i['width']} | `{i['format']}` |"
+             for i in m["images"]]
+    kinds = " ".join(f".{k}" for k in sorted(m["images"][0]["files"]))
+    head = (f"{len(m['images'])} images on {m['lanes']} lanes, {bits:,} bits in all, each as "
+            f"`{kinds}`, with hls/'s "
+            f"`carmen_net.h` and the RTL's `carmen_core.vc`. Formats: input `{f['input']}`, w1 "
+            f"`{f['w1']}`, act_in `{f['act_in']}`, act_out `{f['act_out']}`, w2 `{f['w2']}`, output "
+            f"`{f['output']}`; the sigmoid a {m['sigmoid']['method']} of {m['sigmoid']['size']} "
+            f"entries (max error {m['sigmoid']['max_error']:.4f}); the schedule "
+            f"{sched['interval_cycles']:,} cycles a frame, {sched['latency_cycles']:,} latency.")
+    return head + "\n\n" + "\n".join(rows)
+
+
+def precision_study(run):
+    """carmen qstudy on the default study: the shipped formats measured, and the smallest passing
+    formats it finds for this network."""
+    q = read_json(run, "hw", "qstudy", "quantisation.json")
+    rows = ["| formats | passes | worst WFE increase, upper bound (nm) | relative |",
+            "| --- | --- | --- | --- |"]
+    for c in q["candidates"]:
+        rows.append(f"| {os.path.relpath(c['label'], '.') if os.path.isabs(c['label']) else c['label']} "
+                    f"| {'yes' if all(c['passes'].values()) else 'no'} | "
+                    f"{c['worst_increase_upper_nm']:.2f} | {100 * c['worst_increase_upper_relative']:.2f}% |")
+    for k, c in q["choices"].items():
+        f = c["formats"]
+        rows.append(f"| smallest passing ({c['criterion']}): input `{f['input']}`, w1 `{f['w1']}`, "
+                    f"act_in `{f['act_in']}`, act_out `{f['act_out']}`, w2 `{f['w2']}`, output "
+                    f"`{f['output']}`, sigmoid {c['sigmoid']['method']} {c['sigmoid']['size']} | "
+                    f"{'yes' if c['passes'] else 'no'} | {c['worst_increase_upper_nm']:.2f} | "
+                    f"{100 * c['worst_increase_upper_relative']:.2f}% |")
+    floats = ", ".join(f"{k} {v['wfe_nm']:.0f} nm" for k, v in q["float"].items())
+    return (f"{q['frames_per_case']:,} frames a case ({floats} in float), thresholds "
+            f"{q['thresholds']['absolute_nm']} nm and {100 * q['thresholds']['relative']:.0f}%:\n\n"
+            + "\n".join(rows))
+
+
+def cosim(run):
+    c = read_json(run, "hw", "cosim.json")
+    backends = sorted(c["mismatches"])
+    out = [f"`carmen cosim`: {c['frames']:,} frames ({c['source']}) through "
+           f"{', '.join(backends)}, every Zernike compared with the integer reference: "
+           + "; ".join(f"{b} {c['mismatches'][b]} mismatches (max {c['max_abs_lsb'][b]} LSB)"
+                       for b in backends) + "."]
+    if "rtl_cycles_per_frame" in c:
+        ii = c["rtl_ii_cycles"]
+        out.append(f"The RTL took {c['rtl_cycles_per_frame']:,} cycles a frame (the cycle model "
+                   f"{c['model_cycles_per_frame']:,}) and an interval of "
+                   + (f"{ii:,}" if ii is not None else "(not measured)")
+                   + f" (the model {c['model_ii_cycles']:,}).")
+    else:
+        out.append("The RTL was not run (a smoke run).")
+    out.append("The co-simulation " + ("passed." if c["passed"] else "FAILED."))
+    return " ".join(out)
+
+
+def hardware_eval(run):
+    """The best network's hardware entries against the float network on the same frames."""
+    res = read_json(run, "hw", "eval", "results.json")
+    names = sorted(res["cases"][0]["hardware"])
+    rows = ["| case | float network (nm) | " + " | ".join(f"{n} - float" for n in names)
+            + " | " + " | ".join(f"{n}: frames differing from carmen_fixed" for n in names) + " |",
+            "| --- | --- |" + " --- |" * (2 * len(names))]
+    for c in res["cases"]:
+        h, f = c["hardware"], c["reconstructors"]["carmen"]
+        rows.append(f"| {c['name']} | {pm(f['wfe_nm'], f['wfe_err_nm'])} | "
+                    + " | ".join(pm(h[n]["wfe_delta_nm"], h[n]["wfe_delta_err_nm"], 2) for n in names)
+                    + " | " + " | ".join(str(h[n].get("frames_differing_from_carmen_fixed", "-"))
+                                         for n in names) + " |")
+    return res["cases"][0]["frames"], names, "\n".join(rows)
 
 
 def commands(run):
@@ -374,8 +550,10 @@ def commands(run):
 
 def report(run):
     gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
-    nets = load(run, "nets_eval")
+    nets, noisy = load(run, "nets_eval"), load(run, "nets_noise_eval")
     hw_clock, hw_table = hardware(run)
+    chosen, _, chosen_stage, _ = best(run)
+    hw_frames, hw_names, hw_eval = hardware_eval(run)
     priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
     return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
 
@@ -386,9 +564,10 @@ source revision `{gaps['source_revision']}`. Every figure is a WFE in nm rms ove
 carries the standard error of that difference.
 
 This report grows with the study: so far it holds the framing, the two gaps and stale L+A,
-measured before any network is trained, and the first networks (the paper's structure trained
-on the new priors). Other structures and activations, the noisy regime's networks, the
-hardware cost and the verdict come next.
+measured before any network is trained, the paper's structure trained on the new priors
+(noiseless and in low light), what the networks cost in hardware, and the chosen network
+through the data path. Other structures and activations (a hard sigmoid, ReLU, a second layer,
+a skip path, ensembles), other schedules and the verdict come next.
 
 {FRAMING}
 ## Gap 1: the linear MMSE on each prior against L+A on the true profile
@@ -397,8 +576,8 @@ hardware cost and the verdict come next.
 geometric slopes. The training priors:
 {priors}
 
-`la` is L+A learned on 30,000 frames of the test profile itself (the optimum, up to its
-finite-sample error, which `la_10000 - la` measures); `ls` is least squares with virtual DMs,
+`la` is L+A learned on {la_frames(gaps)[0]:,} frames of the test profile itself (the optimum, up
+to its finite-sample error, which `la_{la_frames(gaps)[1]} - la` measures); `ls` is least squares with virtual DMs,
 searched per profile. The test profiles atm1-3 and the seven-layer profile lie inside the
 multi-layer prior's support but are none of its draws; the six `outside.*` profiles are drawn
 from outside every prior (configs/sim/study_outside.yaml):
@@ -412,7 +591,7 @@ from outside every prior (configs/sim/study_outside.yaml):
 ## Gap 2: what non-linear measurement costs the best linear estimator
 
 `configs/eval/study_noise_gap.yaml`, {noise['cases'][0]['frames']} test frames per case. L+A is
-learned per case on 10,000 frames of the case's own measurement (the diffractive WFS: 20x20
+learned per case on {noise['cases'][0]['la']['learn_frames']:,} frames of the case's own measurement (the diffractive WFS: 20x20
 pixels a subaperture, thresholded centre of gravity at 10% of the brightest pixel, photon noise
 and 0.2 e- read noise), so each entry is the best linear estimator of that measurement. All cases
 of one profile share their truth frames, so each difference is paired.
@@ -453,6 +632,19 @@ Each network's WFE minus L+A's on the same frames:
 
 {nets_reading(nets)}
 
+## The networks in low light
+
+The multi-layer prior seen through the diffractive WFS at 10 and 30 photons a subaperture (0.2
+e- read noise; configs/training/prior_multi_10ph.yaml and _30ph.yaml, the same profiles as
+prior_multi), one network of the paper's structure and one linear MMSE learned on each, on the
+same frames. `configs/eval/study_nets_noise.yaml`, {noisy['cases'][0]['frames']} test frames
+per case; `la` is L+A learned on {noisy['cases'][0]['la']['learn_frames']:,} frames of the case's own noisy measurement (the best
+linear estimator of it on the true profile); the noiseless prior's estimators are there too.
+
+{noise_table(noisy)}
+
+{noise_reading(noisy)}
+
 ## What the networks cost in hardware
 
 `carmen hwmodel --hidden H --json` (the cycle model of carmen_hls/latency.h, which the RTL meets
@@ -462,6 +654,34 @@ width too, which has not been synthesised.
 
 {hw_table}
 
+## The chosen network through the data path
+
+Every network above runs on the data path as it is (one hidden layer of sigmoids, 216 or 432
+wide). The hardware stage takes the one furthest below its own prior's linear MMSE on average
+over the cases of its regime (`scripts/carmen_study.py best`):
+
+{best_table(run)}
+
+That is `{chosen}` (evaluated in `{chosen_stage}`). Quantised at configs/precision/default.yaml
+on 4 lanes (`carmen quantize`):
+
+{rom_images(run)}
+
+The default precision study (`carmen qstudy --config configs/qstudy/default.yaml`, noiseless
+atm1-3) on this network:
+
+{precision_study(run)}
+
+{cosim(run)}
+
+Through the data path inside the Monte-Carlo (`carmen evaluate --hardware` on
+`configs/eval/study_{chosen_stage}.yaml`, {hw_frames:,} test frames a case): the quantised
+network as {", ".join(f"`{n}`" for n in hw_names)} (`carmen_fixed` the integer reference,
+`carmen_hls` hls/'s top in C simulation, `carmen_rtl` the Verilated RTL), paired with the float
+network on the same frames.
+
+{hw_eval}
+
 ## Commands
 
 {commands(run)}
@@ -469,9 +689,13 @@ width too, which has not been synthesised.
 
 
 def main():
-    if len(sys.argv) != 3:
+    if len(sys.argv) == 3 and sys.argv[1] == "best":
+        name, _, stage, _ = best(sys.argv[2])
+        print(name, stage)
+        return
+    if len(sys.argv) != 4 or sys.argv[1] != "report":
         sys.exit(__doc__)
-    run, docs = sys.argv[1], sys.argv[2]
+    run, docs = sys.argv[2], sys.argv[3]
     text = report(run)
     path = os.path.join(docs, "carmen_study.md")
     with open(path + ".tmp", "w") as f:

@@ -1,18 +1,24 @@
 #!/usr/bin/env bash
 # Issue 15's design study: when does a neural tomographic reconstructor earn its place?
 # Runs every stage into OUT and regenerates docs/results/carmen_study.md from it
-# (scripts/carmen_study.py). So far the stages before any network (the two gaps, stale L+A) and
-# the first networks, 12 to 13 minutes on this machine (2 cores).
-# Usage: scripts/carmen_study.sh [--carmen BIN] [--out DIR] [--docs DIR]
+# (scripts/carmen_study.py): the two gaps and stale L+A before any network, the networks on the
+# noiseless and the low-light priors, what they cost in hardware, and the best network through
+# the data path (quantised, the precision study, co-simulated, evaluated through the RTL).
+# About 20 minutes on this machine (2 cores), the build excluded.
+# Usage: scripts/carmen_study.sh [--smoke] [--carmen BIN] [--out DIR] [--docs DIR]
+#   --smoke       the same stages on a few frames each (configs scaled down by
+#                 scripts/study_smoke.py into OUT/configs, training for 3 epochs, no plots, the RTL
+#                 left out): seconds, what ctest carmen_study_smoke runs; its figures mean nothing
 #   --carmen BIN  run this carmen, without setup and build (what a ctest does)
 #   --out DIR     the run's data, commands.txt and timings (default build/study)
 #   --docs DIR    where carmen_study.md goes (default docs/results)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-carmen="" out="$here/build/study" docs="$here/docs/results"
+carmen="" out="$here/build/study" docs="$here/docs/results" smoke=0
 absolute() { case "$1" in /*) printf '%s' "$1" ;; *) printf '%s/%s' "$PWD" "$1" ;; esac; }
 while [ $# -gt 0 ]; do
   case "$1" in
+    --smoke) smoke=1; shift ;;
     --carmen|--out|--docs)
       if [ $# -lt 2 ]; then echo "carmen_study.sh: $1 needs a value" >&2; exit 2; fi
       case "$1" in
@@ -42,38 +48,69 @@ step() {  # step NAME COMMAND...: runs it and logs NAME, its wall time and the c
   printf '%s\t%s\t%s\n' "$name" "$(( $(date +%s) - t0 ))" "${cmd//"$here/"/}" >> "$log"
 }
 
+# The configs every stage reads, the study's own or (--smoke) their scaled-down copies; the
+# sizes of simulate and train, which take them on the command line.
+cfg=configs train_size=() plots=() backends=fixed,hls,rtl hardware=fixed,rtl
+cosim_frames=2000 hw_frames=(--frames 1000) threads=$(( $(nproc) < 2 ? $(nproc) : 2 ))
+if [ "$smoke" = 1 ]; then
+  cfg="$out/configs"
+  /usr/bin/python3 scripts/study_smoke.py configs "$cfg" eval/study_gaps.yaml \
+    eval/study_noise_gap.yaml eval/study_stale.yaml eval/study_nets.yaml \
+    eval/study_nets_noise.yaml qstudy/default.yaml
+  train_size=(--epochs 3) plots=(--no-plots) backends=fixed,hls hardware=fixed,hls
+  cosim_frames=100 hw_frames=()
+fi
+
 # Before any network: gap 1 (the linear MMSE on each prior against L+A on the true profile),
 # gap 2 (what the diffractive WFS and noise cost L+A) and stale L+A (a layer moved).
-step gaps "$carmen" evaluate --quiet --config configs/eval/study_gaps.yaml --out "$out/gaps"
-step noise_gap "$carmen" evaluate --quiet --config configs/eval/study_noise_gap.yaml \
+step gaps "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_gaps.yaml" --out "$out/gaps"
+step noise_gap "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_noise_gap.yaml" \
   --out "$out/noise_gap"
-step stale "$carmen" evaluate --quiet --config configs/eval/study_stale.yaml --out "$out/stale"
+step stale "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_stale.yaml" --out "$out/stale"
 
-# The first networks: each prior simulated once, so that its network and its linear MMSE learn
-# on the same frames; the paper's width (216 hidden, sigmoid), Adam, validation on whole
-# profiles; on the multi-layer prior also three seeds and twice the width.
+# The networks: each prior simulated once, so that its network and its linear MMSE learn on the
+# same frames; the paper's width (216 hidden, sigmoid), Adam, validation on whole profiles; on
+# the multi-layer prior also three seeds and twice the width.
 mkdir -p "$out/data" "$out/nets"
-step sim_single "$carmen" simulate --quiet --config configs/training/carmen_paper.yaml \
-  --frames 300 --out "$out/data/single.ds"
-for p in ground_moving multi; do
-  step "sim_$p" "$carmen" simulate --quiet --config "configs/training/prior_$p.yaml" \
-    --out "$out/data/$p.ds"
+simulate() {  # simulate NAME CONFIG [FRAMES a case; default the config's]
+  local name="$1" config="$2" size=()
+  if [ "$smoke" = 1 ]; then size=(--frames 2); elif [ $# -gt 2 ]; then size=(--frames "$3"); fi
+  step "sim_$name" "$carmen" simulate --quiet --config "$config" --out "$out/data/$name.ds" \
+    "${size[@]}"
+}
+simulate single configs/training/carmen_paper.yaml 300
+for p in ground_moving multi multi_10ph multi_30ph; do
+  simulate "$p" "configs/training/prior_$p.yaml"
 done
 nets=() priors=()
 train() {  # train NAME DATA [carmen train options]
   local name="$1" data="$2"; shift 2
   step "train_$name" "$carmen" train --quiet --data "$out/data/$data.ds" --validation-by case \
-    --out "$out/nets/$name.json" "$@"
-  nets+=(--network "$name=$out/nets/$name.json")
+    --out "$out/nets/$name.json" "${train_size[@]}" "$@"
 }
-for p in single ground_moving multi; do
-  train "${p}_w216" "$p"
-  priors+=(--linear-prior "$p=$out/data/$p.ds" --paired "linear_prior_$p")
-done
+entries() {  # entries PRIOR NETWORK...: the evaluate options of a prior's estimators
+  priors+=(--linear-prior "$1=$out/data/$1.ds" --paired "linear_prior_$1")
+  shift
+  for n in "$@"; do nets+=(--network "$n=$out/nets/$n.json"); done
+}
+for p in single ground_moving multi; do train "${p}_w216" "$p"; done
 for seed in 2 3; do train "multi_w216_seed$seed" multi --seed "$seed"; done
 train multi_w432 multi --hidden 432
-step nets "$carmen" evaluate --quiet --config configs/eval/study_nets.yaml --out "$out/nets_eval" \
+entries single single_w216
+entries ground_moving ground_moving_w216
+entries multi multi_w216 multi_w216_seed2 multi_w216_seed3 multi_w432
+step nets "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets.yaml" --out "$out/nets_eval" \
   "${priors[@]}" "${nets[@]}"
+
+# Low light: the multi-layer prior through the diffractive WFS at 10 and 30 photons, where the
+# measurement is far from linear; the noiseless prior's estimators beside them.
+priors=(--linear-prior "multi=$out/data/multi.ds") nets=(--network "multi_w216=$out/nets/multi_w216.json")
+for n in 10 30; do
+  train "multi_${n}ph_w216" "multi_${n}ph"
+  entries "multi_${n}ph" "multi_${n}ph_w216"
+done
+step nets_noise "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets_noise.yaml" \
+  --out "$out/nets_noise_eval" "${priors[@]}" "${nets[@]}"
 
 # What each width costs the data path (carmen hwmodel: the cycle model, 4 lanes, the UP5K
 # build's routed clock, the devices it fits).
@@ -82,5 +119,22 @@ for h in 216 432; do
   step "hwmodel_w$h" "$carmen" hwmodel --hidden "$h" --json > "$out/hw/w$h.json"
 done
 
-/usr/bin/python3 scripts/carmen_study.py "$out" "$docs"
+# The best network the data path runs (scripts/carmen_study.py best: the rule is in the report)
+# through it: quantised at the default precision on 4 lanes (its ROM images), the default
+# precision study, co-simulated word for word, and evaluated through the RTL beside the float
+# network on the cases it was chosen on.
+read -r best stage < <(/usr/bin/python3 scripts/carmen_study.py best "$out")
+weights="$out/nets/$best.json"
+rm -rf "$out/hw/net_l4" "$out/hw/qstudy" "$out/hw/eval"
+step quantize "$carmen" quantize --weights "$weights" --precision configs/precision/default.yaml \
+  --lanes 4 --out "$out/hw/net_l4"
+step qstudy "$carmen" qstudy --quiet "${plots[@]}" --config "$cfg/qstudy/default.yaml" --weights "$weights" \
+  --out "$out/hw/qstudy"
+step cosim "$carmen" cosim --quiet --net "$out/hw/net_l4" --backends "$backends" \
+  --frames "$cosim_frames" --threads "$threads" --out "$out/hw/cosim.json"
+step hardware "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_$stage.yaml" \
+  "${hw_frames[@]}" --weights "$weights" --net "$out/hw/net_l4" \
+  --hardware "$hardware" --out "$out/hw/eval"
+
+/usr/bin/python3 scripts/carmen_study.py report "$out" "$docs"
 echo "wrote $docs/carmen_study.md" >&2

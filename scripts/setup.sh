@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libfftw3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcfitsio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   verilator yosys nextpnr-ice40 fpga-icestorm
-  python3 python3-numpy python3-matplotlib parallel
+  python3 python3-numpy python3-matplotlib python3-yaml parallel
   clang libclang-rt-14-dev z3 boolector valgrind
 )
 

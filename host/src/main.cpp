@@ -68,7 +68,18 @@ class Subcommand {
   bool chosen() const { return app_ != nullptr && app_->parsed(); }
 
  protected:
+  /// --no-plots, for the subcommands that draw PNGs into their output directory.
+  void add_plots_flag() {
+    app_->add_flag("--no-plots", no_plots_,
+                   "no PNG plots (scripts/plot_results.py or plot_quantisation.py DIR draws "
+                   "them later)");
+  }
+  Plots plots(bool quiet) const { return {!no_plots_, quiet}; }
+
   CLI::App* app_ = nullptr;
+
+ private:
+  bool no_plots_ = false;
 };
 
 class Run : public Subcommand {
@@ -330,6 +341,7 @@ class Evaluate : public Subcommand {
                      "only shard I of N (1-based) of every case's test frames: --out gets "
                      "shard.json and shard.bin, `carmen merge` the results");
     app_->add_flag("--quiet", quiet_, "no progress and no table");
+    add_plots_flag();
   }
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
@@ -337,7 +349,7 @@ class Evaluate : public Subcommand {
     if (!hardware_.empty()) opt_.hardware = parse_backends(hardware_, "--hardware");
     if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
-    opt_.plots = {true, quiet_};
+    opt_.plots = plots(quiet_);
     opt_.command = g_command;
     const nlohmann::json r = run_evaluate(opt_);
     if (opt_.shard) {
@@ -423,12 +435,13 @@ class Qstudy : public Subcommand {
                      "only simulate shard I of N (1-based) of every case's test and calibration "
                      "frames into --out (shard.json, shard.bin); `carmen merge` runs the study");
     app_->add_flag("--quiet", quiet_, "no progress");
+    add_plots_flag();
   }
   int run() override {
     if (*frames_opt_) opt_.frames = frames_;
     if (!shard_.empty()) opt_.shard = parse_shard(shard_);
     opt_.progress = !quiet_;
-    opt_.plots = {true, quiet_};
+    opt_.plots = plots(quiet_);
     opt_.command = g_command;
     const nlohmann::json j = run_qstudy(opt_);
     if (opt_.shard) {
@@ -469,11 +482,12 @@ class Merge : public Subcommand {
     app_->add_option("--threads", opt_.threads, "qstudy: worker threads (0: all cores)")
         ->check(CLI::NonNegativeNumber);
     app_->add_flag("--quiet", quiet_, "no progress and no summary");
+    add_plots_flag();
   }
   int run() override {
     opt_.command = g_command;
     opt_.progress = !quiet_;
-    opt_.plots = {true, quiet_};
+    opt_.plots = plots(quiet_);
     const MergeSummary s = run_merge(opt_);
     if (!quiet_)
       std::printf("carmen merge: %ld %s shards (%ld frames%s) into %s\n", s.shards, s.kind.c_str(),

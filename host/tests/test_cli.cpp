@@ -141,6 +141,20 @@ TEST_F(Cli, EvaluateWritesTablesPsfsAndPlots) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
 }
 
+TEST_F(Cli, EvaluateWithNoPlotsWritesTheTablesAndNoPng) {
+  const auto cfg = dir_ / "eval.yaml";
+  std::ofstream(cfg) << "frames: 20\ncases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
+                     << "reconstructors: {la: {learn_frames: 400}}\n";
+  const auto out = dir_ / "out";
+  const RunResult r =
+      run("evaluate --quiet --no-plots --config " + cfg.string() + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "results.json"));
+  EXPECT_TRUE(fs::exists(out / "psf_atm2_la.fits"));
+  for (const auto& f : fs::directory_iterator(out))
+    EXPECT_NE(f.path().extension(), ".png") << f.path();
+}
+
 TEST_F(Cli, EvaluateWithoutItsWeightsExitsTwoAndWritesNothing) {
   const auto cfg = dir_ / "eval.yaml";
   std::ofstream(cfg) << "cases: [" << CARMEN_CONFIG_DIR << "/sim/atm2.yaml]\n"
