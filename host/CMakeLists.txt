@@ -38,6 +38,7 @@ add_library(carmen_host
   src/config.cpp
   src/cosim.cpp
   src/dataset.cpp
+  src/ensemble.cpp
   src/embedded_files.cpp
   src/errors.cpp
   src/evaluate.cpp

@@ -274,7 +274,11 @@ def stale_reading(res, gaps):
 
 
 NETS = [("single_w216", "single"), ("ground_moving_w216", "ground_moving"), ("multi_w216", "multi"),
-        ("multi_w216_seed2", "multi"), ("multi_w216_seed3", "multi"), ("multi_w432", "multi")]
+        ("multi_w216_seed2", "multi"), ("multi_w216_seed3", "multi"), ("multi_w432", "multi"),
+        ("multi_ens3", "multi")]
+# The low-light networks: name, prior, photons a subaperture (their cases' level).
+NOISE_NETS = [("multi_10ph_w216", "multi_10ph", 10), ("multi_10ph_ens3", "multi_10ph", 10),
+              ("multi_30ph_w216", "multi_30ph", 30), ("multi_30ph_ens3", "multi_30ph", 30)]
 
 
 def net_record(run, name):
@@ -286,9 +290,13 @@ def net_record(run, name):
 def nets_training(run):
     rows = ["| network | prior | hidden | seed | epochs (best) | validation rms error per mode (nm) |",
             "| --- | --- | --- | --- | --- | --- |"]
-    for name, prior in NETS:
+    for name, prior in NETS + [(n, p) for n, p, _ in NOISE_NETS]:
         net = net_record(run, name)
         t, hidden = net["training"], net["architecture"]["hidden"]
+        if "ensemble" in t:
+            members = ", ".join(os.path.basename(m["file"])[:-5] for m in t["ensemble"]["members"])
+            rows.append(f"| {name} | {prior} | {hidden} | ensemble of {members} | - | - |")
+            continue
         rows.append(f"| {name} | {prior} | {hidden} | {t['seed']} | {t['epochs_run']} "
                     f"({t['best_epoch']}) | {t['best_validation_rmse_nm']:.2f} |")
     return "\n".join(rows)
@@ -346,6 +354,11 @@ def nets_reading(res):
                + " Twice the width "
                f"(`multi_w432`) " + ("stays within the seeds' spread on every profile."
                                      if within else "leaves the seeds' spread on some profiles."))
+    ens = [d(c, "linear_prior_multi", "net_multi_ens3")[0] - min(by_seed(c)) for c in res["cases"]]
+    out.append(f"- The three seeds' ensemble (`multi_ens3`, 648 hidden, carmen ensemble) minus the "
+               f"best of its members is {min(ens):+.1f} to {max(ens):+.1f} nm over the profiles"
+               + (": averaging the seeds beats each of them on every profile." if max(ens) < 0
+                  else "."))
     stale = next(c for c in res["cases"] if c["name"] == "moved_1000_stale")
     best = min(NETS, key=lambda n: d(stale, "la", f"net_{n[0]}")[0])[0]
     v, e = d(stale, "la", f"net_{best}")
@@ -374,9 +387,6 @@ def hardware(run):
     return clock, "\n".join(rows)
 
 
-NOISE_NETS = [("multi_10ph_w216", "multi_10ph", 10), ("multi_30ph_w216", "multi_30ph", 30)]
-
-
 def photons(case):
     """A low-light case's photons a subaperture, from its name (configs/eval/study_nets_noise.yaml:
     <profile>_<n>ph)."""
@@ -388,13 +398,14 @@ def noise_table(res):
     network of the case's photon level also against its prior's linear MMSE."""
     rows = ["| case | la (nm) | linear_prior_multi - la | net_multi_w216 - la | "
             "linear_prior_multi_<n>ph - la | net_multi_<n>ph_w216 - la | "
-            "net_multi_<n>ph_w216 - linear_prior_multi_<n>ph |",
-            "| --- | --- | --- | --- | --- | --- | --- |"]
+            "net_multi_<n>ph_w216 - linear_prior_multi_<n>ph | "
+            "net_multi_<n>ph_ens3 - linear_prior_multi_<n>ph |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for c in res["cases"]:
         n, la, p = photons(c), c["reconstructors"]["la"], c["paired"]
         cells = [p["la"][e] for e in ["linear_prior_multi", "net_multi_w216",
                                       f"linear_prior_multi_{n}ph", f"net_multi_{n}ph_w216"]]
-        cells.append(p[f"linear_prior_multi_{n}ph"][f"net_multi_{n}ph_w216"])
+        cells += [p[f"linear_prior_multi_{n}ph"][f"net_multi_{n}ph_{k}"] for k in ["w216", "ens3"]]
         rows.append(f"| {c['name']} | {pm(la['wfe_nm'], la['wfe_err_nm'])} | "
                     + " | ".join(pm(d["wfe_delta_nm"], d["wfe_delta_err_nm"]) for d in cells) + " |")
     return "\n".join(rows)
@@ -538,6 +549,20 @@ def hardware_eval(run):
     return res["cases"][0]["frames"], names, "\n".join(rows)
 
 
+def proposed(run):
+    """The structures the data path cannot run yet: `carmen hwmodel --hidden2 / --skip`."""
+    rows = ["| structure | MACs a frame | cycles a frame (proposed, 4 lanes) | frames/s | "
+            "weight words a lane (of an SPRAM's) | hardware work |",
+            "| --- | --- | --- | --- | --- | --- |"]
+    for name in sorted(n for n in os.listdir(os.path.join(run, "hw")) if n.startswith("proposed_")):
+        p = read_json(run, "hw", name)["proposed"]
+        rows.append(f"| {p['layers']} | {p['macs_per_frame']:,} | {p['cycles']:,} | "
+                    f"{p['frames_per_second']:.0f} | {p['weight_words_per_lane']:,} of "
+                    f"{p['spram_words']:,} ({'fits' if p['fits_spram_a_lane'] else 'over'}) | "
+                    + "; ".join(p["hardware_work"]) + " |")
+    return "\n".join(rows)
+
+
 def commands(run):
     """The driver's log: one line per step, `seconds<TAB>command`."""
     rows = ["| step | wall time (s) | command |", "| --- | --- | --- |"]
@@ -567,7 +592,7 @@ This report grows with the study: so far it holds the framing, the two gaps and 
 measured before any network is trained, the paper's structure trained on the new priors
 (noiseless and in low light), what the networks cost in hardware, and the chosen network
 through the data path. Other structures and activations (a hard sigmoid, ReLU, a second layer,
-a skip path, ensembles), other schedules and the verdict come next.
+a skip path), other schedules and the verdict come next.
 
 {FRAMING}
 ## Gap 1: the linear MMSE on each prior against L+A on the true profile
@@ -650,9 +675,18 @@ linear estimator of it on the true profile); the noiseless prior's estimators ar
 `carmen hwmodel --hidden H --json` (the cycle model of carmen_hls/latency.h, which the RTL meets
 to the cycle; the default precision; every device of configs/devices.yaml). The clock is the
 routed Fmax of the UP5K build, {hw_clock} MHz (docs/results/hardware.md), assumed for the other
-width too, which has not been synthesised.
+widths too, which have not been synthesised; 648 is the three-seed ensemble's width (`carmen
+ensemble` stacks the members' hidden layers into one network, which runs as any network of that
+width).
 
 {hw_table}
+
+The structures the data path cannot run yet, costed by `carmen hwmodel --hidden2 216` and
+`--skip` with a proposed schedule that extends the RTL's (each hidden layer by output neuron, the
+output layer by input; not the cycle model the RTL is held to). They are hardware work, listed
+here with what each needs; this study has not trained them yet.
+
+{proposed(run)}
 
 ## The chosen network through the data path
 

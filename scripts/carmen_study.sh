@@ -70,7 +70,7 @@ step stale "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_st
 
 # The networks: each prior simulated once, so that its network and its linear MMSE learn on the
 # same frames; the paper's width (216 hidden, sigmoid), Adam, validation on whole profiles; on
-# the multi-layer prior also three seeds and twice the width.
+# the multi-layer prior also three seeds, their ensemble and twice the width.
 mkdir -p "$out/data" "$out/nets"
 simulate() {  # simulate NAME CONFIG [FRAMES a case; default the config's]
   local name="$1" config="$2" size=()
@@ -93,31 +93,45 @@ entries() {  # entries PRIOR NETWORK...: the evaluate options of a prior's estim
   shift
   for n in "$@"; do nets+=(--network "$n=$out/nets/$n.json"); done
 }
-for p in single ground_moving multi; do train "${p}_w216" "$p"; done
-for seed in 2 3; do train "multi_w216_seed$seed" multi --seed "$seed"; done
+ensemble() {  # ensemble NAME MEMBER...: the members merged into one net (carmen ensemble)
+  local name="$1" members=(); shift
+  for m in "$@"; do members+=(--weights "$out/nets/$m.json"); done
+  step "ensemble_$name" "$carmen" ensemble --quiet "${members[@]}" --out "$out/nets/$name.json"
+}
+seeds() {  # seeds PRIOR: its w216 network at seeds 1-3 and their ensemble PRIOR_ens3
+  train "${1}_w216" "$1"
+  for seed in 2 3; do train "${1}_w216_seed$seed" "$1" --seed "$seed"; done
+  ensemble "${1}_ens3" "${1}_w216" "${1}_w216_seed2" "${1}_w216_seed3"
+}
+for p in single ground_moving; do train "${p}_w216" "$p"; done
+seeds multi
 train multi_w432 multi --hidden 432
 entries single single_w216
 entries ground_moving ground_moving_w216
-entries multi multi_w216 multi_w216_seed2 multi_w216_seed3 multi_w432
+entries multi multi_w216 multi_w216_seed2 multi_w216_seed3 multi_w432 multi_ens3
 step nets "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets.yaml" --out "$out/nets_eval" \
   "${priors[@]}" "${nets[@]}"
 
 # Low light: the multi-layer prior through the diffractive WFS at 10 and 30 photons, where the
-# measurement is far from linear; the noiseless prior's estimators beside them.
+# measurement is far from linear (three seeds and their ensemble at each); the noiseless
+# prior's estimators beside them.
 priors=(--linear-prior "multi=$out/data/multi.ds") nets=(--network "multi_w216=$out/nets/multi_w216.json")
 for n in 10 30; do
-  train "multi_${n}ph_w216" "multi_${n}ph"
-  entries "multi_${n}ph" "multi_${n}ph_w216"
+  seeds "multi_${n}ph"
+  entries "multi_${n}ph" "multi_${n}ph_w216" "multi_${n}ph_ens3"
 done
 step nets_noise "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets_noise.yaml" \
   --out "$out/nets_noise_eval" "${priors[@]}" "${nets[@]}"
 
 # What each width costs the data path (carmen hwmodel: the cycle model, 4 lanes, the UP5K
-# build's routed clock, the devices it fits).
+# build's routed clock, the devices it fits): 648 is the three-seed ensemble's.
 mkdir -p "$out/hw"
-for h in 216 432; do
+for h in 216 432 648; do
   step "hwmodel_w$h" "$carmen" hwmodel --hidden "$h" --json > "$out/hw/w$h.json"
 done
+# ... and what the structures it cannot run yet would cost (a proposed schedule).
+step hwmodel_two_layer "$carmen" hwmodel --hidden2 216 --json > "$out/hw/proposed_two_layer.json"
+step hwmodel_skip "$carmen" hwmodel --skip --json > "$out/hw/proposed_skip.json"
 
 # The best network the data path runs (scripts/carmen_study.py best: the rule is in the report)
 # through it: quantised at the default precision on 4 lanes (its ROM images), the default

@@ -522,8 +522,51 @@ std::vector<DeviceFit> fit_devices(const HwEstimate& e, const ResourceModel& mod
   return out;
 }
 
+namespace {
+
+/// The cost of a structure the data path cannot run yet (ProposedStructure's schedule).
+ProposedStructure propose(const HwEstimate& e) {
+  const carmen_hls::Shape& s = e.shape;
+  const long long lanes = s.lanes;
+  const auto groups = [&](long long units) { return (units + lanes - 1) / lanes; };
+  ProposedStructure p;
+  std::vector<long long> widths{s.n_in, s.n_hidden};
+  if (e.size.hidden2) widths.push_back(*e.size.hidden2);
+  for (std::size_t k = 1; k < widths.size(); ++k) {  // hidden layers, by output neuron
+    p.macs += widths[k - 1] * widths[k];
+    p.words_per_lane += groups(widths[k]) * widths[k - 1];
+  }
+  const long long last = widths.back();
+  p.macs += last * s.n_out;  // the output layer, by input
+  p.words_per_lane += groups(last) * s.n_out;
+  if (e.size.skip) {
+    p.macs += static_cast<long long>(s.n_in) * s.n_out;
+    p.words_per_lane += groups(s.n_in) * s.n_out;
+  }
+  p.cycles = p.words_per_lane;
+  p.frames_per_second = *e.size.clock_mhz * 1e6 / static_cast<double>(p.cycles);
+  p.fits_spram_a_lane = p.words_per_lane <= kSpramWords;
+  for (std::size_t k = 0; k < widths.size(); ++k) p.layers += std::to_string(widths[k]) + "-";
+  p.layers += std::to_string(s.n_out) + (e.size.skip ? " + skip" : "");
+  if (e.size.hidden2)
+    p.hardware_work.push_back(
+        "a second hidden layer: its weight banks and biases, the first layer's activations "
+        "(unsigned act_out words) as its MAC input, a second pass through the sigmoid unit, a "
+        "buffer for its activations, a three-phase schedule in carmen_hls/latency.h and rtl/, "
+        "its formats in the quantiser and the integer reference");
+  if (e.size.skip)
+    p.hardware_work.push_back(
+        "a skip path: the output layer reading the slopes (signed input words, not unsigned "
+        "activations) from the slope buffer after the hidden layer, a bank of W_s a lane, its "
+        "format in the quantiser and the integer reference");
+  return p;
+}
+
+}  // namespace
+
 HwEstimate estimate(const SystemSize& size, const std::string& device, const ResourceModel& model,
                     const DeviceTable& table) {
+  if (size.hidden2) check_count("--hidden2", *size.hidden2);
   HwEstimate e;
   e.size = resolve(size, model, &e.nvalid);
   e.precision_file = size.precision.empty() ? kDefaultPrecision : size.precision;
@@ -540,6 +583,7 @@ HwEstimate estimate(const SystemSize& size, const std::string& device, const Res
   if (chosen.empty()) bad("--device", "unknown device '" + device + "' (have " + names + ")");
   e.devices = fit_devices(e, model, chosen);
   e.offchip = table.offchip;
+  if (size.hidden2 || size.skip) e.proposed = propose(e);
   return e;
 }
 
@@ -598,6 +642,21 @@ nlohmann::json or_null(const std::optional<T>& v) {
 
 }  // namespace
 
+nlohmann::json proposed_json(const ProposedStructure& p) {
+  return {{"layers", p.layers},
+          {"runnable", false},
+          {"schedule",
+           "proposed: hidden layers by output neuron, the output layer by input, "
+           "one weight a lane a cycle (not carmen_hls/latency.h)"},
+          {"macs_per_frame", p.macs},
+          {"weight_words_per_lane", p.words_per_lane},
+          {"spram_words", kSpramWords},
+          {"cycles", p.cycles},
+          {"frames_per_second", p.frames_per_second},
+          {"fits_spram_a_lane", p.fits_spram_a_lane},
+          {"hardware_work", p.hardware_work}};
+}
+
 nlohmann::json to_json(const HwEstimate& e) {
   const SystemSize& s = e.size;
   const Widths& w = e.widths;
@@ -646,6 +705,7 @@ nlohmann::json to_json(const HwEstimate& e) {
             {"offchip_weight_stream_gbit_per_s", e.offchip_gbit_per_s},
             {"offchip_memories", offchip}}},
           {"devices", devices_json(e)},
+          {"proposed", e.proposed ? proposed_json(*e.proposed) : nlohmann::json(nullptr)},
           {"logic_margin", kLogicMargin},
           {"source_revision", CARMEN_SOURCE_REVISION}};
 }
@@ -723,6 +783,16 @@ std::string to_text(const HwEstimate& e) {
   o << "  devices (need/have; logic within " << fmt("%.0f", 100 * kLogicMargin)
     << "% of the synthesised points)\n";
   o << devices_text(e);
+  if (const auto& p = e.proposed) {
+    o << "  proposed          " << p->layers
+      << ": NOT runnable on the data path yet; costed with a proposed schedule (hidden layers "
+         "by output neuron, the output layer by input), not the cycle model\n";
+    o << "                    MACs per frame " << p->macs << ", cycles per frame about "
+      << p->cycles << ", frames/s about " << fmt("%.0f", p->frames_per_second) << "; "
+      << p->words_per_lane << " weight words a lane against an SPRAM's " << kSpramWords << ": "
+      << (p->fits_spram_a_lane ? "fits" : "over") << "\n";
+    for (const std::string& w : p->hardware_work) o << "    hardware work:  " << w << "\n";
+  }
   return o.str();
 }
 

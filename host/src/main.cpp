@@ -16,6 +16,7 @@
 #include "carmen/host/config.h"
 #include "carmen/host/cosim.h"
 #include "carmen/host/dataset.h"
+#include "carmen/host/ensemble.h"
 #include "carmen/host/errors.h"
 #include "carmen/host/evaluate.h"
 #include "carmen/host/hwmodel.h"
@@ -301,6 +302,34 @@ class Train : public Subcommand {
   bool quiet_ = false;
   CLI::Option* batch_opt_;
   CLI::Option* lr_opt_;
+};
+
+class Ensemble : public Subcommand {
+ public:
+  explicit Ensemble(CLI::App& top) {
+    app_ = top.add_subcommand("ensemble",
+                              "merge float networks (carmen train) into one wider network that "
+                              "gives the mean of their outputs, exactly: the data path runs it "
+                              "as any network of that width");
+    app_->add_option("--weights", opt_.members,
+                     "a member's weights (carmen train); repeatable, at least two")
+        ->required()
+        ->check(CLI::ExistingFile);
+    app_->add_option("--out", opt_.out, "the merged weights (JSON)")->required();
+    app_->add_flag("--quiet", quiet_, "no summary");
+  }
+  int run() override {
+    opt_.command = g_command;
+    const EnsembleSummary s = run_ensemble(opt_);
+    if (!quiet_)
+      std::printf("carmen ensemble: %d networks, %d hidden units in all; wrote %s\n", s.members,
+                  s.hidden, opt_.out.c_str());
+    return 0;
+  }
+
+ private:
+  EnsembleOptions opt_;
+  bool quiet_ = false;
 };
 
 class Evaluate : public Subcommand {
@@ -674,11 +703,18 @@ class Hwmodel : public Subcommand {
                      "in EBR) or banks (EBR)")
         ->capture_default_str();
     app_->add_option("--device", device_, "only this device of configs/devices.yaml");
+    hidden2_opt_ = app_->add_option("--hidden2", hidden2_,
+                                    "also cost a second hidden layer of this many units, which "
+                                    "the data path cannot run yet (a proposed schedule)");
+    app_->add_flag("--skip", size_.skip,
+                   "also cost a linear skip path from the slopes to the outputs, which the data "
+                   "path cannot run yet (a proposed schedule)");
     app_->add_flag("--json", json_, "JSON instead of text");
   }
   int run() override {
     if (*slopes_opt_) size_.slopes = slopes_;
     if (*hidden_opt_) size_.hidden = hidden_;
+    if (*hidden2_opt_) size_.hidden2 = hidden2_;
     if (*clock_opt_) size_.clock_mhz = clock_mhz_;
     const HwEstimate e = estimate(size_, device_);
     if (json_)
@@ -690,12 +726,13 @@ class Hwmodel : public Subcommand {
 
  private:
   SystemSize size_;
-  int slopes_ = 0, hidden_ = 0;  // derived unless given
+  int slopes_ = 0, hidden_ = 0, hidden2_ = 0;  // derived (or absent) unless given
   double clock_mhz_ = 0;
   std::string device_;
   bool json_ = false;
   CLI::Option* slopes_opt_;
   CLI::Option* hidden_opt_;
+  CLI::Option* hidden2_opt_;
   CLI::Option* clock_opt_;
 };
 
@@ -751,6 +788,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Simulate>(app));
   commands.push_back(std::make_unique<Info>(app));
   commands.push_back(std::make_unique<Train>(app));
+  commands.push_back(std::make_unique<Ensemble>(app));
   commands.push_back(std::make_unique<Evaluate>(app));
   commands.push_back(std::make_unique<Quantize>(app));
   commands.push_back(std::make_unique<Qstudy>(app));

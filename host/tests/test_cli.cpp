@@ -3,6 +3,8 @@
 
 #include <filesystem>
 
+#include "carmen/recon/mlp.h"
+#include "carmen/recon/weights_file.h"
 #include "run_carmen.h"
 
 namespace {
@@ -164,6 +166,57 @@ TEST_F(Cli, EvaluateWithoutItsWeightsExitsTwoAndWritesNothing) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("reconstructors.carmen.weights"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+/// A small network with every tensor and scaling non-trivial, saved as a weights file.
+fs::path save_network(const fs::path& path, int n_in, int n_hidden, int n_out, std::uint64_t seed) {
+  carmen::recon::Mlp net(n_in, n_hidden, n_out, seed);
+  net.b1.setConstant(0.1f * static_cast<float>(seed));
+  net.b2.setConstant(-0.2f);
+  net.scaling.in_scale.setConstant(1.5f);
+  net.scaling.out_offset.setConstant(3.0f);
+  net.scaling.out_scale = 0.25f;
+  carmen::recon::save_mlp(path.string(), net, {{"training", {{"seed", seed}}}});
+  return path;
+}
+
+TEST_F(Cli, EnsembleWritesOneNetworkGivingTheMembersMean) {
+  const auto a = save_network(dir_ / "a.json", 6, 5, 4, 1);
+  const auto b = save_network(dir_ / "b.json", 6, 7, 4, 2);
+  const auto out = dir_ / "e.json";
+  const RunResult r = run("ensemble --quiet --weights " + a.string() + " --weights " + b.string() +
+                          " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json record;
+  const carmen::recon::Mlp e = carmen::recon::load_mlp(out.string(), 6, 4, &record);
+  EXPECT_EQ(e.n_hidden(), 12);
+  const auto& members = record.at("training").at("ensemble").at("members");
+  ASSERT_EQ(members.size(), 2u);
+  EXPECT_EQ(members[1].at("file"), b.string());
+  EXPECT_EQ(members[1].at("training").at("seed"), 2);
+  const Eigen::MatrixXf x = Eigen::MatrixXf::Random(6, 10);
+  const Eigen::MatrixXf mean = (carmen::recon::load_mlp(a.string()).predict(x) +
+                                carmen::recon::load_mlp(b.string()).predict(x)) /
+                               2.0f;
+  EXPECT_LT((e.predict(x) - mean).cwiseAbs().maxCoeff(), 1e-4f * mean.cwiseAbs().maxCoeff());
+}
+
+TEST_F(Cli, EnsembleRefusesAMemberOfAnotherShapeOneMemberAndItsInputAsOutput) {
+  const auto a = save_network(dir_ / "a.json", 6, 5, 4, 1);
+  const auto c = save_network(dir_ / "c.json", 6, 5, 3, 3);
+  const auto out = dir_ / "e.json";
+  RunResult r = run("ensemble --weights " + a.string() + " --weights " + c.string() + " --out " +
+                    out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(c.string() + ": architecture"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  r = run("ensemble --weights " + a.string() + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("two networks or more"), std::string::npos) << r.output;
+  r = run("ensemble --weights " + a.string() + " --weights " + a.string() + " --out " + a.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(Cli, HelpListsTheSubcommands) {

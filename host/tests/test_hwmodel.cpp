@@ -174,6 +174,32 @@ TEST(Hwmodel, EltSizesWithinTheCycleModel) {
   EXPECT_EQ(e.interval_cycles, 12 * (48000 + 4000));
 }
 
+/// The proposed schedule of a structure the data path cannot run, worked out by hand for the
+/// paper's 216-216-27 on 4 lanes: 54 groups a hidden layer of 216, each reading every input,
+/// the output layer 54 cycles an output for 216 inputs (and 54 more for the slopes with the
+/// skip path). The network the data path runs is estimated as before.
+TEST(Hwmodel, ProposedStructuresAreCostedAndNotRunnable) {
+  SystemSize s = canary(4);
+  s.hidden2 = 216;
+  HwEstimate e = estimate(s);
+  EXPECT_EQ(e.interval_cycles, 13122);
+  ASSERT_TRUE(e.proposed.has_value());
+  EXPECT_EQ(e.proposed->layers, "216-216-216-27");
+  EXPECT_EQ(e.proposed->macs, 216LL * 216 + 216LL * 216 + 216LL * 27);
+  EXPECT_EQ(e.proposed->cycles, 54 * 216 + 54 * 216 + 54 * 27);
+  EXPECT_FALSE(e.proposed->fits_spram_a_lane);  // 24,786 words against 16,384
+  s.hidden2.reset();
+  s.skip = true;
+  e = estimate(s);
+  EXPECT_EQ(e.proposed->layers, "216-216-27 + skip");
+  EXPECT_EQ(e.proposed->macs, 216LL * 216 + 216LL * 27 + 216LL * 27);
+  EXPECT_EQ(e.proposed->cycles, 54 * 216 + 54 * 27 + 54 * 27);
+  EXPECT_TRUE(e.proposed->fits_spram_a_lane);
+  EXPECT_NEAR(e.proposed->frames_per_second, *e.size.clock_mhz * 1e6 / 14580, 1e-6);
+  EXPECT_EQ(e.proposed->hardware_work.size(), 1u);
+  EXPECT_FALSE(estimate(canary(4)).proposed.has_value());
+}
+
 class HwmodelCli : public carmen::testing_cli::DirTest {
  protected:
   HwmodelCli() : DirTest("hwmodel") {}
@@ -197,6 +223,7 @@ TEST_F(HwmodelCli, BadSizesExit2NamingTheFlag) {
       {"--obscuration 1", "--obscuration"},
       {"--weight-ram spam", "--weight-ram"},
       {"--weight-ram spram_pairs --lanes 8", "--weight-ram spram_pairs: W1 has 12 bits"},
+      {"--hidden2 0", "--hidden2"},
   };
   for (const auto& [args, flag] : cases) {
     const auto r = run(std::string("hwmodel ") + args);
@@ -234,6 +261,13 @@ TEST_F(HwmodelCli, JsonHasTheFields) {
     EXPECT_TRUE(d.at("fits").is_boolean());
     EXPECT_TRUE(d.at("uses").is_array());
   }
+  EXPECT_TRUE(j.at("proposed").is_null());
+  const auto p = run("hwmodel --json --hidden2 100 --skip");
+  ASSERT_EQ(p.code, 0) << p.output;
+  const nlohmann::json q = nlohmann::json::parse(p.output).at("proposed");
+  EXPECT_EQ(q.at("runnable"), false);
+  EXPECT_EQ(q.at("layers"), "216-216-100-27 + skip");
+  EXPECT_EQ(q.at("hardware_work").size(), 2u);
 }
 
 TEST_F(HwmodelCli, TextNamesTheCyclesAndTheDevices) {

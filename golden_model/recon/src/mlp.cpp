@@ -328,6 +328,37 @@ Mlp Mlp::folded() const {
   return f;
 }
 
+Mlp ensemble(const std::vector<Mlp>& members) {
+  if (members.empty()) throw std::invalid_argument("ensemble: no members");
+  const int n_in = members[0].n_in(), n_out = members[0].n_out();
+  int hidden = 0;
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    members[k].check();
+    if (members[k].n_in() != n_in || members[k].n_out() != n_out)
+      throw std::invalid_argument("ensemble: member " + std::to_string(k) + " maps " +
+                                  std::to_string(members[k].n_in()) + " inputs to " +
+                                  std::to_string(members[k].n_out()) + " outputs, member 0 " +
+                                  std::to_string(n_in) + " to " + std::to_string(n_out));
+    hidden += members[k].n_hidden();
+  }
+  const float share = 1.0f / static_cast<float>(members.size());
+  Mlp e = members[0].folded();
+  e.w1.resize(hidden, n_in);
+  e.b1.resize(hidden);
+  e.w2.resize(n_out, hidden);
+  e.b2.setZero();
+  int row = 0;
+  for (const Mlp& m : members) {
+    const Mlp f = m.folded();
+    e.w1.middleRows(row, f.n_hidden()) = f.w1;
+    e.b1.segment(row, f.n_hidden()) = f.b1;
+    e.w2.middleCols(row, f.n_hidden()) = f.w2 * share;
+    e.b2 += f.b2 * share;
+    row += f.n_hidden();
+  }
+  return e;
+}
+
 namespace {
 
 /// Floats in one vector register of the build's target: the frame engine's accumulators.

@@ -164,6 +164,41 @@ TEST(Mlp, FoldedNetworkComputesTheSameFunction) {
   EXPECT_LT((one - b.col(7)).cwiseAbs().maxCoeff(), 1e-5f * (b.cwiseAbs().maxCoeff() + 1.0f));
 }
 
+TEST(Mlp, EnsemblePredictsTheMeanOfItsMembers) {
+  std::vector<Mlp> members;
+  for (int k = 0; k < 3; ++k) {
+    Mlp net(6, 5 + 2 * k, 4, 30 + k);
+    net.b1 = random_matrix(net.n_hidden(), 1, 40 + k).col(0);
+    net.b2 = random_matrix(4, 1, 50 + k).col(0);
+    net.scaling.in_offset = random_matrix(6, 1, 60 + k).col(0);
+    net.scaling.in_scale = random_matrix(6, 1, 70 + k).col(0).cwiseAbs();
+    net.scaling.out_offset = random_matrix(4, 1, 80 + k).col(0);
+    net.scaling.out_scale = 0.2f + 0.1f * static_cast<float>(k);
+    members.push_back(net);
+  }
+  const Mlp e = ensemble(members);
+  EXPECT_EQ(e.n_hidden(), 5 + 7 + 9);
+  const MatrixXf x = random_matrix(6, 40, 90);
+  MatrixXf mean = MatrixXf::Zero(4, 40);
+  for (const Mlp& m : members) mean += m.predict(x) / 3.0f;
+  const MatrixXf got = e.predict(x);
+  EXPECT_LT((got - mean).cwiseAbs().maxCoeff(), 1e-5f * (mean.cwiseAbs().maxCoeff() + 1.0f));
+  // One member is that member, folded.
+  const MatrixXf one = ensemble({members[1]}).predict(x);
+  EXPECT_LT((one - members[1].predict(x)).cwiseAbs().maxCoeff(),
+            1e-5f * (mean.cwiseAbs().maxCoeff() + 1.0f));
+}
+
+TEST(Mlp, EnsembleRefusesNoMembersAndMembersOfOtherShapes) {
+  EXPECT_THROW(ensemble({}), std::invalid_argument);
+  try {
+    ensemble({Mlp(6, 5, 4, 1), Mlp(6, 5, 3, 2)});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("member 1"), std::string::npos) << e.what();
+  }
+}
+
 /// The paper's size: 216 hidden units (padded to 224) fill one tile with AVX-512, two with
 /// AVX2, and two threads take half each. 300 (padded to 304) leaves a thread a last tile
 /// shorter than the others.

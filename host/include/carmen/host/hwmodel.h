@@ -42,6 +42,26 @@ struct SystemSize {
   /// spram_pairs (an SPRAM a lane pair: W1 of at most 8 bits, an even lane count, the odd
   /// lanes' W2 banks in EBR) or banks (block RAM, EBR)
   std::string weight_ram = "spram";
+  /// Structures the data path cannot run yet, costed beside the network it runs
+  /// (HwEstimate::proposed): a second hidden layer of this many units, and a linear path from
+  /// the slopes straight to the outputs (the linear MMSE part, the network a residual).
+  std::optional<int> hidden2;
+  bool skip = false;
+};
+
+/// A structure of SystemSize::hidden2 / skip, costed with a proposed schedule that extends the
+/// RTL's: each hidden layer by output neuron as layer 1 is (a lane per neuron, ceil(units / L)
+/// groups, each reading every input once), the output layer by input as layer 2 is (ceil(inputs
+/// / L) cycles an output), reading the last hidden layer and, with the skip path, the slopes.
+/// One weight a lane a cycle, so the cycles are a lane's weight words. An estimate for
+/// planning the hardware work, not carmen_hls's cycle model, which the RTL is held to.
+struct ProposedStructure {
+  std::string layers;  ///< "216-216-216-27", "216-216-27 + skip"
+  long long macs = 0;  ///< multiply-accumulates (= weights) a frame
+  long long words_per_lane = 0, cycles = 0;
+  double frames_per_second = 0;            ///< at the clock
+  bool fits_spram_a_lane = false;          ///< a lane's weights within one iCE40 SPRAM
+  std::vector<std::string> hardware_work;  ///< what rtl/, hls/ and the quantiser lack for it
 };
 
 /// Every logic figure is within this fraction of each synthesised point's (test_hwmodel).
@@ -182,6 +202,7 @@ struct HwEstimate {
   double offchip_gbit_per_s = 0;       ///< every weight once a frame at the loop rate
   std::vector<OffchipMemory> offchip;
   std::vector<DeviceFit> devices;
+  std::optional<ProposedStructure> proposed;  ///< with SystemSize::hidden2 or skip
 };
 
 /// Sizes checked (ConfigError naming the option: a count < 1, lanes above the hidden size, a

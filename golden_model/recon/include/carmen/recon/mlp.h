@@ -65,6 +65,14 @@ class Mlp {
   Scaling scaling;
 };
 
+/// The ensemble of `members` (de Cos Juez et al. 2012 average several networks) as one wider
+/// network computing the mean of their outputs: each member folded (identity scaling), their
+/// hidden layers stacked (W1 and b1 one above the other), W2 side by side divided by the count,
+/// b2 the mean. Exact up to float rounding, so the data path runs an ensemble as it runs any
+/// network of that width. Throws std::invalid_argument if there are none or their inputs or
+/// outputs differ (naming the member by its index).
+Mlp ensemble(const std::vector<Mlp>& members);
+
 /// One frame at a time with the lowest latency: the folded network, both layers' rows padded
 /// to a multiple of 16 (a 27-row matrix-vector product wastes most of each vector), no
 /// allocation after construction. Both layers run in tiles of up to 14 vector registers of
