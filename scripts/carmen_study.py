@@ -2,7 +2,9 @@
 """Writes docs/results/carmen_study.md from the outputs of scripts/carmen_study.sh (issue 15's
 design study): the framing and its derivations, then what every stage measured, each figure
 with its paired error and the command that gave it.
-Usage: scripts/carmen_study.py report RUN_DIR DOCS_DIR   write DOCS_DIR/carmen_study.md
+Usage: scripts/carmen_study.py report [--smoke] RUN_DIR DOCS_DIR
+                                                         write DOCS_DIR/carmen_study.md (--smoke:
+                                                         marked as a smoke run)
        scripts/carmen_study.py best RUN_DIR              print the network the hardware stage
                                                          takes and its evaluation stage
 """
@@ -276,9 +278,13 @@ def stale_reading(res, gaps):
 NETS = [("single_w216", "single"), ("ground_moving_w216", "ground_moving"), ("multi_w216", "multi"),
         ("multi_w216_seed2", "multi"), ("multi_w216_seed3", "multi"), ("multi_w432", "multi"),
         ("multi_ens3", "multi")]
-# The low-light networks: name, prior, photons a subaperture (their cases' level).
-NOISE_NETS = [("multi_10ph_w216", "multi_10ph", 10), ("multi_10ph_ens3", "multi_10ph", 10),
-              ("multi_30ph_w216", "multi_30ph", 30), ("multi_30ph_ens3", "multi_30ph", 30)]
+
+
+def noise_nets(res):
+    """The low-light networks of nets_noise_eval: (name, prior, photons), a w216 network and its
+    seeds' ensemble per photon level of the evaluation's cases."""
+    levels = sorted({photons(c) for c in res["cases"]})
+    return [(f"multi_{n}ph_{k}", f"multi_{n}ph", n) for n in levels for k in ["w216", "ens3"]]
 
 
 def net_record(run, name):
@@ -290,7 +296,7 @@ def net_record(run, name):
 def nets_training(run):
     rows = ["| network | prior | hidden | seed | epochs (best) | validation rms error per mode (nm) |",
             "| --- | --- | --- | --- | --- | --- |"]
-    for name, prior in NETS + [(n, p) for n, p, _ in NOISE_NETS]:
+    for name, prior in NETS + [(n, p) for n, p, _ in noise_nets(load(run, "nets_noise_eval"))]:
         net = net_record(run, name)
         t, hidden = net["training"], net["architecture"]["hidden"]
         if "ensemble" in t:
@@ -355,10 +361,11 @@ def nets_reading(res):
                f"(`multi_w432`) " + ("stays within the seeds' spread on every profile."
                                      if within else "leaves the seeds' spread on some profiles."))
     ens = [d(c, "linear_prior_multi", "net_multi_ens3")[0] - min(by_seed(c)) for c in res["cases"]]
-    out.append(f"- The three seeds' ensemble (`multi_ens3`, 648 hidden, carmen ensemble) minus the "
-               f"best of its members is {min(ens):+.1f} to {max(ens):+.1f} nm over the profiles"
-               + (": averaging the seeds beats each of them on every profile." if max(ens) < 0
-                  else "."))
+    below = sum(e < 0 for e in ens)
+    out.append(f"- The three seeds' ensemble (`multi_ens3`, `carmen ensemble`) minus the best of "
+               f"its members on each profile is {min(ens):+.1f} to {max(ens):+.1f} nm: it is below "
+               f"all three on {below} of the {len(ens)} profiles (point values; each carries about "
+               f"the paired errors above).")
     stale = next(c for c in res["cases"] if c["name"] == "moved_1000_stale")
     best = min(NETS, key=lambda n: d(stale, "la", f"net_{n[0]}")[0])[0]
     v, e = d(stale, "la", f"net_{best}")
@@ -413,7 +420,7 @@ def noise_table(res):
 
 def noise_reading(res):
     out = []
-    for name, prior, n in NOISE_NETS:
+    for name, prior, n in noise_nets(res):
         cases = [c for c in res["cases"] if photons(c) == n]
         own = [c["paired"][f"linear_prior_{prior}"][f"net_{name}"] for c in cases]
         vs_la = [c["paired"]["la"][f"net_{name}"] for c in cases]
@@ -435,36 +442,6 @@ def noise_reading(res):
                        f"of what the noiseless prior's estimator loses to L+A; at most "
                        f"{max(lin):.1f} nm is left between the noisy prior's linear MMSE and L+A.")
     return "\n".join(out)
-
-
-def candidates(run):
-    """Every network the study trains, with its prior and the cases of its own regime."""
-    nets, noise = load(run, "nets_eval"), load(run, "nets_noise_eval")
-    for name, prior in NETS:
-        yield name, prior, "nets", nets["cases"]
-    for name, prior, n in NOISE_NETS:
-        yield name, prior, "nets_noise", [c for c in noise["cases"] if photons(c) == n]
-
-
-def gain(name, prior, cases):
-    """A network's mean WFE difference from its own prior's linear MMSE over its cases (nm)."""
-    return sum(c["paired"][f"linear_prior_{prior}"][f"net_{name}"]["wfe_delta_nm"]
-               for c in cases) / len(cases)
-
-
-def best(run):
-    """The network the hardware stage takes: of all the study's networks (each runs on the data
-    path: one hidden layer of sigmoids), the one furthest below its own prior's linear MMSE on
-    average over the cases of its regime."""
-    return min(candidates(run), key=lambda c: gain(c[0], c[1], c[3]))
-
-
-def best_table(run):
-    rows = ["| network | evaluation | cases | mean WFE - its prior's linear MMSE (nm) |",
-            "| --- | --- | --- | --- |"]
-    for name, prior, stage, cases in sorted(candidates(run), key=lambda c: gain(c[0], c[1], c[3])):
-        rows.append(f"| {name} | {stage} | {len(cases)} | {gain(name, prior, cases):+.1f} |")
-    return "\n".join(rows)
 
 
 def read_json(*parts):
@@ -491,6 +468,15 @@ def rom_images(run):
     return head + "\n\n" + "\n".join(rows)
 
 
+def precision_point(label, c):
+    """One row of the precision table: a qstudy point (its passes, or why it cannot be built)."""
+    if "infeasible" in c:
+        return f"| {label} | infeasible: {c['infeasible']} | - | - |"
+    passes = c["passes"] if isinstance(c["passes"], bool) else all(c["passes"].values())
+    return (f"| {label} | {'yes' if passes else 'no'} | {c['worst_increase_upper_nm']:.2f} | "
+            f"{100 * c['worst_increase_upper_relative']:.2f}% |")
+
+
 def precision_study(run):
     """carmen qstudy on the default study: the shipped formats measured, and the smallest passing
     formats it finds for this network."""
@@ -498,16 +484,16 @@ def precision_study(run):
     rows = ["| formats | passes | worst WFE increase, upper bound (nm) | relative |",
             "| --- | --- | --- | --- |"]
     for c in q["candidates"]:
-        rows.append(f"| {os.path.relpath(c['label'], '.') if os.path.isabs(c['label']) else c['label']} "
-                    f"| {'yes' if all(c['passes'].values()) else 'no'} | "
-                    f"{c['worst_increase_upper_nm']:.2f} | {100 * c['worst_increase_upper_relative']:.2f}% |")
-    for k, c in q["choices"].items():
-        f = c["formats"]
-        rows.append(f"| smallest passing ({c['criterion']}): input `{f['input']}`, w1 `{f['w1']}`, "
-                    f"act_in `{f['act_in']}`, act_out `{f['act_out']}`, w2 `{f['w2']}`, output "
-                    f"`{f['output']}`, sigmoid {c['sigmoid']['method']} {c['sigmoid']['size']} | "
-                    f"{'yes' if c['passes'] else 'no'} | {c['worst_increase_upper_nm']:.2f} | "
-                    f"{100 * c['worst_increase_upper_relative']:.2f}% |")
+        rows.append(precision_point(os.path.relpath(c["label"]) if os.path.isabs(c["label"])
+                                    else c["label"], c))
+    for c in q["choices"].values():
+        label = f"smallest passing ({c['criterion']})"
+        if "formats" in c:
+            f = c["formats"]
+            label += (f": input `{f['input']}`, w1 `{f['w1']}`, act_in `{f['act_in']}`, act_out "
+                      f"`{f['act_out']}`, w2 `{f['w2']}`, output `{f['output']}`, sigmoid "
+                      f"{c['sigmoid']['method']} {c['sigmoid']['size']}")
+        rows.append(precision_point(label, c))
     floats = ", ".join(f"{k} {v['wfe_nm']:.0f} nm" for k, v in q["float"].items())
     return (f"{q['frames_per_case']:,} frames a case ({floats} in float), thresholds "
             f"{q['thresholds']['absolute_nm']} nm and {100 * q['thresholds']['relative']:.0f}%:\n\n"
@@ -528,7 +514,7 @@ def cosim(run):
                    + (f"{ii:,}" if ii is not None else "(not measured)")
                    + f" (the model {c['model_ii_cycles']:,}).")
     else:
-        out.append("The RTL was not run (a smoke run).")
+        out.append("The RTL was not among the backends.")
     out.append("The co-simulation " + ("passed." if c["passed"] else "FAILED."))
     return " ".join(out)
 
@@ -563,6 +549,94 @@ def proposed(run):
     return "\n".join(rows)
 
 
+def minmax(values):
+    v = list(values)
+    return min(v), max(v)
+
+
+def seed_spread(case):
+    """The training seed's spread on a case of nets_eval: the three multi_w216 seeds' range
+    against the multi-layer prior's linear MMSE (nm)."""
+    v = [case["paired"]["linear_prior_multi"][f"net_{n}"]["wfe_delta_nm"]
+         for n in ["multi_w216", "multi_w216_seed2", "multi_w216_seed3"]]
+    return max(v) - min(v)
+
+
+def regimes(run):
+    """Each regime: its name, the evaluation stage its cases come from, its cases, its networks,
+    the baseline each is judged against and whether the seed spread is measured there."""
+    nets, noisy = load(run, "nets_eval"), load(run, "nets_noise_eval")
+    near = [c for c in nets["cases"] if not c["name"].startswith("outside.")
+            and not c["name"].endswith("_stale")]
+    far = [c for c in nets["cases"] if c["name"].startswith("outside.")]
+    stale = [c for c in nets["cases"] if c["name"].endswith("_stale")]
+    own = lambda prior: f"linear_prior_{prior}"  # noqa: E731
+    yield "noiseless, profiles inside or near the priors", "nets", near, NETS, own, True
+    yield "noiseless, profiles outside every prior", "nets", far, NETS, own, True
+    yield "noiseless, L+A stale (the layer moved 1000 m)", "nets", stale, NETS, lambda p: "la", True
+    for n in sorted({n for _, _, n in noise_nets(noisy)}):
+        yield (f"{n} photons a subaperture", "nets_noise",
+               [c for c in noisy["cases"] if photons(c) == n],
+               [(m, p) for m, p, k in noise_nets(noisy) if k == n], own, False)
+
+
+def mean_vs_la(name, cases):
+    return sum(c["paired"]["la"][f"net_{name}"]["wfe_delta_nm"] for c in cases) / len(cases)
+
+
+def judged(run):
+    """Per regime, its best network (the lowest mean WFE against L+A on the regime's cases, the
+    one reference every network of the regime shares) and how it fares against its baseline: a
+    case is won when the difference is below minus two paired standard errors and, where the
+    seed spread is measured, below minus that spread too."""
+    for title, stage, cases, nets, base, spread in regimes(run):
+        name, prior = min(nets, key=lambda n: mean_vs_la(n[0], cases))
+        ds = [(c["paired"][base(prior)][f"net_{name}"], seed_spread(c) if spread else 0)
+              for c in cases]
+        wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] - sp for d, sp in ds)
+        yield {"title": title, "stage": stage, "cases": cases, "name": name,
+               "baseline": base(prior), "deltas": [d["wfe_delta_nm"] for d, _ in ds], "wins": wins}
+
+
+def best(run):
+    """The network the hardware stage takes: the best network of the regime where the best
+    networks win the most cases; when none wins anywhere, the first regime's (noiseless, inside
+    or near the priors: the paper's question)."""
+    return max(judged(run), key=lambda r: r["wins"])  # max keeps the first of equals
+
+
+def verdict(run):
+    rows = ["| regime | best network | baseline | its WFE - the baseline's (nm), over the cases | "
+            "cases it wins | earns its place? | its WFE - fresh L+A's (nm) |",
+            "| --- | --- | --- | --- | --- | --- | --- |"]
+    earned = []
+    for r in judged(run):
+        n, v, wins = len(r["cases"]), r["deltas"], r["wins"]
+        fresh = ("-" if r["baseline"] == "la" else "{:+.0f} to {:+.0f}".format(
+            *minmax(c["paired"]["la"][f"net_{r['name']}"]["wfe_delta_nm"] for c in r["cases"])))
+        rows.append(f"| {r['title']} | `{r['name']}` | `{r['baseline']}` | {min(v):+.1f} to "
+                    f"{max(v):+.1f} | {wins} of {n} | "
+                    + ("yes" if wins == n else "in part" if wins else "no") + f" | {fresh} |")
+        if wins:
+            earned.append(f"{r['title']} (`{r['name']}`, {wins} of {n} cases)")
+    plain = ("No network earns its place in any regime measured so far: in each, the best network "
+             "is no better than the linear estimator it is judged against, beyond the error bars "
+             "and the seed spread." if not earned else
+             "A network wins somewhere only in: " + "; ".join(earned) + ".")
+    return "\n".join(rows) + "\n\n" + plain
+
+
+def best_table(run):
+    """The chosen regime's networks, ranked as best() ranks them."""
+    r = best(run)
+    nets = next(n for t, _, _, n, _, _ in regimes(run) if t == r["title"])
+    rows = ["| network | hidden | mean WFE - la over the regime's cases (nm) |", "| --- | --- | --- |"]
+    for name, _ in sorted(nets, key=lambda n: mean_vs_la(n[0], r["cases"])):
+        rows.append(f"| {name} | {net_record(run, name)['architecture']['hidden']} | "
+                    f"{mean_vs_la(name, r['cases']):+.1f} |")
+    return r, "\n".join(rows)
+
+
 def commands(run):
     """The driver's log: one line per step, `seconds<TAB>command`."""
     rows = ["| step | wall time (s) | command |", "| --- | --- | --- |"]
@@ -573,15 +647,18 @@ def commands(run):
     return "\n".join(rows)
 
 
-def report(run):
-    gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
-    nets, noisy = load(run, "nets_eval"), load(run, "nets_noise_eval")
-    hw_clock, hw_table = hardware(run)
-    chosen, _, chosen_stage, _ = best(run)
-    hw_frames, hw_names, hw_eval = hardware_eval(run)
-    priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
-    return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
+SMOKE = """
+**A smoke run (`scripts/carmen_study.sh --smoke`): every stage on a few frames, to check that
+the study runs. Its figures mean nothing.**
+"""
+# What each hardware entry of `carmen evaluate` runs.
+BACKENDS = {"carmen_fixed": "the integer reference", "carmen_hls": "hls/'s top in C simulation",
+            "carmen_rtl": "the Verilated RTL"}
 
+
+def head_section(run, gaps, smoke):
+    return f"""# When does a neural tomographic reconstructor earn its place? (issue 15, in progress)
+{SMOKE if smoke else ""}
 Generated by `scripts/carmen_study.sh` (the commands and their wall times are at the end) from
 source revision `{gaps['source_revision']}`. Every figure is a WFE in nm rms over the pupil
 (piston removed, fitting error included), on the test frames each section names (seed
@@ -594,7 +671,25 @@ measured before any network is trained, the paper's structure trained on the new
 through the data path. Other structures and activations (a hard sigmoid, ReLU, a second layer,
 a skip path), other schedules and the verdict come next.
 
-{FRAMING}
+## The verdict so far
+
+In each regime, the network with the lowest WFE against its baseline: its own prior's linear
+MMSE (the best linear estimator learned on the same frames, which knows no more of the test
+profile than the network does), or, for stale L+A, L+A calibrated before the layer moved; the
+last column sets it against L+A learned on the test profile itself (the optimum there, which
+needs a calibration on that profile). A
+case counts as won when the difference is below minus two paired standard errors and, in the
+noiseless regimes, below minus the training seed's spread on that case too (three seeds of
+`multi_w216`; in low light the seed spread is not measured yet).
+
+{verdict(run)}
+
+"""
+
+
+def before_networks(gaps, noise, stale):
+    priors = "\n".join(f"- `{p}`: {d}." for p, d in PRIORS)
+    return f"""{FRAMING}
 ## Gap 1: the linear MMSE on each prior against L+A on the true profile
 
 `configs/eval/study_gaps.yaml`, {gaps['cases'][0]['frames']} test frames per profile, noiseless
@@ -636,7 +731,11 @@ layer "moves" by changing its altitude.
 
 {stale_reading(stale, gaps)}
 
-## The first networks: the paper's structure on the new priors
+"""
+
+
+def networks_section(run, nets, noisy):
+    return f"""## The first networks: the paper's structure on the new priors
 
 One hidden layer of sigmoids, Adam, early stopping on whole profiles held out (`carmen train
 --validation-by case`: 10% of the prior's profiles, which the training never sees), each
@@ -670,18 +769,30 @@ linear estimator of it on the true profile); the noiseless prior's estimators ar
 
 {noise_reading(noisy)}
 
-## What the networks cost in hardware
+"""
+
+
+def hardware_section(run):
+    hw_clock, hw_table = hardware(run)
+    chosen, ranking = best_table(run)
+    manifest = read_json(run, "hw", "net_l4", "manifest.json")
+    hw_frames, hw_names, hw_eval = hardware_eval(run)
+    w = [str(h) for h in sorted({net_record(run, n)["architecture"]["hidden"]
+                                 for n, _ in NETS + [(m, p) for m, p, _ in
+                                                     noise_nets(load(run, "nets_noise_eval"))]})]
+    widths = ", ".join(w[:-1]) + " or " + w[-1] if len(w) > 1 else w[0]
+    return f"""## What the networks cost in hardware
 
 `carmen hwmodel --hidden H --json` (the cycle model of carmen_hls/latency.h, which the RTL meets
 to the cycle; the default precision; every device of configs/devices.yaml). The clock is the
 routed Fmax of the UP5K build, {hw_clock} MHz (docs/results/hardware.md), assumed for the other
-widths too, which have not been synthesised; 648 is the three-seed ensemble's width (`carmen
-ensemble` stacks the members' hidden layers into one network, which runs as any network of that
-width).
+widths too, which have not been synthesised. The ensembles' width is their members' summed
+(`carmen ensemble` stacks the members' hidden layers into one network, which runs as any
+network of that width).
 
 {hw_table}
 
-The structures the data path cannot run yet, costed by `carmen hwmodel --hidden2 216` and
+The structures the data path cannot run yet, costed by `carmen hwmodel --hidden2 N` and
 `--skip` with a proposed schedule that extends the RTL's (each hidden layer by output neuron, the
 output layer by input; not the cycle model the RTL is held to). They are hardware work, listed
 here with what each needs; this study has not trained them yet.
@@ -690,47 +801,56 @@ here with what each needs; this study has not trained them yet.
 
 ## The chosen network through the data path
 
-Every network above runs on the data path as it is (one hidden layer of sigmoids, 216 or 432
-wide). The hardware stage takes the one furthest below its own prior's linear MMSE on average
-over the cases of its regime (`scripts/carmen_study.py best`):
+Every network above runs on the data path as it is (one hidden layer of sigmoids, {widths}
+wide). The hardware stage (`scripts/carmen_study.py best`) takes the best network of the regime
+where the verdict's best networks win the most cases, and when none wins anywhere the first
+regime's: {chosen['title']}. Its networks, by their mean WFE against L+A there:
 
-{best_table(run)}
+{ranking}
 
-That is `{chosen}` (evaluated in `{chosen_stage}`). Quantised at configs/precision/default.yaml
-on 4 lanes (`carmen quantize`):
+That is `{chosen['name']}`, quantised at {manifest['precision_file']} on {manifest['lanes']}
+lanes (`carmen quantize`):
 
 {rom_images(run)}
 
-The default precision study (`carmen qstudy --config configs/qstudy/default.yaml`, noiseless
-atm1-3) on this network:
+The default precision study (`carmen qstudy --config configs/qstudy/default.yaml`) on this
+network:
 
 {precision_study(run)}
 
 {cosim(run)}
 
 Through the data path inside the Monte-Carlo (`carmen evaluate --hardware` on
-`configs/eval/study_{chosen_stage}.yaml`, {hw_frames:,} test frames a case): the quantised
-network as {", ".join(f"`{n}`" for n in hw_names)} (`carmen_fixed` the integer reference,
-`carmen_hls` hls/'s top in C simulation, `carmen_rtl` the Verilated RTL), paired with the float
+`configs/eval/study_{chosen['stage']}.yaml`, {hw_frames:,} test frames a case): the quantised
+network as {", ".join(f"`{n}` ({BACKENDS[n]})" for n in hw_names)}, paired with the float
 network on the same frames.
 
 {hw_eval}
 
-## Commands
-
-{commands(run)}
 """
 
 
+def report(run, smoke=False):
+    gaps, noise, stale = load(run, "gaps"), load(run, "noise_gap"), load(run, "stale")
+    nets, noisy = load(run, "nets_eval"), load(run, "nets_noise_eval")
+    return (head_section(run, gaps, smoke) + before_networks(gaps, noise, stale)
+            + networks_section(run, nets, noisy) + hardware_section(run)
+            + f"## Commands\n\n{commands(run)}\n")
+
+
 def main():
-    if len(sys.argv) == 3 and sys.argv[1] == "best":
-        name, _, stage, _ = best(sys.argv[2])
-        print(name, stage)
+    args = sys.argv[1:]
+    if len(args) == 2 and args[0] == "best":
+        r = best(args[1])
+        print(r["name"], r["stage"])
         return
-    if len(sys.argv) != 4 or sys.argv[1] != "report":
+    smoke = args[1:2] == ["--smoke"]
+    if smoke:
+        del args[1]
+    if len(args) != 3 or args[0] != "report":
         sys.exit(__doc__)
-    run, docs = sys.argv[2], sys.argv[3]
-    text = report(run)
+    run, docs = args[1], args[2]
+    text = report(run, smoke)
     path = os.path.join(docs, "carmen_study.md")
     with open(path + ".tmp", "w") as f:
         f.write(text)

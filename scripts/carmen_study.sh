@@ -7,14 +7,16 @@
 # About 20 minutes on this machine (2 cores), the build excluded.
 # Usage: scripts/carmen_study.sh [--smoke] [--carmen BIN] [--out DIR] [--docs DIR]
 #   --smoke       the same stages on a few frames each (configs scaled down by
-#                 scripts/study_smoke.py into OUT/configs, training for 3 epochs, no plots, the RTL
-#                 left out): seconds, what ctest carmen_study_smoke runs; its figures mean nothing
+#                 scripts/study_smoke.py into OUT/configs, training for 3 epochs, no plots, the
+#                 hls backend for the RTL, models cached in OUT/models): about 30 s, what ctest
+#                 carmen_study_smoke runs; its figures mean nothing and its report says so
 #   --carmen BIN  run this carmen, without setup and build (what a ctest does)
-#   --out DIR     the run's data, commands.txt and timings (default build/study)
-#   --docs DIR    where carmen_study.md goes (default docs/results)
+#   --out DIR     the run's data, commands.txt and timings (default build/study, with --smoke
+#                 build/study_smoke)
+#   --docs DIR    where carmen_study.md goes (default docs/results, with --smoke OUT/docs)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-carmen="" out="$here/build/study" docs="$here/docs/results" smoke=0
+carmen="" out="" docs="" smoke=0
 absolute() { case "$1" in /*) printf '%s' "$1" ;; *) printf '%s/%s' "$PWD" "$1" ;; esac; }
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -30,6 +32,11 @@ while [ $# -gt 0 ]; do
     *) echo "carmen_study.sh: unknown argument '$1' (see the header for the usage)" >&2; exit 2 ;;
   esac
 done
+if [ "$smoke" = 1 ]; then
+  out="${out:-$here/build/study_smoke}" docs="${docs:-$out/docs}"
+else
+  out="${out:-$here/build/study}" docs="${docs:-$here/docs/results}"
+fi
 if [ -z "$carmen" ]; then
   "$here/scripts/setup.sh"
   "$here/scripts/build.sh" >/dev/null
@@ -50,7 +57,7 @@ step() {  # step NAME COMMAND...: runs it and logs NAME, its wall time and the c
 
 # The configs every stage reads, the study's own or (--smoke) their scaled-down copies; the
 # sizes of simulate and train, which take them on the command line.
-cfg=configs train_size=() plots=() backends=fixed,hls,rtl hardware=fixed,rtl
+cfg=configs train_size=() plots=() backends=fixed,hls,rtl hardware=fixed,rtl cache=() mode=()
 cosim_frames=2000 hw_frames=(--frames 1000) threads=$(( $(nproc) < 2 ? $(nproc) : 2 ))
 if [ "$smoke" = 1 ]; then
   cfg="$out/configs"
@@ -58,7 +65,7 @@ if [ "$smoke" = 1 ]; then
     eval/study_noise_gap.yaml eval/study_stale.yaml eval/study_nets.yaml \
     eval/study_nets_noise.yaml qstudy/default.yaml
   train_size=(--epochs 3) plots=(--no-plots) backends=fixed,hls hardware=fixed,hls
-  cosim_frames=100 hw_frames=()
+  cosim_frames=100 hw_frames=() cache=(--model-cache "$out/models") mode=(--smoke)
 fi
 
 # Before any network: gap 1 (the linear MMSE on each prior against L+A on the true profile),
@@ -79,9 +86,14 @@ simulate() {  # simulate NAME CONFIG [FRAMES a case; default the config's]
     "${size[@]}"
 }
 simulate single configs/training/carmen_paper.yaml 300
-for p in ground_moving multi multi_10ph multi_30ph; do
-  simulate "$p" "configs/training/prior_$p.yaml"
+# The low-light sets: every configs/training/prior_multi_<n>ph.yaml (their photon levels are
+# those of configs/eval/study_nets_noise.yaml's cases).
+levels=()
+for f in configs/training/prior_multi_*ph.yaml; do
+  n="${f#configs/training/prior_multi_}"; levels+=("${n%ph.yaml}")
 done
+for p in ground_moving multi; do simulate "$p" "configs/training/prior_$p.yaml"; done
+for n in "${levels[@]}"; do simulate "multi_${n}ph" "configs/training/prior_multi_${n}ph.yaml"; done
 nets=() priors=()
 train() {  # train NAME DATA [carmen train options]
   local name="$1" data="$2"; shift 2
@@ -116,17 +128,20 @@ step nets "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_net
 # measurement is far from linear (three seeds and their ensemble at each); the noiseless
 # prior's estimators beside them.
 priors=(--linear-prior "multi=$out/data/multi.ds") nets=(--network "multi_w216=$out/nets/multi_w216.json")
-for n in 10 30; do
+for n in "${levels[@]}"; do
   seeds "multi_${n}ph"
   entries "multi_${n}ph" "multi_${n}ph_w216" "multi_${n}ph_ens3"
 done
 step nets_noise "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets_noise.yaml" \
   --out "$out/nets_noise_eval" "${priors[@]}" "${nets[@]}"
 
-# What each width costs the data path (carmen hwmodel: the cycle model, 4 lanes, the UP5K
-# build's routed clock, the devices it fits): 648 is the three-seed ensemble's.
+# What each width of the networks costs the data path (carmen hwmodel: the cycle model, 4
+# lanes, the UP5K build's routed clock, the devices it fits).
 mkdir -p "$out/hw"
-for h in 216 432 648; do
+widths=$(/usr/bin/python3 -c 'import json, sys
+print(*sorted({json.load(open(f))["architecture"]["hidden"] for f in sys.argv[1:]}))' \
+  "$out"/nets/*.json)
+for h in $widths; do
   step "hwmodel_w$h" "$carmen" hwmodel --hidden "$h" --json > "$out/hw/w$h.json"
 done
 # ... and what the structures it cannot run yet would cost (a proposed schedule).
@@ -136,19 +151,20 @@ step hwmodel_skip "$carmen" hwmodel --skip --json > "$out/hw/proposed_skip.json"
 # The best network the data path runs (scripts/carmen_study.py best: the rule is in the report)
 # through it: quantised at the default precision on 4 lanes (its ROM images), the default
 # precision study, co-simulated word for word, and evaluated through the RTL beside the float
-# network on the cases it was chosen on.
-read -r best stage < <(/usr/bin/python3 scripts/carmen_study.py best "$out")
+# network on every case of the evaluation it was chosen in.
+chosen=$(/usr/bin/python3 scripts/carmen_study.py best "$out")
+read -r best stage <<< "$chosen"
 weights="$out/nets/$best.json"
 rm -rf "$out/hw/net_l4" "$out/hw/qstudy" "$out/hw/eval"
 step quantize "$carmen" quantize --weights "$weights" --precision configs/precision/default.yaml \
   --lanes 4 --out "$out/hw/net_l4"
 step qstudy "$carmen" qstudy --quiet "${plots[@]}" --config "$cfg/qstudy/default.yaml" --weights "$weights" \
   --out "$out/hw/qstudy"
-step cosim "$carmen" cosim --quiet --net "$out/hw/net_l4" --backends "$backends" \
+step cosim "$carmen" cosim --quiet "${cache[@]}" --net "$out/hw/net_l4" --backends "$backends" \
   --frames "$cosim_frames" --threads "$threads" --out "$out/hw/cosim.json"
 step hardware "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_$stage.yaml" \
-  "${hw_frames[@]}" --weights "$weights" --net "$out/hw/net_l4" \
+  "${hw_frames[@]}" "${cache[@]}" --weights "$weights" --net "$out/hw/net_l4" \
   --hardware "$hardware" --out "$out/hw/eval"
 
-/usr/bin/python3 scripts/carmen_study.py report "$out" "$docs"
+/usr/bin/python3 scripts/carmen_study.py report "${mode[@]}" "$out" "$docs"
 echo "wrote $docs/carmen_study.md" >&2

@@ -213,10 +213,11 @@ TEST_F(Cli, EnsembleRefusesAMemberOfAnotherShapeOneMemberAndItsInputAsOutput) {
   r = run("ensemble --weights " + a.string() + " --out " + out.string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("two networks or more"), std::string::npos) << r.output;
-  r = run("ensemble --weights " + a.string() + " --weights " + a.string() + " --out " + a.string());
+  const std::string before = slurp(a);
+  r = run("ensemble --weights " + a.string() + " --weights " + c.string() + " --out " + a.string());
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(r.output.find("--out " + a.string() + ": "), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(a), before);
 }
 
 TEST_F(Cli, HelpListsTheSubcommands) {

@@ -292,6 +292,37 @@ TEST_P(QstudyShards, MergedStudyIsTheOneRuns) {
 
 INSTANTIATE_TEST_SUITE_P(N, QstudyShards, ::testing::Values(1, 2, 3, 7));
 
+/// --no-plots: qstudy and merge write their tables and no PNG (the plots drawn by default).
+TEST(NoPlots, QstudyAndMergeWriteNoPng) {
+  const fs::path d = scratch("noplots");
+  tiny_network(d);
+  std::ofstream(d / "study.yaml")
+      << "name: tiny\ncases: [" << kConfigs << "/sim/atm1.yaml]\n"
+      << "frames: 100\ncalibration_frames: 21\npsf_frames: 10\nseed: 9\n"
+      << "base: " << kConfigs << "/precision/study_base.yaml\n"
+      << "widths: {input: [10]}\nsigmoid: {table: [64]}\naccumulators: [24]\n"
+      << "thresholds: {relative: 0.01, absolute_nm: 0.5}\n";
+  const std::string common = "qstudy --quiet --config " + (d / "study.yaml").string() +
+                             " --weights " + (d / "carmen.json").string();
+  const auto pngs = [](const fs::path& dir) {
+    int n = 0;
+    for (const auto& f : fs::directory_iterator(dir)) n += f.path().extension() == ".png";
+    return n;
+  };
+  ASSERT_EQ(run(common + " --no-plots --out " + (d / "one").string()).code, 0);
+  EXPECT_TRUE(fs::exists(d / "one" / "quantisation.json"));
+  EXPECT_EQ(pngs(d / "one"), 0);
+  ASSERT_EQ(run(common + " --shard 1/1 --out " + (d / "s1").string()).code, 0);
+  const auto m =
+      run("merge --quiet --no-plots --out " + (d / "merged").string() + " " + (d / "s1").string());
+  ASSERT_EQ(m.code, 0) << m.output;
+  EXPECT_TRUE(fs::exists(d / "merged" / "quantisation.json"));
+  EXPECT_EQ(pngs(d / "merged"), 0);
+  ASSERT_EQ(run(common + " --out " + (d / "plotted").string()).code, 0);
+  EXPECT_GT(pngs(d / "plotted"), 0);
+  if (!HasFailure()) fs::remove_all(d);
+}
+
 // ---- the scheduler examples ----
 
 /// A bare evaluation (the bounds only): seconds per shard.
