@@ -554,30 +554,30 @@ def minmax(values):
     return min(v), max(v)
 
 
-def seed_spread(case):
-    """The training seed's spread on a case of nets_eval: the three multi_w216 seeds' range
-    against the multi-layer prior's linear MMSE (nm)."""
-    v = [case["paired"]["linear_prior_multi"][f"net_{n}"]["wfe_delta_nm"]
-         for n in ["multi_w216", "multi_w216_seed2", "multi_w216_seed3"]]
+def seed_spread(case, prior):
+    """The training seed's spread on a case: the range of `prior`'s three w216 seeds against
+    its linear MMSE (nm)."""
+    v = [case["paired"][f"linear_prior_{prior}"][f"net_{prior}_w216{k}"]["wfe_delta_nm"]
+         for k in ["", "_seed2", "_seed3"]]
     return max(v) - min(v)
 
 
 def regimes(run):
     """Each regime: its name, the evaluation stage its cases come from, its cases, its networks,
-    the baseline each is judged against and whether the seed spread is measured there."""
+    the baseline each is judged against and the prior whose seeds give the seed spread there."""
     nets, noisy = load(run, "nets_eval"), load(run, "nets_noise_eval")
     near = [c for c in nets["cases"] if not c["name"].startswith("outside.")
             and not c["name"].endswith("_stale")]
     far = [c for c in nets["cases"] if c["name"].startswith("outside.")]
     stale = [c for c in nets["cases"] if c["name"].endswith("_stale")]
     own = lambda prior: f"linear_prior_{prior}"  # noqa: E731
-    yield "noiseless, profiles inside or near the priors", "nets", near, NETS, own, True
-    yield "noiseless, profiles outside every prior", "nets", far, NETS, own, True
-    yield "noiseless, L+A stale (the layer moved 1000 m)", "nets", stale, NETS, lambda p: "la", True
+    yield "noiseless, profiles inside or near the priors", "nets", near, NETS, own, "multi"
+    yield "noiseless, profiles outside every prior", "nets", far, NETS, own, "multi"
+    yield "noiseless, L+A stale (the layer moved 1000 m)", "nets", stale, NETS, lambda p: "la", "multi"
     for n in sorted({n for _, _, n in noise_nets(noisy)}):
         yield (f"{n} photons a subaperture", "nets_noise",
                [c for c in noisy["cases"] if photons(c) == n],
-               [(m, p) for m, p, k in noise_nets(noisy) if k == n], own, False)
+               [(m, p) for m, p, k in noise_nets(noisy) if k == n], own, f"multi_{n}ph")
 
 
 def mean_vs_la(name, cases):
@@ -587,12 +587,11 @@ def mean_vs_la(name, cases):
 def judged(run):
     """Per regime, its best network (the lowest mean WFE against L+A on the regime's cases, the
     one reference every network of the regime shares) and how it fares against its baseline: a
-    case is won when the difference is below minus two paired standard errors and, where the
-    seed spread is measured, below minus that spread too."""
+    case is won when the difference is below minus two paired standard errors and minus the
+    training seed's spread on that case."""
     for title, stage, cases, nets, base, spread in regimes(run):
         name, prior = min(nets, key=lambda n: mean_vs_la(n[0], cases))
-        ds = [(c["paired"][base(prior)][f"net_{name}"], seed_spread(c) if spread else 0)
-              for c in cases]
+        ds = [(c["paired"][base(prior)][f"net_{name}"], seed_spread(c, spread)) for c in cases]
         wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] - sp for d, sp in ds)
         yield {"title": title, "stage": stage, "cases": cases, "name": name,
                "baseline": base(prior), "deltas": [d["wfe_delta_nm"] for d, _ in ds], "wins": wins}
@@ -678,9 +677,9 @@ MMSE (the best linear estimator learned on the same frames, which knows no more 
 profile than the network does), or, for stale L+A, L+A calibrated before the layer moved; the
 last column sets it against L+A learned on the test profile itself (the optimum there, which
 needs a calibration on that profile). A
-case counts as won when the difference is below minus two paired standard errors and, in the
-noiseless regimes, below minus the training seed's spread on that case too (three seeds of
-`multi_w216`; in low light the seed spread is not measured yet).
+case counts as won when the difference is below minus two paired standard errors and below minus
+the training seed's spread on that case too (the range of three seeds of the regime's prior's
+w216 network: `multi` noiseless, `multi_<n>ph` in low light).
 
 {verdict(run)}
 

@@ -130,7 +130,8 @@ step nets "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_net
 priors=(--linear-prior "multi=$out/data/multi.ds") nets=(--network "multi_w216=$out/nets/multi_w216.json")
 for n in "${levels[@]}"; do
   seeds "multi_${n}ph"
-  entries "multi_${n}ph" "multi_${n}ph_w216" "multi_${n}ph_ens3"
+  entries "multi_${n}ph" "multi_${n}ph_w216" "multi_${n}ph_w216_seed2" "multi_${n}ph_w216_seed3" \
+    "multi_${n}ph_ens3"
 done
 step nets_noise "$carmen" evaluate --quiet "${plots[@]}" --config "$cfg/eval/study_nets_noise.yaml" \
   --out "$out/nets_noise_eval" "${priors[@]}" "${nets[@]}"
