@@ -420,27 +420,31 @@ def noise_table(res):
 
 def noise_reading(res):
     out = []
-    for name, prior, n in noise_nets(res):
+    for n in sorted({photons(c) for c in res["cases"]}):
         cases = [c for c in res["cases"] if photons(c) == n]
-        own = [c["paired"][f"linear_prior_{prior}"][f"net_{name}"] for c in cases]
-        vs_la = [c["paired"]["la"][f"net_{name}"] for c in cases]
+        prior = f"multi_{n}ph"
         lin = [c["paired"]["la"][f"linear_prior_{prior}"]["wfe_delta_nm"] for c in cases]
         mism = [c["paired"]["la"]["linear_prior_multi"]["wfe_delta_nm"] for c in cases]
-        wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in own)
-        beats_la = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in vs_la)
-        deltas = [d["wfe_delta_nm"] for d in own]
         out.append(f"- At {n} photons, each estimator's WFE minus L+A's (learned on the true "
                    f"profile's own noisy frames): the prior's linear MMSE (`linear_prior_{prior}`) "
                    f"{min(lin):+.1f} to {max(lin):+.1f} nm, the noiseless prior's "
-                   f"(`linear_prior_multi`) {min(mism):+.0f} to {max(mism):+.0f} nm. `{name}` minus "
-                   f"its prior's linear MMSE is {min(deltas):+.1f} to {max(deltas):+.1f} nm: it beats "
-                   f"it by more than two standard errors on {wins} of {len(cases)} profiles, and "
-                   f"L+A on {beats_la}.")
+                   f"(`linear_prior_multi`) {min(mism):+.0f} to {max(mism):+.0f} nm.")
         if min(mism) > 0 and min(lin) >= 0:
             kept = [100 * (1 - a / b) for a, b in zip(lin, mism)]
             out.append(f"  Learning on the noisy frames recovers {min(kept):.0f}-{max(kept):.0f}% "
                        f"of what the noiseless prior's estimator loses to L+A; at most "
                        f"{max(lin):.1f} nm is left between the noisy prior's linear MMSE and L+A.")
+        for name, _, k in noise_nets(res):
+            if k != n:
+                continue
+            own = [c["paired"][f"linear_prior_{prior}"][f"net_{name}"] for c in cases]
+            vs_la = [c["paired"]["la"][f"net_{name}"] for c in cases]
+            wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in own)
+            beats_la = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] for d in vs_la)
+            v = [d["wfe_delta_nm"] for d in own]
+            out.append(f"  `{name}` minus the prior's linear MMSE is {min(v):+.1f} to {max(v):+.1f} "
+                       f"nm: it beats it by more than two standard errors on {wins} of "
+                       f"{len(cases)} profiles, and L+A on {beats_la}.")
     return "\n".join(out)
 
 
@@ -483,9 +487,9 @@ def precision_study(run):
     q = read_json(run, "hw", "qstudy", "quantisation.json")
     rows = ["| formats | passes | worst WFE increase, upper bound (nm) | relative |",
             "| --- | --- | --- | --- |"]
-    for c in q["candidates"]:
-        rows.append(precision_point(os.path.relpath(c["label"]) if os.path.isabs(c["label"])
-                                    else c["label"], c))
+    for c in q["candidates"]:  # a label is a precision file, relative to the study's config
+        path = os.path.normpath(os.path.join(os.path.dirname(q["config"]), c["label"]))
+        rows.append(precision_point(os.path.relpath(path) if os.path.isabs(path) else path, c))
     for c in q["choices"].values():
         label = f"smallest passing ({c['criterion']})"
         if "formats" in c:
@@ -523,15 +527,16 @@ def hardware_eval(run):
     """The best network's hardware entries against the float network on the same frames."""
     res = read_json(run, "hw", "eval", "results.json")
     names = sorted(res["cases"][0]["hardware"])
+    bits = [n for n in names if "frames_differing_from_carmen_fixed" in res["cases"][0]["hardware"][n]]
     rows = ["| case | float network (nm) | " + " | ".join(f"{n} - float" for n in names)
-            + " | " + " | ".join(f"{n}: frames differing from carmen_fixed" for n in names) + " |",
-            "| --- | --- |" + " --- |" * (2 * len(names))]
+            + "".join(f" | {n}: frames differing from carmen_fixed" for n in bits) + " |",
+            "| --- | --- |" + " --- |" * (len(names) + len(bits))]
     for c in res["cases"]:
         h, f = c["hardware"], c["reconstructors"]["carmen"]
         rows.append(f"| {c['name']} | {pm(f['wfe_nm'], f['wfe_err_nm'])} | "
                     + " | ".join(pm(h[n]["wfe_delta_nm"], h[n]["wfe_delta_err_nm"], 2) for n in names)
-                    + " | " + " | ".join(str(h[n].get("frames_differing_from_carmen_fixed", "-"))
-                                         for n in names) + " |")
+                    + "".join(f" | {h[n]['frames_differing_from_carmen_fixed']}" for n in bits)
+                    + " |")
     return res["cases"][0]["frames"], names, "\n".join(rows)
 
 
@@ -606,23 +611,33 @@ def best(run):
 
 def verdict(run):
     rows = ["| regime | best network | baseline | its WFE - the baseline's (nm), over the cases | "
-            "cases it wins | earns its place? | its WFE - fresh L+A's (nm) |",
+            "cases it wins | beats the baseline? | its WFE - fresh L+A's (nm) |",
             "| --- | --- | --- | --- | --- | --- | --- |"]
-    earned = []
+    said = []
     for r in judged(run):
         n, v, wins = len(r["cases"]), r["deltas"], r["wins"]
-        fresh = ("-" if r["baseline"] == "la" else "{:+.0f} to {:+.0f}".format(
-            *minmax(c["paired"]["la"][f"net_{r['name']}"]["wfe_delta_nm"] for c in r["cases"])))
+        fresh = None if r["baseline"] == "la" else minmax(
+            c["paired"]["la"][f"net_{r['name']}"]["wfe_delta_nm"] for c in r["cases"])
         rows.append(f"| {r['title']} | `{r['name']}` | `{r['baseline']}` | {min(v):+.1f} to "
                     f"{max(v):+.1f} | {wins} of {n} | "
-                    + ("yes" if wins == n else "in part" if wins else "no") + f" | {fresh} |")
+                    + ("yes" if wins == n else "in part" if wins else "no") + " | "
+                    + ("-" if fresh is None else "{:+.0f} to {:+.0f}".format(*fresh)) + " |")
         if wins:
-            earned.append(f"{r['title']} (`{r['name']}`, {wins} of {n} cases)")
-    plain = ("No network earns its place in any regime measured so far: in each, the best network "
-             "is no better than the linear estimator it is judged against, beyond the error bars "
-             "and the seed spread." if not earned else
-             "A network wins somewhere only in: " + "; ".join(earned) + ".")
-    return "\n".join(rows) + "\n\n" + plain
+            said.append(f"- {r['title']}: `{r['name']}` beats `{r['baseline']}` on {wins} of {n} "
+                        f"cases ({min(v):+.1f} to {max(v):+.1f} nm)"
+                        + ("" if fresh is None else
+                           f", but stays {fresh[0]:.0f} to {fresh[1]:.0f} nm behind L+A learned on "
+                           f"the test profile: it earns a place only where L+A cannot be "
+                           f"calibrated on the profile in use" if fresh[0] > 0 else
+                           f", and against L+A learned on the test profile it is {fresh[0]:+.0f} to "
+                           f"{fresh[1]:+.0f} nm") + ".")
+    if not said:
+        return ("\n".join(rows) + "\n\nNo network earns its place in any regime measured so far: in "
+                "each, the best network is no better than the linear estimator it is judged "
+                "against, beyond the error bars and the seed spread.")
+    return ("\n".join(rows) + "\n\nA network beats its baseline only here:\n\n" + "\n".join(said)
+            + "\n\nIn every other regime no network is better than the linear estimator it is "
+            "judged against, beyond the error bars and the seed spread.")
 
 
 def best_table(run):
@@ -666,9 +681,10 @@ carries the standard error of that difference.
 
 This report grows with the study: so far it holds the framing, the two gaps and stale L+A,
 measured before any network is trained, the paper's structure trained on the new priors
-(noiseless and in low light), what the networks cost in hardware, and the chosen network
-through the data path. Other structures and activations (a hard sigmoid, ReLU, a second layer,
-a skip path), other schedules and the verdict come next.
+(noiseless and in low light, three seeds and their ensemble), what the networks cost in
+hardware, the chosen network through the data path, and the verdict on what has been trained.
+Still to come: the hard sigmoid and ReLU, a second hidden layer and a skip path trained (the
+latter two are costed below, not trained), and SGD with learning-rate schedules.
 
 ## The verdict so far
 
@@ -734,7 +750,7 @@ layer "moves" by changing its altitude.
 
 
 def networks_section(run, nets, noisy):
-    return f"""## The first networks: the paper's structure on the new priors
+    return f"""## The networks on the noiseless priors: the paper's structure
 
 One hidden layer of sigmoids, Adam, early stopping on whole profiles held out (`carmen train
 --validation-by case`: 10% of the prior's profiles, which the training never sees), each
@@ -802,8 +818,9 @@ here with what each needs; this study has not trained them yet.
 
 Every network above runs on the data path as it is (one hidden layer of sigmoids, {widths}
 wide). The hardware stage (`scripts/carmen_study.py best`) takes the best network of the regime
-where the verdict's best networks win the most cases, and when none wins anywhere the first
-regime's: {chosen['title']}. Its networks, by their mean WFE against L+A there:
+where the verdict's best network wins the most cases (when none wins anywhere, the first
+regime's). Here that is the regime {chosen['title']}, where it wins {chosen['wins']} of
+{len(chosen['cases'])}. Its networks, by their mean WFE against L+A there:
 
 {ranking}
 
