@@ -575,14 +575,21 @@ def regimes(run):
             and not c["name"].endswith("_stale")]
     far = [c for c in nets["cases"] if c["name"].startswith("outside.")]
     stale = [c for c in nets["cases"] if c["name"].endswith("_stale")]
-    own = lambda prior: f"linear_prior_{prior}"  # noqa: E731
-    yield "noiseless, profiles inside or near the priors", "nets", near, NETS, own, "multi"
-    yield "noiseless, profiles outside every prior", "nets", far, NETS, own, "multi"
-    yield "noiseless, L+A stale (the layer moved 1000 m)", "nets", stale, NETS, lambda p: "la", "multi"
+    yield "noiseless, profiles inside or near the priors", "nets", near, NETS, best_linear, "multi"
+    yield "noiseless, profiles outside every prior", "nets", far, NETS, best_linear, "multi"
+    yield ("noiseless, L+A stale (the layer moved 1000 m)", "nets", stale, NETS, lambda c: "la",
+           "multi")
     for n in sorted({n for _, _, n in noise_nets(noisy)}):
         yield (f"{n} photons a subaperture", "nets_noise",
                [c for c in noisy["cases"] if photons(c) == n],
-               [(m, p) for m, p, k in noise_nets(noisy) if k == n], own, f"multi_{n}ph")
+               [(m, p) for m, p, k in noise_nets(noisy) if k == n], best_linear, f"multi_{n}ph")
+
+
+def best_linear(case):
+    """The case's best linear estimator learned without its profile: the lowest-WFE
+    linear_prior_<prior> among the paired references."""
+    refs = [r for r in case["paired"] if r.startswith("linear_prior_")]
+    return min(refs, key=lambda r: case["reconstructors"][r]["wfe_nm"])
 
 
 def mean_vs_la(name, cases):
@@ -595,11 +602,12 @@ def judged(run):
     case is won when the difference is below minus two paired standard errors and minus the
     training seed's spread on that case."""
     for title, stage, cases, nets, base, spread in regimes(run):
-        name, prior = min(nets, key=lambda n: mean_vs_la(n[0], cases))
-        ds = [(c["paired"][base(prior)][f"net_{name}"], seed_spread(c, spread)) for c in cases]
+        name, _ = min(nets, key=lambda n: mean_vs_la(n[0], cases))
+        ds = [(c["paired"][base(c)][f"net_{name}"], seed_spread(c, spread)) for c in cases]
         wins = sum(d["wfe_delta_nm"] < -2 * d["wfe_delta_err_nm"] - sp for d, sp in ds)
         yield {"title": title, "stage": stage, "cases": cases, "name": name,
-               "baseline": base(prior), "deltas": [d["wfe_delta_nm"] for d, _ in ds], "wins": wins}
+               "baseline": ", ".join(sorted({base(c) for c in cases})),
+               "deltas": [d["wfe_delta_nm"] for d, _ in ds], "wins": wins}
 
 
 def best(run):
@@ -618,12 +626,12 @@ def verdict(run):
         n, v, wins = len(r["cases"]), r["deltas"], r["wins"]
         fresh = None if r["baseline"] == "la" else minmax(
             c["paired"]["la"][f"net_{r['name']}"]["wfe_delta_nm"] for c in r["cases"])
-        rows.append(f"| {r['title']} | `{r['name']}` | `{r['baseline']}` | {min(v):+.1f} to "
+        rows.append(f"| {r['title']} | `{r['name']}` | {r['baseline']} | {min(v):+.1f} to "
                     f"{max(v):+.1f} | {wins} of {n} | "
                     + ("yes" if wins == n else "in part" if wins else "no") + " | "
                     + ("-" if fresh is None else "{:+.0f} to {:+.0f}".format(*fresh)) + " |")
         if wins:
-            said.append(f"- {r['title']}: `{r['name']}` beats `{r['baseline']}` on {wins} of {n} "
+            said.append(f"- {r['title']}: `{r['name']}` beats {r['baseline']} on {wins} of {n} "
                         f"cases ({min(v):+.1f} to {max(v):+.1f} nm)"
                         + ("" if fresh is None else
                            f", but stays {fresh[0]:.0f} to {fresh[1]:.0f} nm behind L+A learned on "
@@ -688,14 +696,15 @@ latter two are costed below, not trained), and SGD with learning-rate schedules.
 
 ## The verdict so far
 
-In each regime, the network with the lowest WFE against its baseline: its own prior's linear
-MMSE (the best linear estimator learned on the same frames, which knows no more of the test
-profile than the network does), or, for stale L+A, L+A calibrated before the layer moved; the
-last column sets it against L+A learned on the test profile itself (the optimum there, which
-needs a calibration on that profile). A
-case counts as won when the difference is below minus two paired standard errors and below minus
-the training seed's spread on that case too (the range of three seeds of the regime's prior's
-w216 network: `multi` noiseless, `multi_<n>ph` in low light).
+In each regime, the network with the lowest mean WFE against L+A on the regime's cases, judged
+against its baseline: on each case the best of the priors' linear MMSE estimators (learned on
+the priors' frames, so knowing no more of the test profile than the networks do; the column
+names those that were best somewhere), or, for stale L+A, L+A calibrated before the layer
+moved. The last column sets it against L+A learned on the test profile itself (the optimum
+there, which needs a calibration on that profile). A case counts as won when the difference is
+below minus two paired standard errors and below minus the training seed's spread on that case
+too (the range of three seeds of the regime's prior's w216 network: `multi` noiseless,
+`multi_<n>ph` in low light).
 
 {verdict(run)}
 
