@@ -103,7 +103,7 @@ add_test(NAME no_verilator
 set_tests_properties(no_verilator PROPERTIES LABELS slow TIMEOUT 3600)
 
 # Issue 15's design study (scripts/carmen_study.sh) end to end: every stage and the report writer
-# on a few frames each (--smoke, about 30 s, in the default run; its models cached in its own
+# on a few frames each (--smoke, under a minute, in the default run; its models cached in its own
 # directory), and the full study (label slow, about 20 minutes; the RTL model in the user's model
 # cache). Both write their data and report under the build tree, never docs/.
 add_test(NAME carmen_study_smoke

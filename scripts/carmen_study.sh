@@ -8,7 +8,7 @@
 # Usage: scripts/carmen_study.sh [--smoke] [--carmen BIN] [--out DIR] [--docs DIR]
 #   --smoke       the same stages on a few frames each (configs scaled down by
 #                 scripts/study_smoke.py into OUT/configs, training for 3 epochs, no plots, the
-#                 hls backend for the RTL, models cached in OUT/models): about 30 s, what ctest
+#                 hls backend for the RTL, models cached in OUT/models): under a minute, what ctest
 #                 carmen_study_smoke runs; its figures mean nothing and its report says so
 #   --carmen BIN  run this carmen, without setup and build (what a ctest does)
 #   --out DIR     the run's data, commands.txt and timings (default build/study, with --smoke
