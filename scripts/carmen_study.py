@@ -8,6 +8,7 @@ Usage: scripts/carmen_study.py report [--smoke] RUN_DIR DOCS_DIR
        scripts/carmen_study.py best RUN_DIR              print the network the hardware stage
                                                          takes and its evaluation stage
 """
+import functools
 import json
 import os
 import re
@@ -77,9 +78,16 @@ PROFILES = ["atm1", "atm2", "atm3", "seven_layer"]
 DISPLACEMENTS = [250, 500, 1000, 2000]  # m, configs/eval/study_stale.yaml
 
 
-def load(run, name):
-    with open(os.path.join(run, name, "results.json")) as f:
+@functools.lru_cache(maxsize=None)
+def read_json(*parts):
+    """A JSON file of the run, read once however many sections use it (never modified)."""
+    with open(os.path.join(*parts)) as f:
         return json.load(f)
+
+
+def load(run, name):
+    """An evaluation's results.json (carmen evaluate)."""
+    return read_json(run, name, "results.json")
 
 
 def pm(v, e, prec=1):
@@ -287,16 +295,20 @@ def noise_nets(res):
     return [(f"multi_{n}ph_{k}", f"multi_{n}ph", n) for n in levels for k in ["w216", "ens3"]]
 
 
+def all_nets(run):
+    """Every network the study evaluates: (name, prior), the noiseless ones, then low light."""
+    return NETS + [(n, p) for n, p, _ in noise_nets(load(run, "nets_noise_eval"))]
+
+
 def net_record(run, name):
     """A network's weights file (carmen train): its architecture and training record."""
-    with open(os.path.join(run, "nets", name + ".json")) as f:
-        return json.load(f)
+    return read_json(run, "nets", name + ".json")
 
 
 def nets_training(run):
     rows = ["| network | prior | hidden | seed | epochs (best) | validation rms error per mode (nm) |",
             "| --- | --- | --- | --- | --- | --- |"]
-    for name, prior in NETS + [(n, p) for n, p, _ in noise_nets(load(run, "nets_noise_eval"))]:
+    for name, prior in all_nets(run):
         net = net_record(run, name)
         t, hidden = net["training"], net["architecture"]["hidden"]
         if "ensemble" in t:
@@ -446,11 +458,6 @@ def noise_reading(res):
                        f"nm: it beats it by more than two standard errors on {wins} of "
                        f"{len(cases)} profiles, and L+A on {beats_la}.")
     return "\n".join(out)
-
-
-def read_json(*parts):
-    with open(os.path.join(*parts)) as f:
-        return json.load(f)
 
 
 def rom_images(run):
@@ -802,8 +809,7 @@ def hardware_section(run):
     manifest = read_json(run, "hw", "net_l4", "manifest.json")
     hw_frames, hw_names, hw_eval = hardware_eval(run)
     w = [str(h) for h in sorted({net_record(run, n)["architecture"]["hidden"]
-                                 for n, _ in NETS + [(m, p) for m, p, _ in
-                                                     noise_nets(load(run, "nets_noise_eval"))]})]
+                                 for n, _ in all_nets(run)})]
     widths = ", ".join(w[:-1]) + " or " + w[-1] if len(w) > 1 else w[0]
     return f"""## What the networks cost in hardware
 
